@@ -1,0 +1,27 @@
+# The C core on its own: a static library and its test program.
+CC ?= cc
+CFLAGS ?= -std=c99 -O2 -Wall -Wextra -pedantic
+BUILD ?= $(CURDIR)/build
+
+SRC = hx_solver.c hx_network.c
+OBJ = $(SRC:%.c=$(BUILD)/%.o)
+
+all: $(BUILD)/libhexcpg.a $(BUILD)/test_core
+
+$(BUILD)/%.o: %.c hx_solver.h hx_network.h
+	@mkdir -p $(BUILD)
+	$(CC) $(CFLAGS) -c $< -o $@
+
+$(BUILD)/libhexcpg.a: $(OBJ)
+	ar rcs $@ $^
+
+$(BUILD)/test_core: tests/test_core.c $(BUILD)/libhexcpg.a
+	$(CC) $(CFLAGS) -D_DEFAULT_SOURCE $< -L$(BUILD) -lhexcpg -lm -o $@
+
+test: $(BUILD)/test_core
+	$(BUILD)/test_core
+
+clean:
+	rm -rf $(BUILD)
+
+.PHONY: all test clean

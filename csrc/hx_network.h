@@ -1,0 +1,80 @@
+/* hexcpg C core: a CPG network from a flat description.
+ *
+ * Three neuron kinds, each acting on named state slots:
+ *  - Hopf pairs (x, y):   dx = a(mu - r^2)x - w y,  dy = w x + a(mu - r^2)y
+ *  - phase-shift neurons: dy = (-y + k * I) / tau,  I = sum_j w_j y_src(j)
+ *  - threshold neurons:   dy = (-y + gain * [I > thresh]) / tau
+ * The inputs of the last two are one CSR table (phase-shift rows first).
+ * Each threshold neuron contributes a switching function I - thresh, so the
+ * solver locates every on/off switch instead of stepping across it.
+ */
+#ifndef HX_NETWORK_H
+#define HX_NETWORK_H
+
+#include "hx_solver.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct {
+    int n_states;
+    int n_hopf;
+    const int *hopf_idx;      /* 2 * n_hopf: x slot, y slot */
+    const double *hopf_par;   /* 3 * n_hopf: alpha, mu, omega */
+    int n_shift;
+    const int *shift_idx;     /* n_shift */
+    const double *shift_par;  /* 2 * n_shift: tau, k */
+    int n_thresh;
+    const int *thresh_idx;    /* n_thresh */
+    const double *thresh_par; /* 3 * n_thresh: tau, gain, thresh */
+    const int *in_ptr;        /* n_shift + n_thresh + 1 */
+    const int *in_src;        /* in_ptr[last] */
+    const double *in_w;       /* in_ptr[last] */
+} hx_network;
+
+void hx_network_rhs(double t, const double *y, double *dydt, const int *mode, void *net);
+void hx_network_switch(double t, const double *y, double *g, void *net);
+
+/* Integrate one network from (t0, y0) to t1 with RKF45, sampling at t_out.
+ * stats: nfev, n_accepted, n_rejected, n_switches; t_fail on failure. */
+int hx_network_integrate(const hx_network *net, const double *y0, double t0,
+                         double t1, const double *t_out, int n_out,
+                         double rtol, double atol, double *y_out,
+                         long *stats, double *t_fail);
+
+/* A batch of networks with one structure and per-network parameters:
+ * hopf_par, shift_par, thresh_par, in_w and y0 are stacked along the batch.
+ * status[b] receives each network's return code. */
+int hx_network_integrate_batch(const hx_network *shape, int n_batch,
+                               const double *hopf_par, const double *shift_par,
+                               const double *thresh_par, const double *in_w,
+                               const double *y0, double t0, double t1,
+                               const double *t_out, int n_out, double rtol,
+                               double atol, double *y_out, long *stats,
+                               double *t_fail, int *status);
+
+/* Closed-loop use: a solver bound to a network, advanced tick by tick. */
+typedef struct {
+    hx_solver solver;
+    hx_network net;
+    double *work_d;
+    int *work_i;
+} hx_network_stepper;
+
+hx_network_stepper *hx_stepper_new(const hx_network *net, const double *y0,
+                                   double t0, double rtol, double atol);
+int hx_stepper_advance(hx_network_stepper *st, double t_end, const double *t_out,
+                       int n_out, double *y_out);
+const double *hx_stepper_state(const hx_network_stepper *st);
+double hx_stepper_time(const hx_network_stepper *st);
+void hx_stepper_stats(const hx_network_stepper *st, long *stats, double *t_fail);
+/* Parameters changed in place (the arrays the network points at): re-read
+ * the modes and drop the cached derivative. */
+void hx_stepper_params_changed(hx_network_stepper *st);
+void hx_stepper_free(hx_network_stepper *st);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,379 @@
+/* Explicit Runge-Kutta stepping with error control and switching events.
+ * See hx_solver.h for the contract. */
+#include "hx_solver.h"
+
+#include <float.h>
+#include <math.h>
+#include <string.h>
+
+/* ---- tableaux (data) ---------------------------------------------------- */
+
+static const double rkf45_c[6] = {0.0, 1.0 / 4.0, 3.0 / 8.0, 12.0 / 13.0, 1.0, 1.0 / 2.0};
+static const double rkf45_a[36] = {
+    0, 0, 0, 0, 0, 0,
+    1.0 / 4.0, 0, 0, 0, 0, 0,
+    3.0 / 32.0, 9.0 / 32.0, 0, 0, 0, 0,
+    1932.0 / 2197.0, -7200.0 / 2197.0, 7296.0 / 2197.0, 0, 0, 0,
+    439.0 / 216.0, -8.0, 3680.0 / 513.0, -845.0 / 4104.0, 0, 0,
+    -8.0 / 27.0, 2.0, -3544.0 / 2565.0, 1859.0 / 4104.0, -11.0 / 40.0, 0};
+/* Watts & Shampine's RKF45 propagates the fifth-order solution. */
+static const double rkf45_b[6] = {16.0 / 135.0, 0.0, 6656.0 / 12825.0,
+                                  28561.0 / 56430.0, -9.0 / 50.0, 2.0 / 55.0};
+/* b5 - b4, with b4 = (25/216, 0, 1408/2565, 2197/4104, -1/5, 0). */
+static const double rkf45_e[6] = {1.0 / 360.0, 0.0, -128.0 / 4275.0,
+                                  -2197.0 / 75240.0, 1.0 / 50.0, 2.0 / 55.0};
+static const hx_tableau rkf45 = {"rkf45", 6, 5, 4, rkf45_c, rkf45_a, rkf45_b, rkf45_e};
+
+static const double rk4_c[4] = {0.0, 0.5, 0.5, 1.0};
+static const double rk4_a[16] = {0, 0, 0, 0, 0.5, 0, 0, 0, 0, 0.5, 0, 0, 0, 0, 1.0, 0};
+static const double rk4_b[4] = {1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0};
+static const double rk4_e[4] = {0, 0, 0, 0};
+static const hx_tableau rk4 = {"rk4", 4, 4, 0, rk4_c, rk4_a, rk4_b, rk4_e};
+
+const hx_tableau *hx_tableau_rkf45(void) { return &rkf45; }
+const hx_tableau *hx_tableau_rk4(void) { return &rk4; }
+
+/* ---- workspace ---------------------------------------------------------- */
+
+size_t hx_solver_work_doubles(int n, int n_switch, const hx_tableau *tab) {
+    return (size_t)(tab->stages + 7) * (size_t)n + 4u * (size_t)n_switch;
+}
+
+size_t hx_solver_work_ints(int n_switch) { return (size_t)n_switch; }
+
+static double h_floor(double t) { return 16.0 * DBL_EPSILON * fmax(fabs(t), 1.0); }
+
+static int all_finite(const double *v, int n) {
+    for (int i = 0; i < n; ++i)
+        if (!isfinite(v[i])) return 0;
+    return 1;
+}
+
+/* Hairer-Norsett-Wanner starting step from one extra evaluation. */
+static double initial_step(hx_solver *s) {
+    const int n = s->n;
+    double d0 = 0.0, d1 = 0.0;
+    for (int i = 0; i < n; ++i) {
+        double sc = s->atol + s->rtol * fabs(s->y[i]);
+        d0 = fmax(d0, fabs(s->y[i]) / sc);
+        d1 = fmax(d1, fabs(s->k[i]) / sc);
+    }
+    double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+    for (int i = 0; i < n; ++i) s->ytmp[i] = s->y[i] + h0 * s->k[i];
+    s->f(s->t + h0, s->ytmp, s->fnew, s->mode, s->ctx);
+    s->nfev++;
+    double d2 = 0.0;
+    for (int i = 0; i < n; ++i) {
+        double sc = s->atol + s->rtol * fabs(s->y[i]);
+        d2 = fmax(d2, fabs(s->fnew[i] - s->k[i]) / sc / h0);
+    }
+    double p = (double)(s->tab->error_order + 1);
+    double h1 = (fmax(d1, d2) <= 1e-15) ? fmax(1e-6, h0 * 1e-3)
+                                         : pow(0.01 / fmax(d1, d2), 1.0 / p);
+    return fmin(100.0 * h0, h1);
+}
+
+void hx_solver_reset_modes(hx_solver *s) {
+    s->k1_valid = 0;
+    if (s->n_switch <= 0) return;
+    s->g(s->t, s->y, s->g0, s->ctx);
+    for (int j = 0; j < s->n_switch; ++j) s->mode[j] = s->g0[j] > 0.0;
+}
+
+int hx_solver_init(hx_solver *s, const hx_tableau *tab, int n, hx_rhs_fn f,
+                   hx_switch_fn g, int n_switch, void *ctx, double t0,
+                   const double *y0, double rtol, double atol, double h0,
+                   double *work_d, int *work_i) {
+    if (!s || !tab || n <= 0 || !f || (n_switch > 0 && !g) || !(rtol >= 0.0) ||
+        !(atol >= 0.0) || (rtol == 0.0 && atol == 0.0) || tab->stages > HX_MAX_STAGES)
+        return HX_ERR_BAD_ARGUMENT;
+    memset(s, 0, sizeof *s);
+    s->n = n;
+    s->f = f;
+    s->g = g;
+    s->n_switch = n_switch > 0 ? n_switch : 0;
+    s->ctx = ctx;
+    s->tab = tab;
+    s->rtol = rtol;
+    s->atol = atol;
+    s->t = t0;
+    double *w = work_d;
+    s->k = w; w += (size_t)tab->stages * n;
+    s->y = w; w += n;
+    s->ytmp = w; w += n;
+    s->ynew = w; w += n;
+    s->yerr = w; w += n;
+    s->fnew = w; w += n;
+    s->ymid = w; w += n;
+    s->fmid = w; w += n;
+    s->yint = s->yerr; /* scratch for interpolated states */
+    s->g0 = w; w += s->n_switch;
+    s->g1 = w; w += s->n_switch;
+    s->gscratch = w; w += s->n_switch;
+    s->theta = w;
+    s->mode = work_i;
+    memcpy(s->y, y0, sizeof(double) * (size_t)n);
+    hx_solver_reset_modes(s);
+    s->h = h0;
+    return HX_OK;
+}
+
+/* ---- one step ------------------------------------------------------------ */
+
+/* Stages from k[0] = f(t, y); writes the propagated solution to yout and
+ * returns the scaled error norm (Watts-Shampine test |err_i| <= rtol*|y_i| +
+ * atol, with |y_i| the mean of the step's two ends), or INFINITY for a
+ * non-finite result.  Stages 1.. are overwritten; k[0] is kept. */
+static double rk_stages(hx_solver *s, double h, double *yout) {
+    const hx_tableau *tb = s->tab;
+    const int n = s->n, S = tb->stages;
+    for (int st = 1; st < S; ++st) {
+        for (int i = 0; i < n; ++i) {
+            double acc = 0.0;
+            for (int j = 0; j < st; ++j) acc += tb->a[st * S + j] * s->k[(size_t)j * n + i];
+            s->ytmp[i] = s->y[i] + h * acc;
+        }
+        s->f(s->t + tb->c[st] * h, s->ytmp, s->k + (size_t)st * n, s->mode, s->ctx);
+    }
+    s->nfev += S - 1;
+    double err = 0.0;
+    for (int i = 0; i < n; ++i) {
+        double acc = 0.0, eacc = 0.0;
+        for (int j = 0; j < S; ++j) {
+            acc += tb->b[j] * s->k[(size_t)j * n + i];
+            eacc += tb->e[j] * s->k[(size_t)j * n + i];
+        }
+        yout[i] = s->y[i] + h * acc;
+        double sc = s->rtol * 0.5 * (fabs(s->y[i]) + fabs(yout[i])) + s->atol;
+        double r = fabs(h * eacc) / sc;
+        if (!(r <= err)) err = r; /* also catches NaN */
+    }
+    return isfinite(err) ? err : INFINITY;
+}
+
+static double rk_step(hx_solver *s, double h) {
+    s->mid_valid = 0;
+    return rk_stages(s, h, s->ynew);
+}
+
+/* Quintic Hermite through the step's ends and a half-step midpoint: error
+ * O(h^6), below the method's own local error, so samples and located
+ * switching times are as accurate as the steps themselves. */
+static void ensure_midpoint(hx_solver *s, double h) {
+    if (s->mid_valid) return;
+    rk_stages(s, 0.5 * h, s->ymid);
+    s->f(s->t + 0.5 * h, s->ymid, s->fmid, s->mode, s->ctx);
+    s->nfev++;
+    s->mid_valid = 1;
+}
+
+static void hermite(hx_solver *s, double h, double th, double *out) {
+    ensure_midpoint(s, h);
+    double p[6] = {1.0, th, th * th, th * th * th, th * th * th * th, th * th * th * th * th};
+    static const double B[6][6] = {
+        {1, 0, -23, 66, -68, 24},   /* y0      */
+        {0, 1, -6, 13, -12, 4},     /* h f0    */
+        {0, 0, 16, -32, 16, 0},     /* y(1/2)  */
+        {0, 0, -8, 32, -40, 16},    /* h f(1/2) */
+        {0, 0, 7, -34, 52, -24},    /* y1      */
+        {0, 0, -1, 5, -8, 4}};      /* h f1    */
+    double w[6];
+    for (int i = 0; i < 6; ++i) {
+        double acc = 0.0;
+        for (int j = 0; j < 6; ++j) acc += B[i][j] * p[j];
+        w[i] = acc;
+    }
+    for (int i = 0; i < s->n; ++i)
+        out[i] = w[0] * s->y[i] + w[1] * h * s->k[i] + w[2] * s->ymid[i] +
+                 w[3] * h * s->fmid[i] + w[4] * s->ynew[i] + w[5] * h * s->fnew[i];
+}
+
+/* Fraction of the step where switching function j crosses (Illinois). */
+static double locate_crossing(hx_solver *s, double h, int j) {
+    double a = 0.0, b = 1.0, ga = s->g0[j], gb = s->g1[j];
+    int side = 0;
+    for (int it = 0; it < 80 && (b - a) > 1e-14; ++it) {
+        double c = (a * gb - b * ga) / (gb - ga);
+        if (!(c > a && c < b)) c = 0.5 * (a + b);
+        hermite(s, h, c, s->yint);
+        s->g(s->t + c * h, s->yint, s->gscratch, s->ctx);
+        double gc = s->gscratch[j];
+        if ((gc > 0.0) == (ga > 0.0)) {
+            a = c; ga = gc;
+            if (side == -1) gb *= 0.5;
+            side = -1;
+        } else {
+            b = c; gb = gc;
+            if (side == 1) ga *= 0.5;
+            side = 1;
+        }
+    }
+    return b; /* the first point on the new side */
+}
+
+static void emit(hx_solver *s, double h, const double *t_out, int n_out,
+                 double *y_out, int *iout, double t_hi) {
+    while (*iout < n_out && t_out[*iout] <= t_hi) {
+        double th = (t_out[*iout] - s->t) / h;
+        if (th < 0.0) th = 0.0;
+        if (th > 1.0) th = 1.0;
+        hermite(s, h, th, y_out + (size_t)(*iout) * s->n);
+        (*iout)++;
+    }
+}
+
+static void accept(hx_solver *s, double h) {
+    s->t += h;
+    memcpy(s->y, s->ynew, sizeof(double) * (size_t)s->n);
+    memcpy(s->k, s->fnew, sizeof(double) * (size_t)s->n);
+    if (s->n_switch) memcpy(s->g0, s->g1, sizeof(double) * (size_t)s->n_switch);
+    s->n_accepted++;
+}
+
+static double grow(double err, double lo, double hi) {
+    double fac = err > 0.0 ? 0.9 * pow(err, -0.2) : hi;
+    return fmin(hi, fmax(lo, fac));
+}
+
+int hx_solver_advance(hx_solver *s, double t_end, const double *t_out,
+                      int n_out, double *y_out) {
+    const int n = s->n, ns = s->n_switch;
+    int iout = 0;
+    while (iout < n_out && t_out[iout] <= s->t) {
+        memcpy(y_out + (size_t)iout * n, s->y, sizeof(double) * (size_t)n);
+        iout++;
+    }
+    if (!s->k1_valid) {
+        s->f(s->t, s->y, s->k, s->mode, s->ctx);
+        s->nfev++;
+        s->k1_valid = 1;
+        if (!all_finite(s->k, n) || !all_finite(s->y, n)) {
+            s->t_fail = s->t;
+            return HX_ERR_NONFINITE;
+        }
+        if (ns) s->g(s->t, s->y, s->g0, s->ctx);
+    }
+    if (!(s->h > 0.0)) s->h = initial_step(s);
+    long steps = 0;
+    while (s->t < t_end) {
+        if (s->max_steps > 0 && steps++ >= s->max_steps) {
+            s->t_fail = s->t;
+            return HX_ERR_MAX_STEPS;
+        }
+        double h = s->h;
+        if (s->h_max > 0.0 && h > s->h_max) h = s->h_max;
+        int clipped = 0;
+        if (s->t + h >= t_end || t_end - (s->t + h) < h_floor(t_end)) {
+            h = t_end - s->t;
+            clipped = 1;
+        }
+        double err = rk_step(s, h);
+        if (err > 1.0) {
+            s->n_rejected++;
+            s->h = h * (isfinite(err) ? grow(err, 0.1, 1.0) : 0.25);
+            if (s->h < h_floor(s->t)) {
+                s->t_fail = s->t;
+                return isfinite(err) ? HX_ERR_STEP_TOO_SMALL : HX_ERR_NONFINITE;
+            }
+            continue;
+        }
+        s->f(s->t + h, s->ynew, s->fnew, s->mode, s->ctx);
+        s->nfev++;
+        double h_next = h * grow(err, 0.2, 5.0);
+        if (ns) {
+            s->g(s->t + h, s->ynew, s->g1, s->ctx);
+            double th_star = 2.0;
+            for (int j = 0; j < ns; ++j) {
+                int before = s->g0[j] > 0.0, after = s->g1[j] > 0.0;
+                s->theta[j] = 2.0;
+                if (before == s->mode[j] && after != s->mode[j]) {
+                    s->theta[j] = locate_crossing(s, h, j);
+                    if (s->theta[j] < th_star) th_star = s->theta[j];
+                }
+            }
+            if (th_star <= 1.0) {
+                /* Restart at the earliest crossing so that no step straddles
+                 * a discontinuity of the right-hand side. */
+                double hs = th_star * h;
+                if (hs > h_floor(s->t)) {
+                    double e2 = rk_step(s, hs);
+                    if (e2 > 1.0) { /* rare: retry with a smaller step */
+                        s->n_rejected++;
+                        s->h = hs * 0.5;
+                        continue;
+                    }
+                    s->f(s->t + hs, s->ynew, s->fnew, s->mode, s->ctx);
+                    s->nfev++;
+                    emit(s, hs, t_out, n_out, y_out, &iout, s->t + hs);
+                    s->g(s->t + hs, s->ynew, s->g1, s->ctx);
+                    accept(s, hs);
+                }
+                /* Flip every switch that crosses at this instant; the landing
+                 * may sit a rounding error short of the new side, so the
+                 * flip follows the located time, not the sign there. */
+                double th_tol = th_star * (1.0 + 1e-9) + 1e-12;
+                for (int j = 0; j < ns; ++j) {
+                    if (s->theta[j] <= th_tol) {
+                        s->mode[j] = !s->mode[j];
+                        s->n_switches++;
+                    }
+                }
+                s->f(s->t, s->y, s->k, s->mode, s->ctx);
+                s->nfev++;
+                if (h_next > h) h_next = h;
+                s->h = h_next;
+                continue;
+            }
+        }
+        emit(s, h, t_out, n_out, y_out, &iout, s->t + h);
+        accept(s, h);
+        /* A step shortened to land on t_end says nothing about the next one. */
+        if (!clipped || h_next > s->h) s->h = h_next;
+        if (!all_finite(s->y, n)) {
+            s->t_fail = s->t;
+            return HX_ERR_NONFINITE;
+        }
+    }
+    while (iout < n_out) { /* samples at t_end within rounding */
+        memcpy(y_out + (size_t)iout * n, s->y, sizeof(double) * (size_t)n);
+        iout++;
+    }
+    return HX_OK;
+}
+
+int hx_fixed_integrate(const hx_tableau *tab, int n, hx_rhs_fn f,
+                       hx_switch_fn g, int n_switch, void *ctx, double t0,
+                       double *y, double h, long n_steps, int save_every,
+                       double *y_out, double *work, int *mode, long *nfev) {
+    if (!tab || n <= 0 || !f || !(h > 0.0) || n_steps < 0 || tab->stages > HX_MAX_STAGES)
+        return HX_ERR_BAD_ARGUMENT;
+    const int S = tab->stages;
+    double *k = work, *ytmp = work + (size_t)S * n, *gv = ytmp + n;
+    long saved = 0;
+    for (long step = 0; step < n_steps; ++step) {
+        double t = t0 + (double)step * h;
+        if (n_switch > 0) {
+            g(t, y, gv, ctx);
+            for (int j = 0; j < n_switch; ++j) mode[j] = gv[j] > 0.0;
+        }
+        f(t, y, k, mode, ctx);
+        for (int st = 1; st < S; ++st) {
+            for (int i = 0; i < n; ++i) {
+                double acc = 0.0;
+                for (int j = 0; j < st; ++j) acc += tab->a[st * S + j] * k[(size_t)j * n + i];
+                ytmp[i] = y[i] + h * acc;
+            }
+            f(t + tab->c[st] * h, ytmp, k + (size_t)st * n, mode, ctx);
+        }
+        if (nfev) *nfev += S;
+        for (int i = 0; i < n; ++i) {
+            double acc = 0.0;
+            for (int j = 0; j < S; ++j) acc += tab->b[j] * k[(size_t)j * n + i];
+            y[i] += h * acc;
+        }
+        if (!all_finite(y, n)) return HX_ERR_NONFINITE;
+        if (save_every > 0 && y_out && (step + 1) % save_every == 0)
+            memcpy(y_out + (size_t)(saved++) * n, y, sizeof(double) * (size_t)n);
+    }
+    return HX_OK;
+}

@@ -1,0 +1,151 @@
+/* Standalone tests of the C core against published and exact references.
+ * Build and run: make -C csrc test */
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "../hx_network.h"
+#include "../hx_solver.h"
+
+static int failures = 0, passes = 0;
+
+#define CHECK(cond, ...)                              \
+    do {                                              \
+        if (cond) {                                   \
+            passes++;                                 \
+        } else {                                      \
+            failures++;                               \
+            printf("FAIL %s:%d: ", __FILE__, __LINE__); \
+            printf(__VA_ARGS__);                      \
+            printf("\n");                             \
+        }                                             \
+    } while (0)
+
+static void logistic(double t, const double *y, double *dy, const int *m, void *c) {
+    (void)t; (void)m; (void)c;
+    dy[0] = 0.25 * y[0] * (1.0 - y[0] / 20.0);
+}
+
+static void harmonic(double t, const double *y, double *dy, const int *m, void *c) {
+    (void)t; (void)m; (void)c;
+    dy[0] = y[1];
+    dy[1] = -y[0];
+}
+
+static void test_tableaux(void) {
+    const hx_tableau *tabs[2] = {hx_tableau_rkf45(), hx_tableau_rk4()};
+    for (int k = 0; k < 2; ++k) {
+        const hx_tableau *t = tabs[k];
+        double sb = 0.0, se = 0.0;
+        for (int i = 0; i < t->stages; ++i) {
+            sb += t->b[i];
+            se += t->e[i];
+            double row = 0.0;
+            for (int j = 0; j < t->stages; ++j) row += t->a[i * t->stages + j];
+            CHECK(fabs(row - t->c[i]) < 1e-14, "%s row %d sums to %g, c=%g", t->name, i, row, t->c[i]);
+        }
+        CHECK(fabs(sb - 1.0) < 1e-14, "%s sum b = %.17g", t->name, sb);
+        CHECK(fabs(se) < 1e-14, "%s sum e = %.17g", t->name, se);
+    }
+}
+
+/* Watts & Shampine's published RKF45 example (logistic growth). */
+static void test_watts_shampine(void) {
+    const double ref[5] = {2.503220, 5.600091, 10.277734, 14.836827, 17.730166};
+    double t_out[5] = {4, 8, 12, 16, 20}, y_out[5], y0 = 1.0, tol = sqrt(DBL_EPSILON);
+    double wd[64];
+    int wi[1];
+    hx_solver s;
+    hx_solver_init(&s, hx_tableau_rkf45(), 1, logistic, NULL, 0, NULL, 0.0, &y0, tol, tol, 0.0, wd, wi);
+    int rc = hx_solver_advance(&s, 20.0, t_out, 5, y_out);
+    CHECK(rc == HX_OK, "logistic rc=%d", rc);
+    for (int i = 0; i < 5; ++i) {
+        double exact = 20.0 / (1.0 + 19.0 * exp(-t_out[i] / 4.0));
+        CHECK(fabs(y_out[i] - ref[i]) < 1e-6, "y(%g)=%.9f published %.6f", t_out[i], y_out[i], ref[i]);
+        CHECK(fabs(y_out[i] - exact) < 1e-6, "y(%g)=%.9f exact %.9f", t_out[i], y_out[i], exact);
+    }
+}
+
+static void test_harmonic(void) {
+    double y[2] = {1.0, 0.0}, t_out[1] = {2.0 * M_PI}, y_out[2], wd[64];
+    int wi[1];
+    hx_solver s;
+    hx_solver_init(&s, hx_tableau_rkf45(), 2, harmonic, NULL, 0, NULL, 0.0, y, 1e-9, 1e-12, 0.0, wd, wi);
+    int rc = hx_solver_advance(&s, 2.0 * M_PI, t_out, 1, y_out);
+    CHECK(rc == HX_OK, "harmonic rc=%d", rc);
+    CHECK(fabs(y_out[0] - 1.0) < 1e-6 && fabs(y_out[1]) < 1e-6, "harmonic y=(%g,%g)", y_out[0], y_out[1]);
+}
+
+/* Fixed-step RK4: halving h divides the error by about 16. */
+static void test_rk4_order(void) {
+    double err[2], wd[64];
+    int wi[1];
+    for (int k = 0; k < 2; ++k) {
+        long nsteps = 50L << k;
+        double y[2] = {1.0, 0.0};
+        hx_fixed_integrate(hx_tableau_rk4(), 2, harmonic, NULL, 0, NULL, 0.0, y,
+                           2.0 * M_PI / (double)nsteps, nsteps, 0, NULL, wd, wi, NULL);
+        err[k] = hypot(y[0] - 1.0, y[1]);
+    }
+    double order = log2(err[0] / err[1]);
+    CHECK(fabs(order - 4.0) < 0.2, "rk4 measured order %.3f", order);
+}
+
+/* One phase-shift neuron fed by a Hopf oscillator on its limit cycle. */
+static void test_phase_shift(void) {
+    const double w = 2.0 * M_PI, phi = 60.0 * M_PI / 180.0;
+    const double tau = tan(phi) / w, k = sqrt(1.0 + tau * tau * w * w);
+    int hopf_idx[2] = {0, 1}, shift_idx[1] = {2}, in_ptr[2] = {0, 1}, in_src[1] = {0};
+    double hopf_par[3] = {5.0, 1.0, w}, shift_par[2] = {tau, k}, in_w[1] = {1.0};
+    hx_network net = {3, 1, hopf_idx, hopf_par, 1, shift_idx, shift_par, 0, NULL, NULL,
+                      in_ptr, in_src, in_w};
+    enum { N = 400 };
+    double t_out[N], y_out[N * 3], y0[3] = {1.0, 0.0, 0.0};
+    for (int i = 0; i < N; ++i) t_out[i] = 20.0 + (double)i / N * 2.0; /* two periods */
+    long stats[4];
+    double t_fail;
+    int rc = hx_network_integrate(&net, y0, 0.0, 22.0, t_out, N, 1e-10, 1e-12, y_out, stats, &t_fail);
+    CHECK(rc == HX_OK, "phase shift rc=%d", rc);
+    double ci = 0, si = 0, co = 0, so = 0;
+    for (int i = 0; i < N; ++i) {
+        double th = w * t_out[i];
+        ci += y_out[3 * i] * cos(th); si += y_out[3 * i] * sin(th);
+        co += y_out[3 * i + 2] * cos(th); so += y_out[3 * i + 2] * sin(th);
+    }
+    double lag = atan2(so, co) - atan2(si, ci);
+    double gain = hypot(co, so) / hypot(ci, si);
+    CHECK(fabs(lag * 180.0 / M_PI - 60.0) < 0.01, "lag %.5f deg", lag * 180.0 / M_PI);
+    CHECK(fabs(gain - 1.0) < 1e-4, "gain %.6f", gain);
+}
+
+/* A threshold neuron switches exactly where its input crosses. */
+static void test_threshold_event(void) {
+    const double w = 2.0 * M_PI;
+    int hopf_idx[2] = {0, 1}, thr_idx[1] = {2}, in_ptr[2] = {0, 1}, in_src[1] = {0};
+    double hopf_par[3] = {5.0, 1.0, w}, thr_par[3] = {0.2, 5.0, 0.5}, in_w[1] = {1.0};
+    hx_network net = {3, 1, hopf_idx, hopf_par, 0, NULL, NULL, 1, thr_idx, thr_par,
+                      in_ptr, in_src, in_w};
+    double y0[3] = {1.0, 0.0, 0.0}, t_out[1] = {1.0}, y_out[3];
+    long stats[4];
+    int rc = hx_network_integrate(&net, y0, 0.0, 1.0, t_out, 1, 1e-10, 1e-12, y_out, stats, NULL);
+    /* x = cos(wt) on the limit cycle: on for t < 1/6 and t > 5/6 of the period.
+     * y(t) from 0: on  -> 5(1 - e^{-t/tau}); off -> decay; on again at 5/6. */
+    double tau = 0.2, a = 5.0 * (1.0 - exp(-(1.0 / 6.0) / tau));
+    double b = a * exp(-(4.0 / 6.0) / tau);
+    double exact = 5.0 + (b - 5.0) * exp(-(1.0 / 6.0) / tau);
+    CHECK(rc == HX_OK, "threshold rc=%d", rc);
+    CHECK(stats[3] == 2, "switches %ld", stats[3]);
+    CHECK(fabs(y_out[2] - exact) < 1e-7, "threshold y(1)=%.10f exact %.10f", y_out[2], exact);
+}
+
+int main(void) {
+    test_tableaux();
+    test_watts_shampine();
+    test_harmonic();
+    test_rk4_order();
+    test_phase_shift();
+    test_threshold_event();
+    printf("%d passed, %d failed\n", passes, failures);
+    return failures ? 1 : 0;
+}

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Sets up everything hexcpg needs on a Debian machine (Python 3.11+):
+#   - Debian packages: a C compiler for the core, EGL/Mesa for headless rendering
+#   - a virtual environment in .venv with hexcpg (and its compiled core) installed
+# Safe to run again: it only does what is missing or out of date.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PYTHON=${PYTHON:-python3}
+DEBS=(gcc libc6-dev make libegl1 libopengl0 libgl1-mesa-dri libegl-mesa0 python3-venv)
+
+missing=()
+for pkg in "${DEBS[@]}"; do
+  dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "ok installed" || missing+=("$pkg")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing Debian packages: ${missing[*]}"
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+if ! "$PYTHON" -c 'import sys; sys.exit(sys.version_info < (3, 11))'; then
+  echo "setup: hexcpg needs Python 3.11 or newer; $PYTHON is $("$PYTHON" --version 2>&1)" >&2
+  exit 1
+fi
+
+if [ ! -x .venv/bin/python ]; then
+  "$PYTHON" -m venv .venv
+fi
+
+# Reinstall when the package definition or the C core changed.
+stamp=.venv/.hexcpg-installed
+want=$(cat pyproject.toml setup.py csrc/*.c csrc/*.h | sha256sum | cut -d' ' -f1)
+if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ] || ! .venv/bin/python -c 'import hexcpg._core' 2>/dev/null; then
+  .venv/bin/python -m pip install -q --upgrade pip
+  .venv/bin/python -m pip install -q -e ".[test]"
+  echo "$want" > "$stamp"
+fi
+echo "setup: ready (.venv/bin/hexcpg)"

@@ -1,0 +1,28 @@
+"""Builds the C core (csrc/) into the package as a shared library.
+
+The library has no Python C-API code: hexcpg loads it with ctypes, so the
+same sources also build as a plain C library (csrc/Makefile).
+"""
+from setuptools import Extension, setup
+from setuptools.command.build_ext import build_ext
+
+
+class BuildPlainLibrary(build_ext):
+    """An extension without a PyInit_ symbol: export every public symbol."""
+
+    def get_export_symbols(self, ext):  # noqa: D401 - setuptools hook
+        return []
+
+
+setup(
+    ext_modules=[
+        Extension(
+            "hexcpg.libhexcpg",
+            sources=["csrc/hx_solver.c", "csrc/hx_network.c"],
+            include_dirs=["csrc"],
+            extra_compile_args=["-std=c99", "-O2"],
+            libraries=["m"],
+        )
+    ],
+    cmdclass={"build_ext": BuildPlainLibrary},
+)

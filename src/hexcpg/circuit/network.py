@@ -1,0 +1,240 @@
+"""A compiled circuit: flat arrays for the C core, integration and its result."""
+from __future__ import annotations
+
+import ctypes as C
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from .. import _core
+from ..errors import DivergenceError, HexcpgError, positive
+from .spec import LEGS, CircuitSpec, PhaseShiftNeuron, ThresholdNeuron
+
+
+class FlatNetwork:
+    """The C core's view of a circuit.  Parameter arrays may be edited in
+    place between closed-loop ticks (then call the stepper's params_changed)."""
+
+    def __init__(self, spec: CircuitSpec):
+        index = {nm: i for i, nm in enumerate(spec.state_names)}
+        o = spec.oscillator
+        self.n_states = len(index)
+        self.hopf_idx = np.array([index[o.states[0]], index[o.states[1]]], dtype=np.intc)
+        self.hopf_par = np.array([o.alpha, o.mu, o.omega], dtype=float)
+        shift = [n for n in spec.neurons if isinstance(n, PhaseShiftNeuron)]
+        thresh = [n for n in spec.neurons if isinstance(n, ThresholdNeuron)]
+        self.shift_names = [n.name for n in shift]
+        self.thresh_names = [n.name for n in thresh]
+        self.shift_idx = np.array([index[n.name] for n in shift] or [0], dtype=np.intc)
+        self.shift_par = np.array([v for n in shift for v in (n.tau, n.k)] or [0.0], dtype=float)
+        self.thresh_idx = np.array([index[n.name] for n in thresh] or [0], dtype=np.intc)
+        self.thresh_par = np.array([v for n in thresh for v in (n.tau, n.gain, n.thresh)] or [0.0])
+        ptr, src, w = [0], [], []
+        for n in shift + thresh:
+            for s, wt in n.inputs:
+                src.append(index[s])
+                w.append(wt)
+            ptr.append(len(src))
+        self.in_ptr = np.array(ptr, dtype=np.intc)
+        self.in_src = np.array(src or [0], dtype=np.intc)
+        self.in_w = np.array(w or [0.0], dtype=float)
+        self.n_shift, self.n_switch = len(shift), len(thresh)
+        self.struct = _core.Network(
+            self.n_states, 1, _core.iptr(self.hopf_idx), _core.dptr(self.hopf_par),
+            self.n_shift, _core.iptr(self.shift_idx), _core.dptr(self.shift_par),
+            self.n_switch, _core.iptr(self.thresh_idx), _core.dptr(self.thresh_par),
+            _core.iptr(self.in_ptr), _core.iptr(self.in_src), _core.dptr(self.in_w))
+
+
+@dataclass
+class SolverStats:
+    nfev: int
+    n_accepted: int
+    n_rejected: int
+    n_switches: int
+
+    def as_dict(self) -> dict:
+        return {"steps_accepted": self.n_accepted, "steps_rejected": self.n_rejected,
+                "rhs_evaluations": self.nfev, "threshold_switches": self.n_switches}
+
+
+class Circuit:
+    """A validated, compiled circuit.  Build one with
+    :func:`hexcpg.reference_circuit`, :func:`hexcpg.quadrature_circuit` or
+    :func:`hexcpg.load_circuit`."""
+
+    def __init__(self, spec: CircuitSpec, options: dict | None = None):
+        self.spec = spec.validate()
+        self.options = dict(options or {})
+
+    # -- structure ---------------------------------------------------------
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return self.spec.state_names
+
+    @property
+    def n_states(self) -> int:
+        return len(self.state_names)
+
+    @property
+    def n_neurons(self) -> int:
+        return self.n_states
+
+    @property
+    def omega(self) -> float:
+        return self.spec.oscillator.omega
+
+    @cached_property
+    def output_matrix(self) -> np.ndarray:
+        """(6, n_states): row i gives leg i's foot-driving output as a sum of states."""
+        index = {nm: i for i, nm in enumerate(self.state_names)}
+        m = np.zeros((len(LEGS), self.n_states))
+        for r, leg in enumerate(LEGS):
+            for s, w in self.spec.outputs[leg]:
+                m[r, index[s]] += w
+        return m
+
+    @cached_property
+    def leg_index(self) -> np.ndarray:
+        index = {nm: i for i, nm in enumerate(self.state_names)}
+        return np.array([index[self.spec.legs[leg]] for leg in LEGS])
+
+    @property
+    def targets(self) -> dict[str, float]:
+        return dict(self.spec.targets)
+
+    def network(self) -> FlatNetwork:
+        return FlatNetwork(self.spec)
+
+    def python_rhs(self):
+        """The same right-hand side in numpy, ``f(t, y) -> dydt``: the scipy
+        reference path (the drive is read from the sign, with no events)."""
+        net = self.network()
+        n = net.n_states
+        rows = np.zeros((net.n_shift + net.n_switch, n))
+        for r in range(rows.shape[0]):
+            for p in range(net.in_ptr[r], net.in_ptr[r + 1]):
+                rows[r, net.in_src[p]] += net.in_w[p]
+        ix, iy = net.hopf_idx
+        alpha, mu, omega = net.hopf_par
+        si = net.shift_idx[:net.n_shift]
+        tau_s, k_s = net.shift_par[0:2 * net.n_shift:2], net.shift_par[1:2 * net.n_shift:2]
+        ti = net.thresh_idx[:net.n_switch]
+        tp = net.thresh_par[:3 * net.n_switch].reshape(-1, 3)
+        w_shift, w_thr = rows[:net.n_shift], rows[net.n_shift:]
+
+        def f(t, y):
+            d = np.zeros_like(y)
+            rad = alpha * (mu - (y[ix] ** 2 + y[iy] ** 2))
+            d[ix] = rad * y[ix] - omega * y[iy]
+            d[iy] = omega * y[ix] + rad * y[iy]
+            if net.n_shift:
+                d[si] = (-y[si] + k_s * (w_shift @ y)) / tau_s
+            if net.n_switch:
+                drive = (w_thr @ y > tp[:, 2]).astype(float)
+                d[ti] = (-y[ti] + tp[:, 1] * drive) / tp[:, 0]
+            return d
+
+        return f
+
+    def initial_state(self) -> np.ndarray:
+        """Near rest: the oscillator at 10 % of its limit-cycle radius, all else 0."""
+        y0 = np.zeros(self.n_states)
+        y0[self.state_names.index(self.spec.oscillator.states[0])] = 0.1 * math.sqrt(self.spec.oscillator.mu)
+        return y0
+
+    # -- running -----------------------------------------------------------
+    def integrate(self, duration: float, *, rtol: float = 1e-6, atol: float = 1e-9,
+                  sample_rate: float = 200.0, y0=None, t0: float = 0.0) -> "CircuitSolution":
+        """Integrate for ``duration`` seconds with the C core's RKF45; samples
+        every 1/``sample_rate`` s from t0 (inclusive) to t0 + duration."""
+        duration = positive("duration", duration, "s")
+        sample_rate = positive("sample_rate", sample_rate, "Hz")
+        rtol, atol = positive("rtol", rtol), positive("atol", atol)
+        if rtol >= 1:
+            raise HexcpgError(f"rtol must be in (0, 1), got {rtol:g}")
+        y_init = self.initial_state() if y0 is None else np.array(y0, dtype=float).reshape(-1)
+        if y_init.size != self.n_states:
+            raise HexcpgError(f"y0 has {y_init.size} states, the circuit has {self.n_states}")
+        n_out = int(math.floor(duration * sample_rate + 1e-9)) + 1
+        t = t0 + np.arange(n_out) / sample_rate
+        net = self.network()
+        y = np.zeros((n_out, self.n_states))
+        stats = np.zeros(4, dtype=np.int_)
+        t_fail = C.c_double(0.0)
+        rc = _core.network_integrate(C.byref(net.struct), _core.dptr(y_init), t0, t0 + duration,
+                                     _core.dptr(t), n_out, rtol, atol, _core.dptr(y),
+                                     _core.lptr(stats), C.byref(t_fail))
+        if rc != 0:
+            raise DivergenceError(f"circuit integration failed at t = {t_fail.value:.6g} s: "
+                                  f"{_core.STATUS_MESSAGES[rc]}", t_fail.value)
+        return CircuitSolution(self, t, y.T.copy(), SolverStats(int(stats[0]), int(stats[1]),
+                                                                int(stats[2]), int(stats[3])))
+
+    def integrate_batch(self, variants: list["Circuit"], duration: float, *, rtol: float = 1e-6,
+                        atol: float = 1e-9, sample_rate: float = 200.0) -> list["CircuitSolution"]:
+        """Integrate circuits of this one's structure (different parameters) in one C call."""
+        nets = [c.network() for c in variants]
+        shape = nets[0] if nets else self.network()
+        for c, n in zip(variants, nets):
+            if (n.n_states, n.n_shift, n.n_switch) != (shape.n_states, shape.n_shift, shape.n_switch) \
+                    or not np.array_equal(n.in_ptr, shape.in_ptr) or not np.array_equal(n.in_src, shape.in_src):
+                raise HexcpgError(f"circuit {c.name!r} differs in structure from the batch")
+        b = len(nets)
+        if b == 0:
+            return []
+        n_out = int(math.floor(duration * sample_rate + 1e-9)) + 1
+        t = np.arange(n_out) / sample_rate
+        stack = lambda attr: np.ascontiguousarray(np.concatenate([getattr(n, attr) for n in nets]))
+        hopf, shift, thr, w = (stack(a) for a in ("hopf_par", "shift_par", "thresh_par", "in_w"))
+        y0 = np.ascontiguousarray(np.concatenate([c.initial_state() for c in variants]))
+        y = np.zeros((b, n_out, shape.n_states))
+        stats = np.zeros((b, 4), dtype=np.int_)
+        t_fail = np.zeros(b)
+        status = np.zeros(b, dtype=np.intc)
+        _core.network_integrate_batch(C.byref(shape.struct), b, _core.dptr(hopf), _core.dptr(shift),
+                                      _core.dptr(thr), _core.dptr(w), _core.dptr(y0), 0.0, duration,
+                                      _core.dptr(t), n_out, rtol, atol, _core.dptr(y),
+                                      _core.lptr(stats), _core.dptr(t_fail), _core.iptr(status))
+        out = []
+        for i, c in enumerate(variants):
+            if status[i] != 0:
+                raise DivergenceError(f"circuit {i} of the batch failed at t = {t_fail[i]:.6g} s: "
+                                      f"{_core.STATUS_MESSAGES[int(status[i])]}", float(t_fail[i]))
+            out.append(CircuitSolution(c, t, y[i].T.copy(), SolverStats(*map(int, stats[i]))))
+        return out
+
+
+class CircuitSolution:
+    """Samples of a circuit run: ``t`` [s], ``y`` (n_states x len(t)) as in scipy."""
+
+    def __init__(self, circuit: Circuit, t: np.ndarray, y: np.ndarray, stats: SolverStats):
+        self.circuit, self.t, self.y, self.stats = circuit, t, y, stats
+
+    @property
+    def outputs(self) -> np.ndarray:
+        """(6, T): the chain outputs that drive the feet, legs in LEGS order."""
+        return self.circuit.output_matrix @ self.y
+
+    @property
+    def legs(self) -> np.ndarray:
+        """(6, T): the leg neurons that drive the hips."""
+        return self.y[self.circuit.leg_index]
+
+    @cached_property
+    def phase_table(self) -> list[dict]:
+        from ..analysis.phases import phase_table
+        return phase_table(self.t, self.outputs, self.circuit.omega, self.circuit.targets)
+
+    def columns(self) -> tuple[list[str], np.ndarray]:
+        """Header and (T, columns) table as written to neurons.csv."""
+        header = ["t"] + [f"y{i}" for i in range(self.circuit.n_states)] + \
+                 [f"out_{leg}" for leg in LEGS] + [f"leg_{leg}" for leg in LEGS]
+        table = np.column_stack([self.t, self.y.T, self.outputs.T, self.legs.T])
+        return header, table

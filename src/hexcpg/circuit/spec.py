@@ -1,0 +1,145 @@
+"""A circuit as data: its neurons, their inputs and weights, its outputs.
+
+The shipped circuits and a user's TOML file produce the same
+:class:`CircuitSpec`; :mod:`hexcpg.circuit.network` compiles it to the flat
+arrays the C core integrates.  Everything is validated here, once.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+from ..errors import HexcpgError
+from .neurons import phase_shift_constants
+
+LEGS = ("LF", "LM", "LR", "RF", "RM", "RR")
+
+Terms = tuple[tuple[str, float], ...]
+
+
+@dataclass(frozen=True)
+class Oscillator:
+    """Hopf pair: ``dx = alpha(mu - r^2)x - omega*y``, ``dy = omega*x + alpha(mu - r^2)y``.
+
+    states: names of the (x, y) slots; alpha: rate of approach to the limit
+    cycle [1/s per unit^2]; mu: squared limit-cycle radius [unit^2]; omega:
+    angular frequency [rad/s].
+    """
+
+    states: tuple[str, str]
+    alpha: float
+    mu: float
+    omega: float
+
+
+@dataclass(frozen=True)
+class PhaseShiftNeuron:
+    """``dy/dt = (-y + k*I)/tau`` with I the weighted sum of ``inputs``.
+
+    phase: the lag it was tuned for [degrees] (None when tau and k were given);
+    tau: time constant [s]; k: input gain [-].
+    """
+
+    name: str
+    inputs: Terms
+    tau: float
+    k: float
+    phase: float | None = None
+
+
+@dataclass(frozen=True)
+class ThresholdNeuron:
+    """``dy/dt = (-y + gain*[I > thresh])/tau``: a leg (swing) neuron.
+
+    tau: time constant [s] (the seed's tau1); gain: drive level [-] (5 in the
+    seed); thresh: input level above which the drive is on [state units].
+    """
+
+    name: str
+    inputs: Terms
+    tau: float
+    gain: float
+    thresh: float
+
+
+Neuron = PhaseShiftNeuron | ThresholdNeuron
+
+
+@dataclass(frozen=True)
+class CircuitSpec:
+    """A whole CPG.  State order: oscillator (x, y), then ``neurons`` in order.
+
+    outputs: per leg, the weighted sum of states that drives its foot;
+    legs: per leg, the threshold neuron that drives its hip;
+    targets: per leg, the intended phase lag relative to LF [degrees].
+    """
+
+    name: str
+    oscillator: Oscillator
+    neurons: tuple[Neuron, ...]
+    outputs: dict[str, Terms]
+    legs: dict[str, str]
+    targets: dict[str, float] = field(default_factory=dict)
+    gait: str | None = None
+    phase: float | None = None
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return tuple(self.oscillator.states) + tuple(n.name for n in self.neurons)
+
+    def validate(self) -> "CircuitSpec":
+        o = self.oscillator
+        for fld, v, unit in (("alpha", o.alpha, ""), ("mu", o.mu, ""), ("omega", o.omega, "rad/s")):
+            if not (v > 0 and v < float("inf")):
+                raise HexcpgError(f"oscillator {fld} must be > 0{(' ' + unit) if unit else ''}, got {v:g}")
+        names = self.state_names
+        seen: set[str] = set()
+        for nm in names:
+            if not nm or not isinstance(nm, str):
+                raise HexcpgError(f"circuit {self.name!r}: every state needs a non-empty name")
+            if nm in seen:
+                raise HexcpgError(f"circuit {self.name!r}: state name {nm!r} is used twice")
+            seen.add(nm)
+        for n in self.neurons:
+            where = f"neuron {n.name!r}"
+            if not n.inputs:
+                raise HexcpgError(f"{where}: inputs must name at least one state")
+            for src, w in n.inputs:
+                if src not in seen:
+                    raise HexcpgError(f"{where}: input {src!r} is not a state of the circuit")
+                if not (abs(w) < float("inf")):
+                    raise HexcpgError(f"{where}: weight of {src!r} must be finite")
+            if not (n.tau > 0 and n.tau < float("inf")):
+                raise HexcpgError(f"{where}: tau must be > 0 s, got {n.tau:g}")
+            if isinstance(n, PhaseShiftNeuron) and not (abs(n.k) < float("inf")):
+                raise HexcpgError(f"{where}: k must be finite")
+            if isinstance(n, ThresholdNeuron):
+                if not (abs(n.gain) < float("inf")) or not (abs(n.thresh) < float("inf")):
+                    raise HexcpgError(f"{where}: gain and thresh must be finite")
+        missing = [leg for leg in LEGS if leg not in self.outputs]
+        if missing:
+            raise HexcpgError(f"circuit {self.name!r}: outputs lacks legs {', '.join(missing)}")
+        for leg, terms in self.outputs.items():
+            if leg not in LEGS:
+                raise HexcpgError(f"circuit {self.name!r}: unknown leg {leg!r} in outputs (legs are {', '.join(LEGS)})")
+            for src, _w in terms:
+                if src not in seen:
+                    raise HexcpgError(f"outputs.{leg}: {src!r} is not a state of the circuit")
+        thresh_names = {n.name for n in self.neurons if isinstance(n, ThresholdNeuron)}
+        for leg in LEGS:
+            nm = self.legs.get(leg)
+            if nm is None:
+                raise HexcpgError(f"circuit {self.name!r}: legs.{leg} must name its leg neuron")
+            if nm not in thresh_names:
+                raise HexcpgError(f"legs.{leg}: {nm!r} is not a threshold neuron of the circuit")
+        return self
+
+    def retuned(self, omega: float) -> "CircuitSpec":
+        """The same circuit with the oscillator at ``omega`` and every
+        phase-shift neuron that was tuned by phase re-tuned for it."""
+        neurons = []
+        for n in self.neurons:
+            if isinstance(n, PhaseShiftNeuron) and n.phase is not None:
+                tau, k = phase_shift_constants(n.phase, omega)
+                n = replace(n, tau=tau, k=k)
+            neurons.append(n)
+        return replace(self, oscillator=replace(self.oscillator, omega=omega), neurons=tuple(neurons))

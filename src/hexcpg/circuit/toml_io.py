@@ -1,0 +1,224 @@
+"""Circuits as TOML files: a user's own circuit, and the shipped ones written out.
+
+    name = "my-circuit"
+    [oscillator]                 # the Hopf pair
+    states = ["y0", "y1"]
+    alpha = 5.0                  # 1/s
+    mu = 2.25                    # squared radius
+    freq = 1.25                  # Hz (or omega in rad/s)
+    [[neuron]]
+    name = "y2"
+    kind = "phase_shift"         # dy/dt = (-y + k*I)/tau
+    phase = 20.0                 # degrees (0, 90), tuned at the oscillator's omega
+    inputs = { y0 = 1.0 }        # or tau = ..., k = ... instead of phase
+    [[neuron]]
+    name = "y3"
+    kind = "threshold"           # dy/dt = (-y + gain*[I > thresh])/tau
+    tau = 0.2                    # s
+    gain = 5.0
+    thresh = 1.22
+    inputs = { y0 = 1.0 }
+    [outputs]                    # per leg: the sum that drives its foot
+    LF = { y0 = 1.0 }            # (or just "y0")
+    [legs]                       # per leg: its leg (hip) neuron
+    LF = "y3"
+    [targets]                    # optional: intended lag relative to LF, degrees
+    LF = 0.0
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import replace
+from pathlib import Path
+
+from ..errors import HexcpgError
+from .network import Circuit
+from .neurons import phase_shift_constants
+from .spec import LEGS, CircuitSpec, Oscillator, PhaseShiftNeuron, ThresholdNeuron
+
+_NEURON_KEYS = {"phase_shift": {"name", "kind", "inputs", "phase", "tau", "k"},
+                "threshold": {"name", "kind", "inputs", "tau", "gain", "thresh"}}
+
+
+def _num(where: str, v, *, positive: bool = False) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise HexcpgError(f"{where} must be a finite number, got {v!r}")
+    if positive and v <= 0:
+        raise HexcpgError(f"{where} must be > 0, got {v!r}")
+    return float(v)
+
+
+def _terms(where: str, v) -> tuple[tuple[str, float], ...]:
+    if isinstance(v, str):
+        return ((v, 1.0),)
+    if not isinstance(v, dict) or not v:
+        raise HexcpgError(f"{where} must be a state name or a table of state = weight")
+    return tuple((str(k), _num(f"{where}.{k}", w)) for k, w in v.items())
+
+
+def spec_from_dict(data: dict, source: str = "circuit") -> CircuitSpec:
+    if not isinstance(data, dict):
+        raise HexcpgError(f"{source}: not a table")
+    unknown = set(data) - {"name", "oscillator", "neuron", "outputs", "legs", "targets"}
+    if unknown:
+        raise HexcpgError(f"{source}: unknown field {sorted(unknown)[0]!r}")
+    osc = data.get("oscillator")
+    if not isinstance(osc, dict):
+        raise HexcpgError(f"{source}: [oscillator] table is missing")
+    bad = set(osc) - {"states", "alpha", "mu", "freq", "omega"}
+    if bad:
+        raise HexcpgError(f"oscillator: unknown field {sorted(bad)[0]!r}")
+    states = osc.get("states", ["y0", "y1"])
+    if not (isinstance(states, list) and len(states) == 2 and all(isinstance(s, str) for s in states)):
+        raise HexcpgError("oscillator.states must be a list of two names")
+    if "omega" in osc and "freq" in osc:
+        raise HexcpgError("oscillator: give freq or omega, not both")
+    if "omega" in osc:
+        omega = _num("oscillator.omega", osc["omega"], positive=True)
+    else:
+        omega = 2 * math.pi * _num("oscillator.freq", osc.get("freq", 1.25), positive=True)
+    oscillator = Oscillator((states[0], states[1]), _num("oscillator.alpha", osc.get("alpha", 5.0), positive=True),
+                            _num("oscillator.mu", osc.get("mu", 2.25), positive=True), omega)
+    neurons = []
+    raw = data.get("neuron", [])
+    if not isinstance(raw, list):
+        raise HexcpgError(f"{source}: neuron must be an array of tables ([[neuron]])")
+    for i, n in enumerate(raw):
+        if not isinstance(n, dict):
+            raise HexcpgError(f"neuron #{i + 1} must be a table")
+        name = n.get("name")
+        if not isinstance(name, str) or not name:
+            raise HexcpgError(f"neuron #{i + 1}: name is missing")
+        where = f"neuron {name!r}"
+        kind = n.get("kind")
+        if kind not in _NEURON_KEYS:
+            raise HexcpgError(f"{where}: kind must be one of {', '.join(_NEURON_KEYS)}, got {kind!r}")
+        extra = set(n) - _NEURON_KEYS[kind]
+        if extra:
+            raise HexcpgError(f"{where}: unknown field {sorted(extra)[0]!r} for kind {kind}")
+        inputs = _terms(f"{where}: inputs", n.get("inputs"))
+        if kind == "phase_shift":
+            if "phase" in n:
+                if "tau" in n or "k" in n:
+                    raise HexcpgError(f"{where}: give phase or tau and k, not both")
+                phase = _num(f"{where}: phase", n["phase"])
+                try:
+                    tau, k = phase_shift_constants(phase, omega)
+                except HexcpgError as e:
+                    raise HexcpgError(f"{where}: {e}") from None
+                neurons.append(PhaseShiftNeuron(name, inputs, tau, k, phase))
+            else:
+                if "tau" not in n or "k" not in n:
+                    raise HexcpgError(f"{where}: needs phase (degrees) or both tau and k")
+                neurons.append(PhaseShiftNeuron(name, inputs, _num(f"{where}: tau", n["tau"], positive=True),
+                                                _num(f"{where}: k", n["k"])))
+        else:
+            neurons.append(ThresholdNeuron(name, inputs, _num(f"{where}: tau", n.get("tau", 0.2), positive=True),
+                                           _num(f"{where}: gain", n.get("gain", 5.0)),
+                                           _num(f"{where}: thresh", n.get("thresh", 0.0))))
+    outputs_raw = data.get("outputs")
+    if not isinstance(outputs_raw, dict):
+        raise HexcpgError(f"{source}: [outputs] table is missing")
+    outputs = {str(leg): _terms(f"outputs.{leg}", v) for leg, v in outputs_raw.items()}
+    legs_raw = data.get("legs")
+    if not isinstance(legs_raw, dict):
+        raise HexcpgError(f"{source}: [legs] table is missing")
+    legs = {}
+    for leg, v in legs_raw.items():
+        if leg not in LEGS:
+            raise HexcpgError(f"legs: unknown leg {leg!r} (legs are {', '.join(LEGS)})")
+        if not isinstance(v, str):
+            raise HexcpgError(f"legs.{leg} must name a threshold neuron")
+        legs[leg] = v
+    targets = {str(k): _num(f"targets.{k}", v) % 360.0 for k, v in data.get("targets", {}).items()}
+    return CircuitSpec(str(data.get("name", source)), oscillator, tuple(neurons), outputs, legs,
+                       targets).validate()
+
+
+def apply_overrides(spec: CircuitSpec, **options) -> CircuitSpec:
+    """Override oscillator and leg-neuron parameters of a file circuit."""
+    for key in ("gait", "phase"):
+        if options.get(key) is not None:
+            raise HexcpgError(f"{key} applies to the built-in circuits; a circuit file sets its own wiring")
+    allowed = {"alpha", "mu", "freq", "omega", "thresh", "tau1", "gain", "gait", "phase"}
+    unknown = sorted(k for k, v in options.items() if k not in allowed and v is not None)
+    if unknown:
+        raise HexcpgError(f"unknown circuit option {unknown[0]!r}")
+    o = spec.oscillator
+    if options.get("freq") is not None and options.get("omega") is not None:
+        raise HexcpgError("give freq or omega, not both")
+    omega = options.get("omega")
+    if options.get("freq") is not None:
+        omega = 2 * math.pi * _num("freq", options["freq"], positive=True)
+    if omega is not None:
+        spec = spec.retuned(_num("omega", omega, positive=True))
+    if options.get("alpha") is not None or options.get("mu") is not None:
+        spec = replace(spec, oscillator=replace(
+            spec.oscillator,
+            alpha=_num("alpha", options.get("alpha") or o.alpha, positive=True),
+            mu=_num("mu", options.get("mu") or o.mu, positive=True)))
+    new = []
+    for n in spec.neurons:
+        if isinstance(n, ThresholdNeuron):
+            n = replace(n, tau=_num("tau1", options["tau1"], positive=True) if options.get("tau1") is not None else n.tau,
+                        gain=_num("gain", options["gain"]) if options.get("gain") is not None else n.gain,
+                        thresh=_num("thresh", options["thresh"]) if options.get("thresh") is not None else n.thresh)
+        new.append(n)
+    return replace(spec, neurons=tuple(new)).validate()
+
+
+def load_circuit(path: str | Path, **options) -> Circuit:
+    """A circuit from a TOML file; options (alpha, mu, freq/omega, thresh,
+    tau1, gain) override the file's values."""
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text())
+    except FileNotFoundError:
+        raise HexcpgError(f"circuit file {str(p)!r} does not exist") from None
+    except tomllib.TOMLDecodeError as e:
+        raise HexcpgError(f"circuit file {str(p)!r} is not valid TOML: {e}") from None
+    spec = apply_overrides(spec_from_dict(data, p.stem), **options)
+    o = spec.oscillator
+    thr = [n for n in spec.neurons if isinstance(n, ThresholdNeuron)]
+    return Circuit(spec, {"circuit": str(p), "alpha": o.alpha, "mu": o.mu, "omega": o.omega,
+                          "freq": o.omega / (2 * math.pi),
+                          "thresh": thr[0].thresh if thr else None, "tau1": thr[0].tau if thr else None})
+
+
+def _fmt(v) -> str:
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    return repr(float(v))
+
+
+def _terms_toml(terms) -> str:
+    return "{ " + ", ".join(f"{_key(s)} = {_fmt(w)}" for s, w in terms) + " }"
+
+
+def _key(s: str) -> str:
+    return s if s.replace("_", "").replace("-", "").isalnum() else _fmt(s)
+
+
+def spec_to_toml(spec: CircuitSpec) -> str:
+    """The circuit as a TOML file that :func:`load_circuit` reads back."""
+    o = spec.oscillator
+    lines = [f"name = {_fmt(spec.name)}", "", "[oscillator]",
+             f"states = [{_fmt(o.states[0])}, {_fmt(o.states[1])}]",
+             f"alpha = {_fmt(o.alpha)}", f"mu = {_fmt(o.mu)}", f"omega = {_fmt(o.omega)}", ""]
+    for n in spec.neurons:
+        lines += ["[[neuron]]", f"name = {_fmt(n.name)}"]
+        if isinstance(n, PhaseShiftNeuron):
+            lines.append('kind = "phase_shift"')
+            lines += [f"phase = {_fmt(n.phase)}"] if n.phase is not None else \
+                     [f"tau = {_fmt(n.tau)}", f"k = {_fmt(n.k)}"]
+        else:
+            lines += ['kind = "threshold"', f"tau = {_fmt(n.tau)}", f"gain = {_fmt(n.gain)}",
+                      f"thresh = {_fmt(n.thresh)}"]
+        lines += [f"inputs = {_terms_toml(n.inputs)}", ""]
+    lines.append("[outputs]")
+    lines += [f"{leg} = {_terms_toml(spec.outputs[leg])}" for leg in LEGS]
+    lines += ["", "[legs]"] + [f"{leg} = {_fmt(spec.legs[leg])}" for leg in LEGS]
+    if spec.targets:
+        lines += ["", "[targets]"] + [f"{leg} = {_fmt(spec.targets[leg])}" for leg in LEGS if leg in spec.targets]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,63 @@
+"""What each CLI command does, in terms of the library (kept out of cli.py
+so the parser stays a thin table of options)."""
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from .circuit import LEGS, make_circuit
+from .io import write_csv, write_json
+
+
+def print_phase_table(rows: list[dict]) -> None:
+    print(f"{'leg':<4}{'target [deg]':>14}{'measured [deg]':>16}{'error [deg]':>13}{'amplitude':>11}")
+    for r in rows:
+        tgt = "-" if r["target_deg"] is None else f"{r['target_deg']:.1f}"
+        err = "-" if r["error_deg"] is None else f"{r['error_deg']:+.3f}"
+        print(f"{r['leg']:<4}{tgt:>14}{r['measured_deg']:>16.3f}{err:>13}{r['amplitude']:>11.4f}")
+
+
+def run_cpg(a: argparse.Namespace) -> int:
+    from .cli import circuit_kwargs
+
+    circuit = make_circuit(a.circuit, **circuit_kwargs(a))
+    out = a.out or Path("runs") / f"cpg-{circuit.options.get('gait') or circuit.name}"
+    t0 = time.perf_counter()
+    sol = circuit.integrate(a.duration, rtol=a.rtol, atol=a.atol, sample_rate=a.sample_rate)
+    wall = time.perf_counter() - t0
+    out.mkdir(parents=True, exist_ok=True)
+    header, table = sol.columns()
+    write_csv(out / "neurons.csv", header, table)
+    phases = sol.phase_table
+    summary = {
+        "circuit": circuit.name,
+        "parameters": {**circuit.options, "duration": a.duration, "rtol": a.rtol, "atol": a.atol,
+                       "sample_rate": a.sample_rate},
+        "n_states": circuit.n_states,
+        "phase_measurement": "least-squares fit of c + A cos(omega t - lag) over the last half "
+                             "of the run, trimmed to whole periods; lags relative to LF",
+        "legs": {r["leg"]: {k: v for k, v in r.items() if k != "leg"} for r in phases},
+        "solver": {"method": "rkf45 (C core, threshold switches located as events)",
+                   **sol.stats.as_dict(), "wall_time_s": wall},
+    }
+    write_json(out / "summary.json", summary)
+    figures = []
+    if not a.no_figures:
+        from .figures.cpg import write_cpg_figures
+        figures = write_cpg_figures(sol, out)
+    print(f"{circuit.name} circuit, {circuit.n_states} states, phase {circuit.spec.phase:g} deg, "
+          f"{a.duration:g} s in {wall * 1e3:.1f} ms ({sol.stats.n_accepted} steps, "
+          f"{sol.stats.n_rejected} rejected, {sol.stats.nfev} evaluations)")
+    print_phase_table(phases)
+    print(f"wrote {out}/neurons.csv, summary.json" + (f" and {len(figures)} figures" if figures else ""))
+    return 0
+
+
+def register_more(sub) -> None:
+    """Commands added by later layers (walk, model, ...)."""
+    try:
+        from .sim import cli as sim_cli
+    except ImportError:
+        return
+    sim_cli.register(sub)

@@ -1,0 +1,4 @@
+"""Figures (matplotlib, headless)."""
+import matplotlib
+
+matplotlib.use("Agg")
