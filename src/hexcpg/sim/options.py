@@ -1,0 +1,208 @@
+"""Every option of a walk, in one table: CLI flags, TOML keys, keyword
+arguments and sweep parameters all use these names."""
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+from ..circuit.params import GAITS
+from ..control.mapping import MappingConfig
+from ..errors import HexcpgError, finite_number, positive
+from ..robot.config import TERRAINS, PhysicsConfig, RobotConfig, TerrainConfig
+
+
+@dataclass(frozen=True)
+class Option:
+    name: str
+    type: type
+    default: Any
+    help: str
+    choices: tuple | None = None
+    group: str = "run"
+
+
+CIRCUIT_OPTIONS = [
+    Option("circuit", str, "reference", "reference, quadrature or FILE.toml", group="circuit"),
+    Option("gait", str, None, "wave (60 deg), ripple (90 deg) or tripod (180 deg); default tripod",
+           tuple(GAITS), group="circuit"),
+    Option("phase", float, None, "lag between neighbouring left legs [degrees, 0 <= phase < 360]", group="circuit"),
+    Option("alpha", float, None, "Hopf rate of approach to the limit cycle [1/s] (default 5)", group="circuit"),
+    Option("mu", float, None, "Hopf squared limit-cycle radius (default 2.25)", group="circuit"),
+    Option("freq", float, None, "stepping frequency [Hz] (default 1.25)", group="circuit"),
+    Option("omega", float, None, "oscillator angular frequency [rad/s] (instead of freq)", group="circuit"),
+    Option("thresh", float, None, "leg-neuron threshold; sets the swing fraction (default 1.22)", group="circuit"),
+    Option("tau1", float, None, "leg-neuron time constant [s] (default 0.2)", group="circuit"),
+]
+MAPPING_OPTIONS = [
+    Option("hip_scale", float, MappingConfig.hip_scale, "hip target = hip_scale * (y_leg - hip_offset) [rad per unit]", group="mapping"),
+    Option("hip_offset", float, MappingConfig.hip_offset, "leg-neuron level at the hip's centre", group="mapping"),
+    Option("foot_scale", float, MappingConfig.foot_scale, "foot target = foot_offset + foot_scale * y_out [m per unit]", group="mapping"),
+    Option("foot_offset", float, MappingConfig.foot_offset, "foot target offset [m] (+z lifts)", group="mapping"),
+]
+TERRAIN_OPTIONS = [
+    Option("terrain", str, "flat", "flat, ramp or steps", TERRAINS, group="terrain"),
+    Option("terrain_start", float, TerrainConfig.start, "x where the ramp or steps begin [m]", group="terrain"),
+    Option("slope", float, TerrainConfig.slope, "ramp incline [degrees, 0 <= slope < 45]", group="terrain"),
+    Option("ramp_length", float, TerrainConfig.ramp_length, "ramp length along the slope [m]", group="terrain"),
+    Option("step_height", float, TerrainConfig.step_height, "height of each step [m]", group="terrain"),
+    Option("step_depth", float, TerrainConfig.step_depth, "depth of each step [m]", group="terrain"),
+    Option("steps", int, TerrainConfig.steps, "number of steps", group="terrain"),
+    Option("ground_friction", float, TerrainConfig.friction, "friction of the ground and obstacles", group="terrain"),
+]
+PHYSICS_OPTIONS = [
+    Option("timestep", float, PhysicsConfig.timestep, "physics timestep [s] (0 < dt <= 0.02)", group="physics"),
+    Option("solref", float, PhysicsConfig.solref_timeconst, "contact stiffness time constant [s]", group="physics"),
+    Option("friction", float, RobotConfig.friction, "friction of the feet", group="physics"),
+]
+RUN_OPTIONS = [
+    Option("duration", float, 10.0, "simulated time [s]"),
+    Option("warmup", float, 5.0, "circuit time before the physics starts, so its chains have settled [s]"),
+    Option("settle", float, 2.0, "time excluded from the mean speed at the start of the walk [s]"),
+    Option("sample_rate", float, 100.0, "trajectory samples per second [Hz]"),
+    Option("rtol", float, 1e-6, "circuit solver relative tolerance"),
+    Option("atol", float, 1e-9, "circuit solver absolute tolerance"),
+    Option("mode", str, "auto", "closed (co-simulate), open (targets first, then mujoco.rollout) or auto",
+           ("auto", "open", "closed")),
+    Option("seed", int, 0, "seed of the start-phase perturbation (0: none)"),
+]
+VIDEO_OPTIONS = [
+    Option("video", bool, True, "write walk.mp4", group="video"),
+    Option("fps", float, 30.0, "video frames per second", group="video"),
+    Option("width", int, 640, "video width [pixels]", group="video"),
+    Option("height", int, 480, "video height [pixels]", group="video"),
+    Option("playback_speed", float, 1.0, "simulated seconds per video second", group="video"),
+    Option("quality", str, "fast", "fast (no shadows, reflections or anti-aliasing) or high (MuJoCo's full look)",
+           ("fast", "high"), group="video"),
+]
+ALL_OPTIONS = CIRCUIT_OPTIONS + MAPPING_OPTIONS + TERRAIN_OPTIONS + PHYSICS_OPTIONS + RUN_OPTIONS + VIDEO_OPTIONS
+OPTIONS = {o.name: o for o in ALL_OPTIONS}
+
+
+@dataclass(frozen=True, kw_only=True)
+class RunConfig:
+    """duration, warmup, settle [s]; sample_rate [Hz]; circuit solver tolerances;
+    mode (auto/open/closed); seed of a start-phase perturbation (0 = none)."""
+
+    duration: float = 10.0
+    warmup: float = 5.0
+    settle: float = 2.0
+    sample_rate: float = 100.0
+    rtol: float = 1e-6
+    atol: float = 1e-9
+    mode: str = "auto"
+    seed: int = 0
+
+
+@dataclass(frozen=True, kw_only=True)
+class VideoConfig:
+    video: bool = True
+    fps: float = 30.0
+    width: int = 640
+    height: int = 480
+    playback_speed: float = 1.0
+    quality: str = "fast"
+
+
+@dataclass(frozen=True)
+class WalkConfig:
+    """Everything a walk depends on, validated once."""
+
+    circuit: dict
+    mapping: MappingConfig
+    robot: RobotConfig
+    terrain: TerrainConfig
+    physics: PhysicsConfig
+    run: RunConfig
+    video: VideoConfig
+
+    def as_dict(self) -> dict:
+        from dataclasses import asdict
+        return {"circuit": dict(self.circuit), "mapping": asdict(self.mapping), "robot": asdict(self.robot),
+                "terrain": asdict(self.terrain), "physics": asdict(self.physics), "run": asdict(self.run),
+                "video": asdict(self.video)}
+
+
+def _coerce(opt: Option, value):
+    if value is None:
+        return None
+    if opt.type is bool:
+        if isinstance(value, bool):
+            return value
+        raise HexcpgError(f"{opt.name} must be true or false, got {value!r}")
+    if opt.type is int:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or int(value) != value:
+            raise HexcpgError(f"{opt.name} must be a whole number, got {value!r}")
+        return int(value)
+    if opt.type is float:
+        return finite_number(opt.name, value)
+    if not isinstance(value, str):
+        raise HexcpgError(f"{opt.name} must be a string, got {value!r}")
+    if opt.choices and value not in opt.choices:
+        raise HexcpgError(f"{opt.name} must be one of {', '.join(opt.choices)}, got {value!r}")
+    return value
+
+
+def load_config_file(path: str | Path) -> dict:
+    """Options from a TOML file: top-level keys, or tables whose keys are
+    option names (e.g. [circuit], [mapping]); dashes or underscores."""
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text())
+    except FileNotFoundError:
+        raise HexcpgError(f"config file {str(p)!r} does not exist") from None
+    except tomllib.TOMLDecodeError as e:
+        raise HexcpgError(f"config file {str(p)!r} is not valid TOML: {e}") from None
+    flat: dict = {}
+    for k, v in data.items():
+        if isinstance(v, dict) and k.replace("-", "_") not in OPTIONS:
+            for k2, v2 in v.items():
+                flat[k2.replace("-", "_")] = v2
+        else:
+            flat[k.replace("-", "_")] = v
+    return flat
+
+
+def resolve(**options) -> WalkConfig:
+    """Validate flat options (names as in :data:`OPTIONS`) into a WalkConfig."""
+    unknown = sorted(set(options) - set(OPTIONS))
+    if unknown:
+        raise HexcpgError(f"unknown option {unknown[0]!r}")
+    v = {name: _coerce(OPTIONS[name], val) for name, val in options.items()}
+    get = lambda name: v[name] if v.get(name) is not None else OPTIONS[name].default  # noqa: E731
+    circuit = {o.name: v.get(o.name) for o in CIRCUIT_OPTIONS if v.get(o.name) is not None}
+    circuit.setdefault("circuit", "reference")
+    if circuit["circuit"] in ("reference", "quadrature") and "gait" not in circuit and "phase" not in circuit:
+        circuit["gait"] = "tripod"
+    mapping = MappingConfig(**{o.name: get(o.name) for o in MAPPING_OPTIONS}).validated()
+    robot = RobotConfig(friction=get("friction")).validated()
+    terrain = TerrainConfig(kind=get("terrain"), start=get("terrain_start"), slope=get("slope"),
+                            ramp_length=get("ramp_length"), step_height=get("step_height"),
+                            step_depth=get("step_depth"), steps=get("steps"),
+                            friction=get("ground_friction")).validated()
+    physics = PhysicsConfig(timestep=get("timestep"), solref_timeconst=get("solref")).validated()
+    run = RunConfig(**{o.name: get(o.name) for o in RUN_OPTIONS})
+    positive("duration", run.duration, "s")
+    if run.warmup < 0 or run.settle < 0:
+        raise HexcpgError("warmup and settle must be >= 0 s")
+    if run.settle >= run.duration:
+        raise HexcpgError(f"settle ({run.settle:g} s) must be shorter than duration ({run.duration:g} s)")
+    positive("sample_rate", run.sample_rate, "Hz")
+    steps_per_sample = 1.0 / (run.sample_rate * physics.timestep)
+    if steps_per_sample < 1 - 1e-9 or abs(steps_per_sample - round(steps_per_sample)) > 1e-6:
+        raise HexcpgError(f"sample_rate must divide the physics rate {1 / physics.timestep:g} Hz "
+                          f"(e.g. {1 / physics.timestep / 5:g} Hz), got {run.sample_rate:g}")
+    positive("rtol", run.rtol)
+    positive("atol", run.atol)
+    video = VideoConfig(**{o.name: get(o.name) for o in VIDEO_OPTIONS})
+    positive("fps", video.fps)
+    positive("playback_speed", video.playback_speed)
+    for dim in ("width", "height"):
+        val = getattr(video, dim)
+        if not 16 <= val <= 1920 or val % 2:
+            raise HexcpgError(f"{dim} must be an even number of pixels in [16, 1920], got {val}")
+    # circuit options are validated by building the circuit once
+    from ..circuit import make_circuit
+    make_circuit(**circuit)
+    return WalkConfig(circuit, mapping, robot, terrain, physics, run, video)

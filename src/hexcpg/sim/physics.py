@@ -1,0 +1,58 @@
+"""MuJoCo plumbing shared by the run modes: sensor layout, initial state, mj_step pointer."""
+from __future__ import annotations
+
+import ctypes as C
+import glob
+import os
+
+import mujoco
+import numpy as np
+
+from ..circuit.spec import LEGS
+
+_mj_lib = None
+
+
+def mj_step_pointer() -> int:
+    """Address of mj_step in the MuJoCo library the Python bindings use."""
+    global _mj_lib
+    if _mj_lib is None:
+        here = os.path.dirname(mujoco.__file__)
+        libs = sorted(glob.glob(os.path.join(here, "libmujoco.so*")) + glob.glob(os.path.join(here, "libmujoco*.dylib"))
+                      + glob.glob(os.path.join(here, "mujoco.dll")))
+        if not libs:
+            raise RuntimeError("cannot find MuJoCo's shared library next to the Python bindings")
+        _mj_lib = C.CDLL(libs[0])
+    return C.cast(_mj_lib.mj_step, C.c_void_p).value
+
+
+def sensor_slices(model: mujoco.MjModel) -> dict[str, np.ndarray]:
+    def cols(names):
+        idx = []
+        for nm in names:
+            sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, nm)
+            adr, dim = model.sensor_adr[sid], model.sensor_dim[sid]
+            idx.extend(range(adr, adr + dim))
+        return np.array(idx)
+
+    return {"touch": cols([f"touch_{l}" for l in LEGS]), "tippos": cols([f"tippos_{l}" for l in LEGS]),
+            "torso_touch": cols(["torso_touch"]),
+            "frc": cols([f"frc_{k}_{l}" for k in ("hip", "foot") for l in LEGS]),
+            "vel": cols([f"vel_{k}_{l}" for k in ("hip", "foot") for l in LEGS])}
+
+
+def joint_qpos_index(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:
+    hip = [model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"hip_{l}")] for l in LEGS]
+    foot = [model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"foot_{l}")] for l in LEGS]
+    return np.array(hip), np.array(foot)
+
+
+def initial_data(model: mujoco.MjModel, ctrl0: np.ndarray) -> mujoco.MjData:
+    """Data at t = 0 with the joints at the first targets (no jump at the start)."""
+    d = mujoco.MjData(model)
+    hip, foot = joint_qpos_index(model)
+    d.qpos[hip] = ctrl0[:6]
+    d.qpos[foot] = ctrl0[6:]
+    d.ctrl[:] = ctrl0
+    mujoco.mj_forward(model, d)
+    return d

@@ -1,0 +1,54 @@
+"""From raw physics samples to a Trajectory (shared by both run modes)."""
+from __future__ import annotations
+
+import numpy as np
+
+from .trajectory import Trajectory
+
+#: A foot counts as touching above this normal force [N].
+CONTACT_FORCE = 0.05
+#: Contact flags ignore on/off runs shorter than this [s]: in stance the
+#: touch force drops out for single physics steps (DESIGN.md section 6).
+CONTACT_DEBOUNCE = 0.02
+
+
+def quat_to_euler(q: np.ndarray) -> np.ndarray:
+    """(T,4) quaternions (w,x,y,z) -> (T,3) roll, pitch, yaw [rad] (ZYX), yaw unwrapped."""
+    w, x, y, z = q.T
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1, 1))
+    yaw = np.unwrap(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+    return np.column_stack([roll, pitch, yaw])
+
+
+def debounce(flags: np.ndarray, min_samples: int) -> np.ndarray:
+    """Remove on/off runs shorter than min_samples (along axis 0), keeping the first state."""
+    out = np.array(flags, dtype=float, copy=True)
+    if min_samples <= 1 or len(out) == 0:
+        return out
+    cols = out.reshape(len(out), -1)
+    for c in range(cols.shape[1]):
+        x = cols[:, c]
+        change = np.flatnonzero(np.diff(x)) + 1
+        starts = np.concatenate([[0], change])
+        ends = np.concatenate([change, [len(x)]])
+        for s, e in zip(starts[1:], ends[1:]):  # never the first run: nothing before it
+            if e - s < min_samples and e < len(x):
+                x[s:e] = x[s - 1]
+    return cols.reshape(out.shape)
+
+
+def make_trajectory(t, qpos, qvel, sensordata, work, ctrl, sensor_slices: dict, sample_rate: float) -> Trajectory:
+    """Raw arrays sampled at ``t`` -> Trajectory.  ``sensor_slices`` maps a
+    sensor group name to its columns in sensordata."""
+    s = sensor_slices
+    touch = sensordata[:, s["touch"]]
+    contact_raw = (touch > CONTACT_FORCE).astype(float)
+    contact = debounce(contact_raw, max(1, int(round(CONTACT_DEBOUNCE * sample_rate))))
+    body_touch = (sensordata[:, s["torso_touch"]][:, 0] > CONTACT_FORCE).astype(float)
+    tips = sensordata[:, s["tippos"]].reshape(len(t), 6, 3)
+    return Trajectory(t=np.asarray(t), pos=qpos[:, 0:3].copy(), euler=quat_to_euler(qpos[:, 3:7]),
+                      vel=qvel[:, 0:3].copy(), hip=qpos[:, 7:19:2].copy(), foot=qpos[:, 8:19:2].copy(),
+                      contact=contact, foot_pos=tips, grf=touch.copy(), body_contact=body_touch,
+                      work=np.asarray(work, dtype=float), hip_target=ctrl[:, :6].copy(),
+                      foot_target=ctrl[:, 6:].copy(), qpos=qpos.copy())
