@@ -19,9 +19,9 @@ def add_circuit_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--alpha", type=float, help="Hopf rate of approach to the limit cycle [1/s] (default 5)")
     g.add_argument("--mu", type=float, help="Hopf squared limit-cycle radius [state units^2] (default 2.25)")
     fq = g.add_mutually_exclusive_group()
-    fq.add_argument("--freq", type=float, help="stepping frequency [Hz] (default 1.25)")
+    fq.add_argument("--freq", type=float, help="stepping frequency [Hz] (default: the gait's preset)")
     fq.add_argument("--omega", type=float, help="oscillator angular frequency [rad/s] (= 2 pi freq)")
-    g.add_argument("--thresh", type=float, help="leg-neuron threshold [state units]; sets the swing fraction (default 1.22)")
+    g.add_argument("--thresh", type=float, help="leg-neuron threshold [state units]; sets the swing fraction (default: the gait's preset)")
     g.add_argument("--tau1", type=float, help="leg-neuron time constant [s] (default 0.2)")
 
 

@@ -90,5 +90,5 @@ def quadrature_circuit(**options) -> Circuit:
 
 def _as_dict(opts: CpgOptions) -> dict:
     return {"gait": opts.gait, "phase": opts.lag, "alpha": opts.alpha, "mu": opts.mu,
-            "freq": opts.freq, "omega": opts.omega, "thresh": opts.threshold,
+            "freq": opts.frequency, "omega": opts.omega, "thresh": opts.threshold,
             "tau1": opts.tau1, "gain": opts.gain}

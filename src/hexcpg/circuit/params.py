@@ -10,20 +10,33 @@ from ..errors import HexcpgError, finite_number, positive
 @dataclass(frozen=True)
 class GaitPreset:
     """phase: lag between neighbouring left legs [degrees]; thresh: the leg
-    neurons' threshold [state units], which sets the swing fraction."""
+    neurons' threshold [state units] (sets the swing fraction); freq:
+    stepping frequency [Hz]; mapping: the robot's joint mapping for this gait
+    (hip_scale, hip_offset, foot_scale, foot_offset; see hexcpg.control)."""
 
     phase: float
     thresh: float
+    freq: float
+    mapping: dict
     description: str
 
 
-#: The seed's three gaits.  One threshold for all: with mu = 2.25 (radius
-#: 1.5) a threshold of 1.22 turns the drive on for acos(1.22/1.5)/pi = 20 %
-#: of the cycle, the swing window the robot's defaults were tuned with.
+#: The seed's three gaits, each with the frequency, threshold and mapping
+#: that walked the reference robot fastest while straight, classified as
+#: that gait and with at least three feet down (a constrained random search,
+#: see the README).  The seed's study set, one mapping for all gaits, is
+#: COMMON_MAPPING with thresh 1.22 and freq 1.25.
+COMMON_MAPPING = {"hip_scale": 0.277, "hip_offset": 1.21, "foot_scale": 0.028, "foot_offset": -0.040}
+#: Used when a phase is given without a gait (e.g. a phase scan).
+COMMON_FREQ, COMMON_THRESH = 1.25, 1.22
 GAITS: dict[str, GaitPreset] = {
-    "wave": GaitPreset(60.0, 1.22, "metachronal wave: left legs 60 degrees apart"),
-    "ripple": GaitPreset(90.0, 1.22, "ripple: left legs 90 degrees apart"),
-    "tripod": GaitPreset(180.0, 1.22, "alternating tripod {LF, LR, RM} / {LM, RR, RF}"),
+    "wave": GaitPreset(60.0, 0.373, 2.21, {"hip_scale": 0.340, "hip_offset": 2.053, "foot_scale": 0.0336,
+                                         "foot_offset": -0.0587}, "metachronal wave: left legs 60 degrees apart"),
+    "ripple": GaitPreset(90.0, 0.455, 1.986, {"hip_scale": 0.382, "hip_offset": 1.978, "foot_scale": 0.019,
+                                              "foot_offset": -0.039}, "ripple: left legs 90 degrees apart"),
+    "tripod": GaitPreset(180.0, 0.663, 1.858, {"hip_scale": 0.376, "hip_offset": 1.777, "foot_scale": 0.043,
+                                               "foot_offset": -0.046},
+                         "alternating tripod {LF, LR, RM} / {LM, RR, RF}"),
 }
 
 
@@ -31,26 +44,36 @@ GAITS: dict[str, GaitPreset] = {
 class CpgOptions:
     """Options of the built-in circuits.
 
+    With neither gait nor phase the gait is tripod; with a phase and no gait
+    the common settings (COMMON_FREQ, COMMON_THRESH) apply.
     gait: preset name (wave, ripple, tripod); phase: lag between neighbouring
     left legs [degrees, 0 <= phase < 360], overrides the gait's; alpha: rate
     of approach to the limit cycle [1/s]; mu: squared limit-cycle radius
-    [state units^2]; freq: stepping frequency [Hz] (omega = 2 pi freq);
-    thresh: leg-neuron threshold [state units] (default: the gait's);
+    [state units^2]; freq: stepping frequency [Hz] (omega = 2 pi freq;
+    default: the gait's); thresh: leg-neuron threshold [state units]
+    (default: the gait's);
     tau1: leg-neuron time constant [s]; gain: leg-neuron drive level [-].
     """
 
-    gait: str | None = "tripod"
+    gait: str | None = None
     phase: float | None = None
     alpha: float = 5.0
     mu: float = 2.25
-    freq: float = 1.25
+    freq: float | None = None
     thresh: float | None = None
     tau1: float = 0.2
     gain: float = 5.0
 
     @property
+    def frequency(self) -> float:
+        """Stepping frequency used [Hz]: freq, else the gait's, else tripod's."""
+        if self.freq is not None:
+            return self.freq
+        return self.preset.freq if self.preset else COMMON_FREQ
+
+    @property
     def omega(self) -> float:
-        return 2.0 * math.pi * self.freq
+        return 2.0 * math.pi * self.frequency
 
     @property
     def preset(self) -> GaitPreset | None:
@@ -67,7 +90,7 @@ class CpgOptions:
     def threshold(self) -> float:
         if self.thresh is not None:
             return self.thresh
-        return self.preset.thresh if self.preset else GAITS["tripod"].thresh
+        return self.preset.thresh if self.preset else COMMON_THRESH
 
     @classmethod
     def from_kwargs(cls, **kw) -> "CpgOptions":
@@ -82,7 +105,9 @@ class CpgOptions:
         unknown = sorted(set(kw) - known)
         if unknown:
             raise HexcpgError(f"unknown circuit option {unknown[0]!r} (known: {', '.join(sorted(known | {'omega'}))})")
-        kw = {k: v for k, v in kw.items() if v is not None or k in ("phase", "thresh", "gait")}
+        kw = {k: v for k, v in kw.items() if v is not None or k in ("phase", "thresh", "gait", "freq")}
+        if kw.get("gait") is None and kw.get("phase") is None:
+            kw["gait"] = "tripod"  # the default gait
         opts = cls(**kw)
         return opts.validated()
 
@@ -95,7 +120,8 @@ class CpgOptions:
                 raise HexcpgError(f"phase must be in [0, 360) degrees, got {p:g}")
         positive("alpha", self.alpha)
         positive("mu", self.mu)
-        positive("freq", self.freq, "Hz")
+        if self.freq is not None:
+            positive("freq", self.freq, "Hz")
         positive("tau1", self.tau1, "s")
         finite_number("gain", self.gain)
         if self.thresh is not None:

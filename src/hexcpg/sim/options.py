@@ -30,16 +30,18 @@ CIRCUIT_OPTIONS = [
     Option("phase", float, None, "lag between neighbouring left legs [degrees, 0 <= phase < 360]", group="circuit"),
     Option("alpha", float, None, "Hopf rate of approach to the limit cycle [1/s] (default 5)", group="circuit"),
     Option("mu", float, None, "Hopf squared limit-cycle radius (default 2.25)", group="circuit"),
-    Option("freq", float, None, "stepping frequency [Hz] (default 1.25)", group="circuit"),
+    Option("freq", float, None, "stepping frequency [Hz] (default: the gait's preset)", group="circuit"),
     Option("omega", float, None, "oscillator angular frequency [rad/s] (instead of freq)", group="circuit"),
-    Option("thresh", float, None, "leg-neuron threshold; sets the swing fraction (default 1.22)", group="circuit"),
+    Option("thresh", float, None, "leg-neuron threshold; sets the swing fraction (default: the gait's preset)",
+           group="circuit"),
     Option("tau1", float, None, "leg-neuron time constant [s] (default 0.2)", group="circuit"),
 ]
 MAPPING_OPTIONS = [
-    Option("hip_scale", float, MappingConfig.hip_scale, "hip target = hip_scale * (y_leg - hip_offset) [rad per unit]", group="mapping"),
-    Option("hip_offset", float, MappingConfig.hip_offset, "leg-neuron level at the hip's centre", group="mapping"),
-    Option("foot_scale", float, MappingConfig.foot_scale, "foot target = foot_offset + foot_scale * y_out [m per unit]", group="mapping"),
-    Option("foot_offset", float, MappingConfig.foot_offset, "foot target offset [m] (+z lifts)", group="mapping"),
+    Option("hip_scale", float, None, "hip target = hip_scale * (y_leg - hip_offset) [rad per unit] "
+           "(default: the gait's preset)", group="mapping"),
+    Option("hip_offset", float, None, "leg-neuron level at the hip's centre", group="mapping"),
+    Option("foot_scale", float, None, "foot target = foot_offset + foot_scale * y_out [m per unit]", group="mapping"),
+    Option("foot_offset", float, None, "foot target offset [m] (+z lifts)", group="mapping"),
 ]
 TERRAIN_OPTIONS = [
     Option("terrain", str, "flat", "flat, ramp or steps", TERRAINS, group="terrain"),
@@ -55,12 +57,15 @@ PHYSICS_OPTIONS = [
     Option("timestep", float, PhysicsConfig.timestep, "physics timestep [s] (0 < dt <= 0.02)", group="physics"),
     Option("solref", float, PhysicsConfig.solref_timeconst, "contact stiffness time constant [s]", group="physics"),
     Option("friction", float, RobotConfig.friction, "friction of the feet", group="physics"),
+    Option("integrator", str, PhysicsConfig.integrator, "MuJoCo integrator", ("implicitfast", "implicit", "euler", "rk4"),
+           group="physics"),
 ]
 RUN_OPTIONS = [
     Option("duration", float, 10.0, "simulated time [s]"),
     Option("warmup", float, 5.0, "circuit time before the physics starts, so its chains have settled [s]"),
-    Option("settle", float, 2.0, "time excluded from the mean speed at the start of the walk [s]"),
-    Option("sample_rate", float, 100.0, "trajectory samples per second [Hz]"),
+    Option("settle", float, None, "time excluded from the mean speed and the gait analysis at the start "
+           "[s] (default 2, or a quarter of a shorter run)"),
+    Option("sample_rate", float, None, "trajectory samples per second [Hz] (default 100, or the physics rate if lower)"),
     Option("rtol", float, 1e-6, "circuit solver relative tolerance"),
     Option("atol", float, 1e-9, "circuit solver absolute tolerance"),
     Option("mode", str, "auto", "closed (co-simulate), open (targets first, then mujoco.rollout) or auto",
@@ -156,7 +161,7 @@ def load_config_file(path: str | Path) -> dict:
         raise HexcpgError(f"config file {str(p)!r} is not valid TOML: {e}") from None
     flat: dict = {}
     for k, v in data.items():
-        if isinstance(v, dict) and k.replace("-", "_") not in OPTIONS:
+        if isinstance(v, dict) and (k.replace("-", "_") not in OPTIONS or OPTIONS[k.replace("-", "_")].type is not dict):
             for k2, v2 in v.items():
                 flat[k2.replace("-", "_")] = v2
         else:
@@ -175,14 +180,24 @@ def resolve(**options) -> WalkConfig:
     circuit.setdefault("circuit", "reference")
     if circuit["circuit"] in ("reference", "quadrature") and "gait" not in circuit and "phase" not in circuit:
         circuit["gait"] = "tripod"
-    mapping = MappingConfig(**{o.name: get(o.name) for o in MAPPING_OPTIONS}).validated()
+    # a gait preset carries its own mapping; explicit options win
+    preset = GAITS.get(circuit.get("gait")) if circuit["circuit"] in ("reference", "quadrature") else None
+    base = dict(preset.mapping) if preset else {}
+    mapping = MappingConfig(**{**base, **{o.name: v[o.name] for o in MAPPING_OPTIONS if v.get(o.name) is not None}}
+                            ).validated()
     robot = RobotConfig(friction=get("friction")).validated()
     terrain = TerrainConfig(kind=get("terrain"), start=get("terrain_start"), slope=get("slope"),
                             ramp_length=get("ramp_length"), step_height=get("step_height"),
                             step_depth=get("step_depth"), steps=get("steps"),
                             friction=get("ground_friction")).validated()
-    physics = PhysicsConfig(timestep=get("timestep"), solref_timeconst=get("solref")).validated()
-    run = RunConfig(**{o.name: get(o.name) for o in RUN_OPTIONS})
+    physics = PhysicsConfig(timestep=get("timestep"), solref_timeconst=get("solref"),
+                            integrator=get("integrator")).validated()
+    run_kw = {o.name: get(o.name) for o in RUN_OPTIONS}
+    if run_kw["settle"] is None:
+        run_kw["settle"] = min(2.0, 0.25 * run_kw["duration"])
+    if run_kw["sample_rate"] is None:
+        run_kw["sample_rate"] = 1.0 / (max(1, round(0.01 / physics.timestep)) * physics.timestep)
+    run = RunConfig(**run_kw)
     positive("duration", run.duration, "s")
     if run.warmup < 0 or run.settle < 0:
         raise HexcpgError("warmup and settle must be >= 0 s")

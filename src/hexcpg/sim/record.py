@@ -5,8 +5,11 @@ import numpy as np
 
 from .trajectory import Trajectory
 
-#: A foot counts as touching above this normal force [N].
+#: A foot counts as on the ground when it carries more than this normal force
+#: [N] or its tip is within CONTACT_CLEARANCE of the ground [m]: in wave and
+#: ripple a stance foot often stands on the ground unloaded.
 CONTACT_FORCE = 0.05
+CONTACT_CLEARANCE = 0.003
 #: Contact flags ignore on/off runs shorter than this [s]: in stance the
 #: touch force drops out for single physics steps (DESIGN.md section 6).
 CONTACT_DEBOUNCE = 0.02
@@ -38,15 +41,18 @@ def debounce(flags: np.ndarray, min_samples: int) -> np.ndarray:
     return cols.reshape(out.shape)
 
 
-def make_trajectory(t, qpos, qvel, sensordata, work, ctrl, sensor_slices: dict, sample_rate: float) -> Trajectory:
+def make_trajectory(t, qpos, qvel, sensordata, work, ctrl, sensor_slices: dict, sample_rate: float,
+                    ground_height=None, tip_radius: float = 0.0) -> Trajectory:
     """Raw arrays sampled at ``t`` -> Trajectory.  ``sensor_slices`` maps a
     sensor group name to its columns in sensordata."""
     s = sensor_slices
     touch = sensordata[:, s["touch"]]
-    contact_raw = (touch > CONTACT_FORCE).astype(float)
+    tips = sensordata[:, s["tippos"]].reshape(len(t), 6, 3)
+    ground = ground_height(tips[:, :, 0]) if ground_height is not None else 0.0
+    clearance = tips[:, :, 2] - tip_radius - ground
+    contact_raw = ((touch > CONTACT_FORCE) | (clearance < CONTACT_CLEARANCE)).astype(float)
     contact = debounce(contact_raw, max(1, int(round(CONTACT_DEBOUNCE * sample_rate))))
     body_touch = (sensordata[:, s["torso_touch"]][:, 0] > CONTACT_FORCE).astype(float)
-    tips = sensordata[:, s["tippos"]].reshape(len(t), 6, 3)
     return Trajectory(t=np.asarray(t), pos=qpos[:, 0:3].copy(), euler=quat_to_euler(qpos[:, 3:7]),
                       vel=qvel[:, 0:3].copy(), hip=qpos[:, 7:19:2].copy(), foot=qpos[:, 8:19:2].copy(),
                       contact=contact, foot_pos=tips, grf=touch.copy(), body_contact=body_touch,

@@ -48,7 +48,7 @@ def _check_physics(model, time_col, qpos, t_expected):
 
 def run_open_loop(model: mujoco.MjModel, circuit: Circuit, controller: Controller, y_start: np.ndarray,
                   duration: float, sample_rate: float, rtol: float, atol: float,
-                  progress: bool = False) -> Trajectory:
+                  progress: bool = False, ground=None) -> Trajectory:
     dt = model.opt.timestep
     n_steps = int(round(duration / dt))
     every = int(round(1.0 / (sample_rate * dt)))
@@ -91,7 +91,7 @@ def run_open_loop(model: mujoco.MjModel, circuit: Circuit, controller: Controlle
     sens_s = np.vstack([sd0, sd[idx]])
     work_s = np.concatenate([[0.0], work[idx]])
     ctrl_s = np.vstack([ctrl[0], ctrl[idx]])
-    return make_trajectory(t, qpos_s, qvel_s, sens_s, work_s, ctrl_s, sl, sample_rate)
+    return make_trajectory(t, qpos_s, qvel_s, sens_s, work_s, ctrl_s, sl, sample_rate, *(ground or (None, 0.0)))
 
 
 class _Stepper:
@@ -115,7 +115,7 @@ class _Stepper:
 
 def run_closed_loop(model: mujoco.MjModel, circuit: Circuit, controller: Controller, y_start: np.ndarray,
                     duration: float, sample_rate: float, rtol: float, atol: float,
-                    progress: bool = False) -> Trajectory:
+                    progress: bool = False, ground=None) -> Trajectory:
     dt = model.opt.timestep
     n_steps = int(round(duration / dt))
     every = int(round(1.0 / (sample_rate * dt)))
@@ -158,7 +158,7 @@ def run_closed_loop(model: mujoco.MjModel, circuit: Circuit, controller: Control
     bar.close()
     # controls are recorded as applied during the step that ends at each sample
     t = np.arange(n_samples) * every * dt
-    traj = make_trajectory(t, qpos, qvel, sens, work_s, ctrl, sl, sample_rate)
+    traj = make_trajectory(t, qpos, qvel, sens, work_s, ctrl, sl, sample_rate, *(ground or (None, 0.0)))
     s, _ = stepper.stats()
     traj.meta["circuit_solver"] = {"rhs_evaluations": int(s[0]), "steps_accepted": int(s[1]),
                                    "steps_rejected": int(s[2]), "threshold_switches": int(s[3])}

@@ -50,13 +50,13 @@ def motion_summary(traj: Trajectory, settle: float, body_length: float) -> dict:
     }
 
 
-def summarize(traj: Trajectory, cfg, circuit: Circuit) -> dict:
+def summarize(traj: Trajectory, cfg, circuit: Circuit, mass: float | None = None) -> dict:
     fell, when, why = fall_state(traj)
     s = {"parameters": {**cfg.as_dict(), "circuit_resolved": circuit.options, "circuit_name": circuit.name},
          **motion_summary(traj, cfg.run.settle, cfg.robot.body_length),
          "fell": fell, "fall_time_s": when, "fall_reason": why,
          "fall_criterion": f"body touches the ground or |roll| or |pitch| > {FALL_TILT_DEG:g} degrees",
-         "target_phases_deg": circuit.targets}
+         "target_phases_deg": circuit.targets, "robot_mass_kg": mass}
     if "circuit_solver" in traj.meta:
         s["circuit_solver"] = traj.meta["circuit_solver"]
     return s

@@ -63,9 +63,10 @@ def simulate(cfg: WalkConfig, progress: bool = False) -> WalkResult:
     runner = run_open_loop if mode == "open" else run_closed_loop
     t0 = time.perf_counter()
     traj = runner(model, circuit, controller, y_start, cfg.run.duration, cfg.run.sample_rate,
-                  cfg.run.rtol, cfg.run.atol, progress=progress)
+                  cfg.run.rtol, cfg.run.atol, progress=progress,
+                  ground=(cfg.terrain.height_at, cfg.robot.tibia_radius))
     wall = time.perf_counter() - t0
-    summary = summarize(traj, cfg, circuit)
+    summary = summarize(traj, cfg, circuit, mass=float(model.body_mass.sum()))
     summary["run"] = {"mode": mode, "wall_time_s": round(wall, 4),
                       "real_time_factor": round(cfg.run.duration / wall, 2) if wall > 0 else None}
     return WalkResult(traj, summary, cfg, model, circuit)

@@ -1,0 +1,206 @@
+"""Gait metrics: pure functions of a recorded trajectory (no file I/O here).
+
+Steady part: samples from the walk's settle time on (the circuit is warmed
+up before the physics starts, so after the settle time the robot is in its
+steady gait).  Events: a touchdown is a debounced contact flag going 0 -> 1,
+a liftoff 1 -> 0.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..circuit.spec import LEGS
+from ..errors import HexcpgError
+from .phases import wrap180
+
+#: Reference phase tables: lag of each leg behind LF [degrees], legs in LEGS
+#: order.  Waves run front to back as in the reference circuit; each is also
+#: matched mirrored (back to front, as insects do), see ``class_tables``.
+GAIT_TABLES: dict[str, tuple[float, ...]] = {
+    "wave": (0, 60, 120, 180, 240, 300),      # ipsilateral 60, contralateral 180
+    "ripple": (0, 90, 180, 180, 270, 0),      # ipsilateral 90, contralateral 180
+    "tetrapod": (0, 120, 240, 240, 0, 120),   # diagonal pairs {LF,RM} {LM,RR} {LR,RF}
+    "tripod": (0, 180, 0, 180, 0, 180),       # {LF, LR, RM} against {LM, RR, RF}
+}
+#: A pattern further than this (RMS over the five legs) from every table,
+#: or whose phases spread more than this, is "irregular" [degrees].
+IRREGULAR_DEG = 25.0
+G = 9.81
+
+
+def class_tables() -> dict[str, list[np.ndarray]]:
+    out = {}
+    for name, tb in GAIT_TABLES.items():
+        a = np.array(tb, dtype=float)
+        out[name] = [a, (-a) % 360.0]  # mirrored: the wave runs the other way
+    return out
+
+
+def events(contact: np.ndarray, t: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """Per leg: touchdown and liftoff times [s] (linear between samples)."""
+    tds, los = [], []
+    for i in range(contact.shape[1]):
+        c = contact[:, i] > 0.5
+        d = np.diff(c.astype(int))
+        tds.append(0.5 * (t[1:][d == 1] + t[:-1][d == 1]))
+        los.append(0.5 * (t[1:][d == -1] + t[:-1][d == -1]))
+    return tds, los
+
+
+def circular_mean_std(deg: np.ndarray) -> tuple[float, float]:
+    z = np.exp(1j * np.radians(deg))
+    m = z.mean()
+    R = min(abs(m), 1.0)
+    spread = math.degrees(math.sqrt(-2 * math.log(R))) if R > 1e-12 else 180.0
+    return float(np.degrees(np.angle(m)) % 360.0), float(spread)
+
+
+def leg_phases(touchdowns: list[np.ndarray], period: float) -> list[tuple[float, float, int]]:
+    """Per leg: circular mean and spread of its touchdown phase behind LF's
+    previous touchdown, and the number of strides it was measured over.
+    A missing touchdown only removes one sample."""
+    ref = touchdowns[0]
+    out = []
+    for td in touchdowns:
+        ph = []
+        for x in td:
+            k = np.searchsorted(ref, x, side="right") - 1
+            if k < 0:
+                continue
+            # normalise by the LF stride it falls in, unless that stride is
+            # off (a missed LF touchdown): then by the median period
+            local = ref[k + 1] - ref[k] if k + 1 < len(ref) else period
+            p = local if abs(local - period) < 0.3 * period else period
+            ph.append(((x - ref[k]) / p * 360.0) % 360.0)
+        if not ph:
+            out.append((float("nan"), float("nan"), 0))
+            continue
+        mean, spread = circular_mean_std(np.array(ph))
+        out.append((mean, spread, len(ph)))
+    return out
+
+
+def duty_factor(contact: np.ndarray, t: np.ndarray, touchdowns: np.ndarray) -> float:
+    """Fraction of time on the ground over whole strides (first to last touchdown)."""
+    if len(touchdowns) < 2:
+        return float("nan")
+    m = (t >= touchdowns[0]) & (t < touchdowns[-1])
+    return float(np.mean(contact[m] > 0.5))
+
+
+def classify(phases: np.ndarray, spreads: np.ndarray | None = None) -> tuple[str, float, dict]:
+    """Nearest gait table: (class, RMS distance over the five non-LF legs
+    [deg], distance to every table).  'irregular' when nothing is near or
+    the phases do not settle."""
+    dist = {}
+    for name, variants in class_tables().items():
+        dist[name] = min(float(np.sqrt(np.mean(wrap180(phases[1:] - v[1:]) ** 2))) for v in variants)
+    best = min(dist, key=dist.get)
+    unsettled = spreads is not None and np.nanmax(spreads[1:]) > IRREGULAR_DEG
+    if dist[best] > IRREGULAR_DEG or unsettled or not np.all(np.isfinite(phases)):
+        return "irregular", dist[best], dist
+    return best, dist[best], dist
+
+
+def body_frame_x(traj, leg: int) -> np.ndarray:
+    """The foot's forward position relative to the body [m], in the body's heading frame."""
+    dx = traj.foot_pos[:, leg, 0] - traj.pos[:, 0]
+    dy = traj.foot_pos[:, leg, 1] - traj.pos[:, 1]
+    yaw = traj.euler[:, 2]
+    return np.cos(yaw) * dx + np.sin(yaw) * dy
+
+
+@dataclass
+class GaitAnalysis:
+    per_leg: dict
+    body: dict
+    gait_class: str
+    class_distance: float
+    class_distances: dict
+    window: tuple[float, float]
+
+    def as_dict(self) -> dict:
+        return {"steady_window_s": list(self.window),
+                "steady_window_rule": "from the walk's settle time to the end of the run",
+                "legs": self.per_leg, **self.body, "class": self.gait_class,
+                "class_distance_deg": round(self.class_distance, 3),
+                "class_distances_deg": {k: round(v, 3) for k, v in self.class_distances.items()},
+                "class_tables_deg": {k: list(v) for k, v in GAIT_TABLES.items()}}
+
+
+def analyze(traj, *, settle: float, mass: float, body_length: float,
+            target_phases: dict | None = None) -> GaitAnalysis:
+    """All gait metrics over the steady part (t >= settle)."""
+    t = traj.t
+    m = t >= settle - 1e-9
+    if m.sum() < 3:
+        raise HexcpgError(f"the run is too short to analyse: nothing after its settle time ({settle:g} s)")
+    tt, contact = t[m], traj.contact[m]
+    tds, los = events(contact, tt)
+    for leg, td in zip(LEGS, tds):
+        if len(td) == 0:
+            raise HexcpgError(f"leg {leg} never touches down after t = {settle:g} s: no gait to analyse")
+        if len(td) < 3:
+            raise HexcpgError(f"the run is too short for two strides of leg {leg} after t = {settle:g} s "
+                              f"({len(td)} touchdowns); raise duration")
+    period = float(np.median(np.diff(tds[0])))  # LF's stride period
+    phases = leg_phases(tds, period)
+    ph = np.array([p[0] for p in phases])
+    spread = np.array([p[1] for p in phases])
+    speed_span = tt[-1] - tt[0]
+    speed = float((traj.pos[m][-1, 0] - traj.pos[m][0, 0]) / speed_span)
+    per_leg, vkin = {}, []
+    for i, leg in enumerate(LEGS):
+        td = tds[i]
+        f = 1.0 / float(np.median(np.diff(td)))
+        duty = duty_factor(contact[:, i], tt, td)
+        bx = body_frame_x(traj, i)[m]
+        strokes = []
+        for a in td:
+            later = los[i][los[i] > a]
+            if len(later) == 0:
+                continue
+            ia, ib = np.searchsorted(tt, a), min(np.searchsorted(tt, later[0]), len(tt) - 1)
+            strokes.append(bx[ia] - bx[ib])
+        stroke = float(np.median(strokes)) if strokes else float("nan")
+        if duty > 0 and np.isfinite(stroke):
+            vkin.append(stroke * f / duty)
+        tgt = None if not target_phases else target_phases.get(leg)
+        per_leg[leg] = {
+            "stride_frequency_hz": round(f, 4), "duty_factor": round(duty, 4),
+            "phase_deg": round(float(ph[i]), 3), "phase_spread_deg": round(float(spread[i]), 3),
+            "target_phase_deg": tgt,
+            "phase_error_deg": None if tgt is None else round(float(wrap180(ph[i] - tgt)), 3),
+            "stride_length_m": round(speed / f, 5), "stance_stroke_m": round(stroke, 5),
+            "strides": int(len(td) - 1)}
+    v_kin = float(np.mean(vkin)) if vkin else float("nan")
+    work = float(traj.work[m][-1] - traj.work[m][0])
+    dist = float(traj.pos[m][-1, 0] - traj.pos[m][0, 0])
+    cot = work / (mass * G * dist) if dist > 1e-6 else float("inf")
+    cls, d, dists = classify(ph, spread)
+    body = {"mean_forward_speed_m_s": round(speed, 5),
+            "mean_forward_speed_body_lengths_s": round(speed / body_length, 4),
+            "kinematic_speed_m_s": round(v_kin, 5),
+            "slip_ratio": round(speed / v_kin, 4) if v_kin > 0 else None,
+            "slip_ratio_definition": "measured speed / no-slip speed (stance stroke x stride frequency / duty factor)",
+            "cost_of_transport": round(cot, 4) if math.isfinite(cot) else None,
+            "cost_of_transport_definition": "sum |actuator force x velocity| dt / (mass g distance)",
+            "mechanical_work_J": round(work, 4), "distance_m": round(dist, 5),
+            "lateral_drift_m": round(float(traj.pos[m][-1, 1] - traj.pos[m][0, 1]), 5),
+            "heading_change_deg": round(math.degrees(traj.euler[m][-1, 2] - traj.euler[m][0, 2]), 3),
+            "stride_period_s": round(period, 5), "duty_factor_mean": round(float(np.mean(
+                [per_leg[l]["duty_factor"] for l in LEGS])), 4)}
+    return GaitAnalysis(per_leg, body, cls, d, dists, (float(tt[0]), float(tt[-1])))
+
+
+def commanded_duty(foot_offset: float, foot_scale: float, foot_range: float, amplitude: float) -> float:
+    """Fraction of a cycle the foot is commanded fully down (its target at the
+    bottom clamp) for a sinusoidal output of this amplitude: the target duty."""
+    if foot_scale <= 0 or amplitude <= 0:
+        return float("nan")
+    c = (-foot_range - foot_offset) / (foot_scale * amplitude)  # down while cos(theta) <= c
+    c = max(-1.0, min(1.0, c))
+    return 1.0 - math.acos(c) / math.pi

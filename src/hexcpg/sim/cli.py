@@ -1,0 +1,105 @@
+"""`hexcpg walk` and `hexcpg model`: flags generated from the option table."""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from .options import ALL_OPTIONS, OPTIONS, load_config_file
+
+_GROUP_TITLES = {"circuit": "circuit", "mapping": "mapping (neuron outputs -> joint targets)",
+                 "terrain": "terrain", "physics": "physics", "run": "run", "video": "video"}
+
+
+def add_walk_options(p: argparse.ArgumentParser, groups=("circuit", "mapping", "terrain", "physics", "run", "video")) -> None:
+    g = {name: p.add_argument_group(_GROUP_TITLES[name]) for name in groups}
+    for o in ALL_OPTIONS:
+        if o.group not in g:
+            continue
+        flag = "--" + o.name.replace("_", "-")
+        default = "" if o.default is None else f" (default {o.default})"
+        if o.type is bool:
+            g[o.group].add_argument("--no-" + o.name.replace("_", "-"), dest=o.name, action="store_const",
+                                    const=False, default=None, help=f"do not {o.help}")
+        else:
+            g[o.group].add_argument(flag, dest=o.name, type=o.type, choices=o.choices, default=None,
+                                    help=o.help + default)
+    p.add_argument("--config", type=Path, help="TOML file with any of these options (command-line flags win)")
+
+
+def gather_options(a: argparse.Namespace) -> dict:
+    opts = load_config_file(a.config) if getattr(a, "config", None) else {}
+    for name in OPTIONS:
+        v = getattr(a, name, None)
+        if v is not None:
+            opts[name] = v
+    return opts
+
+
+def _print_summary(s: dict, out: Path) -> None:
+    p = s["parameters"]
+    c = p["circuit_resolved"]
+    print(f"hexcpg walk: {s['parameters']['circuit_name']} circuit, gait {c.get('gait') or '-'}, "
+          f"phase {c.get('phase'):g} deg, {c.get('freq'):.3g} Hz, terrain {p['terrain']['kind']}, "
+          f"{p['run']['duration']:g} s ({s['run']['mode']} loop, {s['run']['real_time_factor']}x real time)")
+    print(f"  mean forward speed  {s['mean_forward_speed_m_s']:.4f} m/s "
+          f"({s['mean_forward_speed_body_lengths_s']:.3f} body lengths/s, after {s['settle_time_s']:g} s)")
+    print(f"  distance            {s['distance_m']:.3f} m, lateral drift {s['lateral_drift_m']:+.3f} m, "
+          f"heading change {s['heading_change_deg']:+.2f} deg")
+    bh = s["body_height_m"]
+    print(f"  body height         {bh['mean']:.4f} m (min {bh['min']:.4f}, max {bh['max']:.4f})")
+    print(f"  fell                {'yes at %.2f s (%s)' % (s['fall_time_s'], s['fall_reason']) if s['fell'] else 'no'}")
+    if "gait" in s:
+        g = s["gait"]
+        print(f"  gait class          {g.get('class')} (distance {g.get('class_distance_deg')} deg), "
+              f"slip ratio {g.get('slip_ratio')}, cost of transport {g.get('cost_of_transport')}")
+    if "video" in s:
+        v = s["video"]
+        print(f"  video               {v['frames']} frames {v['width']}x{v['height']}, "
+              f"{v['render_ms_per_frame']:.1f} ms/frame ({v['quality']})")
+    print(f"  wrote {out}/: {', '.join(s.get('files', []))}")
+
+
+def _cmd_walk(a: argparse.Namespace) -> int:
+    from .walk import walk
+    opts = gather_options(a)
+    out = a.out or Path("runs") / f"walk-{opts.get('gait') or 'tripod'}"
+    r = walk(out, progress=True, **opts)
+    _print_summary(r.summary, out)
+    return 0
+
+
+def _cmd_model(a: argparse.Namespace) -> int:
+    from ..robot.builder import build_spec
+    from .options import resolve
+    cfg = resolve(**gather_options(a))
+    spec = build_spec(cfg.robot, cfg.terrain, cfg.physics)
+    spec.compile()
+    a.out.parent.mkdir(parents=True, exist_ok=True)
+    a.out.write_text(spec.to_xml())
+    print(f"wrote {a.out} (open it with: python -m mujoco.viewer --mjcf {a.out})")
+    return 0
+
+
+def _cmd_analyze(a: argparse.Namespace) -> int:
+    from ..analysis.report import analyze_folder
+    analyze_folder(a.run)
+    return 0
+
+
+def register(sub) -> None:
+    w = sub.add_parser("walk", help="simulate the robot walking; write trajectory, summary, path, gait and video",
+                       description="Simulate the reference robot driven by a CPG circuit in MuJoCo and write "
+                                   "trajectory.csv, summary.json, path.png, the gait analysis and walk.mp4. "
+                                   "Units: s, m, rad unless a flag says degrees or Hz.")
+    add_walk_options(w)
+    w.add_argument("--out", type=Path, help="output folder (default runs/walk-GAIT)")
+    w.set_defaults(func=_cmd_walk)
+    m = sub.add_parser("model", help="save the compiled MuJoCo model as XML (for MuJoCo's viewer)")
+    add_walk_options(m, groups=("terrain", "physics"))
+    m.add_argument("--out", type=Path, required=True, help="FILE.xml to write")
+    m.set_defaults(func=_cmd_model)
+    an = sub.add_parser("analyze", help="gait analysis of a walk folder: gait.json, gait.png, phases.png",
+                        description="Read RUN/trajectory.csv and RUN/summary.json; write the footfall diagram "
+                                    "(gait.png), the phase picture (phases.png) and gait.json, and print the table.")
+    an.add_argument("run", type=Path, help="a folder written by hexcpg walk")
+    an.set_defaults(func=_cmd_analyze)

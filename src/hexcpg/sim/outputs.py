@@ -1,0 +1,39 @@
+"""Writing a walk's files: trajectory.csv, summary.json, path.png, walk.mp4."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+
+from ..io import write_json
+from .walk import WalkResult
+
+
+def write_outputs(result: WalkResult, out: Path, progress: bool = False) -> dict:
+    out.mkdir(parents=True, exist_ok=True)
+    cfg = result.config
+    result.trajectory.to_csv(out / "trajectory.csv")
+    from ..figures.path import path_figure
+    gait = cfg.circuit.get("gait") or f"phase {cfg.circuit.get('phase', '?')}"
+    fig = path_figure(result.trajectory, cfg.terrain,
+                      title=f"{gait}: body path (pen) and foot marks, {result.summary['mean_forward_speed_m_s']:.3f} m/s")
+    fig.savefig(out / "path.png", dpi=110)
+    plt.close(fig)
+    files = ["trajectory.csv", "summary.json", "path.png"]
+    if cfg.video.video:
+        from ..video import RenderSettings, render_video
+        info = render_video(result.model, result.trajectory, out / "walk.mp4", fps=cfg.video.fps,
+                            playback_speed=cfg.video.playback_speed,
+                            settings=RenderSettings(cfg.video.width, cfg.video.height, cfg.video.quality),
+                            ground_height=cfg.terrain.height_at, progress=progress)
+        result.summary["video"] = info
+        files.append("walk.mp4")
+    from ..analysis.report import analyze_run
+    from ..errors import HexcpgError
+    try:
+        files += analyze_run(result.trajectory, out, result.summary, print_table=False)
+    except HexcpgError as e:  # a walk that fell or is too short still keeps its files
+        result.summary["gait"] = {"error": str(e)}
+    write_json(out / "summary.json", result.summary)
+    result.summary["files"] = files
+    return result.summary

@@ -1,0 +1,146 @@
+"""Render a recorded walk to MP4, after the physics, from its saved states.
+
+On a CPU (Mesa llvmpipe) shadows, reflections and multisampling dominate a
+frame's cost; the "fast" look turns them off, "high" keeps MuJoCo's defaults.
+"""
+from __future__ import annotations
+
+import queue
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from ..sim.trajectory import Trajectory
+
+
+@dataclass(frozen=True)
+class RenderSettings:
+    width: int = 640
+    height: int = 480
+    quality: str = "fast"  # fast | high
+
+    def apply(self, model: mujoco.MjModel) -> None:
+        """Model-side settings, needed before a Renderer is made."""
+        model.vis.quality.offsamples = 0 if self.quality == "fast" else 4
+
+    def apply_scene(self, scene: mujoco.MjvScene) -> None:
+        fast = self.quality == "fast"
+        scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = not fast
+        scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = not fast
+        scene.flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = not fast
+
+
+def make_renderer(model: mujoco.MjModel, settings: RenderSettings) -> mujoco.Renderer:
+    settings.apply(model)
+    return mujoco.Renderer(model, height=settings.height, width=settings.width, max_geom=12000)
+
+
+def follow_camera(target: np.ndarray) -> mujoco.MjvCamera:
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    cam.lookat[:] = [target[0], target[1], 0.05]
+    cam.distance, cam.azimuth, cam.elevation = 1.3, 130.0, -28.0
+    return cam
+
+
+def frame_states(traj: Trajectory, n_frames: int, dt_frame: float) -> np.ndarray:
+    """qpos at each frame time, interpolated between samples (quaternion renormalised)."""
+    tf = np.minimum(np.arange(n_frames) * dt_frame, traj.t[-1])
+    q = np.column_stack([np.interp(tf, traj.t, traj.qpos[:, j]) for j in range(traj.qpos.shape[1])])
+    q[:, 3:7] /= np.linalg.norm(q[:, 3:7], axis=1, keepdims=True)
+    return q
+
+
+_RGBA = np.array((0.85, 0.1, 0.1, 1.0), dtype=np.float32)
+_Z3, _EYE = np.zeros(3), np.eye(3).ravel()
+
+
+def add_trail(scene: mujoco.MjvScene, points: np.ndarray, width: float = 4.0) -> None:
+    """The body's pen: line segments on the ground under its path so far
+    (lines, not capsules: they cost almost nothing to draw)."""
+    for a, b in zip(points[:-1], points[1:]):
+        if scene.ngeom >= scene.maxgeom:
+            return
+        g = scene.geoms[scene.ngeom]
+        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_LINE, _Z3, _Z3, _EYE, _RGBA)
+        mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_LINE, width, a, b)
+        scene.ngeom += 1
+
+
+def trail_points(traj: Trajectory, ground_height, spacing: float = 0.02) -> np.ndarray:
+    """Path points at least ``spacing`` apart, on the ground under the body."""
+    p = traj.pos[:, :2]
+    keep = [0]
+    for i in range(1, len(p)):
+        if np.hypot(*(p[i] - p[keep[-1]])) >= spacing:
+            keep.append(i)
+    k = np.array(keep)
+    z = ground_height(p[k, 0]) + 0.002
+    return np.column_stack([p[k], z]), traj.t[k]
+
+
+def render_video(model: mujoco.MjModel, traj: Trajectory, path: Path, *, fps: float = 30.0,
+                 playback_speed: float = 1.0, settings: RenderSettings = RenderSettings(),
+                 ground_height=lambda x: np.zeros_like(x), progress: bool = False) -> dict:
+    """Write ``path`` (H.264 MP4); returns frame count and ms per frame."""
+    import imageio.v2 as imageio
+    from tqdm import tqdm
+
+    t_setup = time.perf_counter()
+    duration = traj.t[-1] - traj.t[0]
+    dt_frame = playback_speed / fps
+    n_frames = int(round(duration / dt_frame)) + 1
+    qs = frame_states(traj, n_frames, dt_frame)
+    pts, pts_t = trail_points(traj, ground_height)
+    renderer = make_renderer(model, settings)
+    settings.apply_scene(renderer.scene)
+    data = mujoco.MjData(model)
+    path = Path(path)
+    tmp = path.with_name(path.stem + ".tmp.mp4")
+    writer = imageio.get_writer(str(tmp), fps=fps, codec="libx264", macro_block_size=1, quality=7,
+                                pixelformat="yuv420p", ffmpeg_log_level="error",
+                                output_params=["-preset", "ultrafast", "-threads", "1"])
+    render_s = 0.0
+    # Encoding runs in its own thread (the pipe to ffmpeg releases the GIL),
+    # overlapping the next frame's rendering.
+    frames: queue.Queue = queue.Queue(maxsize=8)
+
+    def encode():
+        while (f := frames.get()) is not None:
+            writer.append_data(f)
+
+    encoder = threading.Thread(target=encode, daemon=True)
+    encoder.start()
+    try:
+        setup_s = time.perf_counter() - t_setup
+        t_loop = time.perf_counter()
+        for i in tqdm(range(n_frames), disable=not progress, leave=False, unit="frame", desc="video"):
+            data.qpos[:] = qs[i]
+            mujoco.mj_kinematics(model, data)
+            t0 = time.perf_counter()
+            renderer.update_scene(data, camera=follow_camera(qs[i, :3]))
+            settings.apply_scene(renderer.scene)
+            add_trail(renderer.scene, pts[pts_t <= i * dt_frame + 1e-9])
+            frame = renderer.render()
+            render_s += time.perf_counter() - t0
+            frames.put(frame)
+        frames.put(None)
+        encoder.join()
+        loop_s = time.perf_counter() - t_loop
+    finally:
+        t_close = time.perf_counter()
+        if encoder.is_alive():
+            frames.put(None)
+            encoder.join()
+        writer.close()
+        renderer.close()
+    tmp.replace(path)
+    return {"frames": n_frames, "fps": fps, "width": settings.width, "height": settings.height,
+            "playback_speed": playback_speed, "quality": settings.quality,
+            "render_ms_per_frame": round(1e3 * render_s / n_frames, 3),
+            "frame_ms": round(1e3 * loop_s / n_frames, 3),
+            "setup_and_finish_s": round(setup_s + time.perf_counter() - t_close, 3)}

@@ -1,0 +1,112 @@
+"""Gait metrics on synthetic contact sequences with known answers, and on real walks."""
+import json
+
+import numpy as np
+import pytest
+
+from hexcpg.analysis.gait import GAIT_TABLES, analyze, classify
+from hexcpg.errors import HexcpgError
+from hexcpg.io import read_csv
+from hexcpg.sim.trajectory import Trajectory
+
+LEGS = ("LF", "LM", "LR", "RF", "RM", "RR")
+
+
+def synthetic(table, duty, freq=1.5, duration=12.0, rate=200.0, jitter=0.004, drop=(2, 5), seed=1):
+    """Contacts from a phase table: leg i touches down at (k + phase_i/360)/freq
+    (+ jitter) and stays down for duty/freq; one touchdown of leg drop[0] is lost."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(0, duration, 1 / rate)
+    contact = np.zeros((t.size, 6))
+    for i, ph in enumerate(table):
+        for k in range(-1, int(duration * freq) + 2):
+            td = (k + ph / 360.0) / freq + rng.normal(0, jitter)
+            lo = td + duty / freq + rng.normal(0, jitter)
+            if i == drop[0] and k == drop[1]:
+                # a missed touchdown: the foot stays up through this stance
+                continue
+            contact[(t >= td) & (t < lo), i] = 1.0
+    n = t.size
+    pos = np.column_stack([0.1 * t, np.zeros(n), np.full(n, 0.09)])
+    zeros = np.zeros((n, 6))
+    return Trajectory(t=t, pos=pos, euler=np.zeros((n, 3)), vel=np.zeros((n, 3)), hip=zeros, foot=zeros,
+                      contact=contact, foot_pos=np.zeros((n, 6, 3)), grf=zeros, body_contact=np.zeros(n),
+                      work=0.5 * t, hip_target=zeros, foot_target=zeros)
+
+
+@pytest.mark.parametrize("name,duty", [("wave", 5 / 6), ("ripple", 0.75), ("tetrapod", 2 / 3), ("tripod", 0.5)])
+def test_synthetic_phases_duty_and_class(name, duty):
+    table = GAIT_TABLES[name]
+    ga = analyze(synthetic(table, duty), settle=1.0, mass=2.6, body_length=0.48)
+    for i, leg in enumerate(LEGS):
+        r = ga.per_leg[leg]
+        assert abs(((r["phase_deg"] - table[i]) + 180) % 360 - 180) < 2.0, (leg, r)
+    # the leg with the missing touchdown spends one stance in the air
+    duties = [ga.per_leg[l]["duty_factor"] for l in LEGS if l != "LR"]
+    assert np.all(np.abs(np.array(duties) - duty) < 0.02), duties
+    assert ga.gait_class == name
+    assert ga.per_leg["LF"]["stride_frequency_hz"] == pytest.approx(1.5, rel=0.01)
+
+
+def test_mirrored_wave_is_still_a_wave():
+    table = tuple((-np.array(GAIT_TABLES["wave"])) % 360)
+    ga = analyze(synthetic(table, 0.8), settle=1.0, mass=2.6, body_length=0.48)
+    assert ga.gait_class == "wave"
+
+
+def test_random_phases_are_irregular():
+    cls, d, _ = classify(np.array([0, 20, 250, 100, 330, 45.0]))
+    assert cls == "irregular" and d > 25
+
+
+def test_too_short_and_no_touchdown_are_clear_errors():
+    tr = synthetic(GAIT_TABLES["tripod"], 0.5, duration=1.2)
+    with pytest.raises(HexcpgError, match="too short for two strides"):
+        analyze(tr, settle=0.2, mass=2.6, body_length=0.48)
+    tr = synthetic(GAIT_TABLES["tripod"], 0.5)
+    tr.contact[:, 3] = 0.0
+    with pytest.raises(HexcpgError, match="leg RF never touches down"):
+        analyze(tr, settle=1.0, mass=2.6, body_length=0.48)
+
+
+@pytest.fixture(scope="module")
+def walks(tmp_path_factory):
+    import hexcpg
+    out = {}
+    for gait in ("wave", "ripple", "tripod"):
+        d = tmp_path_factory.mktemp(gait)
+        hexcpg.walk(d, gait=gait, duration=16, video=False)
+        out[gait] = d
+    return out
+
+
+@pytest.mark.parametrize("gait", ["wave", "ripple", "tripod"])
+def test_real_walks_are_classified_and_phased(walks, gait):
+    g = json.loads((walks[gait] / "gait.json").read_text())
+    assert g["class"] == gait, g["class_distances_deg"]
+    for leg in LEGS:
+        assert abs(g["legs"][leg]["phase_error_deg"]) < 15.0, (leg, g["legs"][leg])
+    for f in ("gait.png", "phases.png"):
+        assert (walks[gait] / f).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_speed_agrees_with_displacement(walks):
+    g = json.loads((walks["tripod"] / "gait.json").read_text())
+    header, d = read_csv(walks["tripod"] / "trajectory.csv")
+    t, x = d[:, header.index("t")], d[:, header.index("x")]
+    t0, t1 = g["steady_window_s"]
+    i0, i1 = np.searchsorted(t, t0), np.searchsorted(t, t1)
+    assert g["mean_forward_speed_m_s"] == pytest.approx((x[i1] - x[i0]) / (t[i1] - t[i0]), rel=1e-3)
+    assert 0.3 < g["slip_ratio"] < 1.3 and g["cost_of_transport"] > 0
+
+
+def test_analyze_cli_rewrites_the_analysis(walks, hexcpg_cli):
+    (walks["ripple"] / "gait.json").unlink()
+    rc, so, se = hexcpg_cli("analyze", walks["ripple"])
+    assert rc == 0, se
+    assert (walks["ripple"] / "gait.json").exists() and "class" in so
+
+
+def test_analyze_missing_folder(hexcpg_cli, tmp_path):
+    rc, so, se = hexcpg_cli("analyze", tmp_path)
+    assert rc == 2 and "has no trajectory.csv" in se
