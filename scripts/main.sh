@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Sets everything up, then runs the main job: the reference circuit's tripod.
+# Sets everything up, then runs the main job: a 10 s tripod walk that writes
+# runs/tripod/{trajectory.csv,summary.json,path.png,walk.mp4,gait.json,gait.png,phases.png}.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-.venv/bin/hexcpg cpg --gait tripod --out runs/cpg-tripod "$@"
+.venv/bin/hexcpg walk --gait tripod --duration 10 --out runs/tripod "$@"

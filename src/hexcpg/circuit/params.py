@@ -22,20 +22,23 @@ class GaitPreset:
 
 
 #: The seed's three gaits, each with the frequency, threshold and mapping
-#: that walked the reference robot fastest while straight, classified as
-#: that gait and with at least three feet down (a constrained random search,
-#: see the README).  The seed's study set, one mapping for all gaits, is
-#: COMMON_MAPPING with thresh 1.22 and freq 1.25.
+#: that walked the reference robot fastest under constraints (a random
+#: search of 300 settings per gait, see the README): the foot-lift window
+#: brackets the swing window, straight (heading < 2 deg in 14 s), classified
+#: as that gait with every leg within 10 deg of its target phase, slip ratio
+#: 0.6-1.1 (no dragged feet), at least three feet down.  The seed's study
+#: set, one mapping for all gaits, is COMMON_MAPPING with thresh 1.22 and
+#: freq 1.25 (used when a phase is given without a gait).
 COMMON_MAPPING = {"hip_scale": 0.277, "hip_offset": 1.21, "foot_scale": 0.028, "foot_offset": -0.040}
 #: Used when a phase is given without a gait (e.g. a phase scan).
 COMMON_FREQ, COMMON_THRESH = 1.25, 1.22
 GAITS: dict[str, GaitPreset] = {
-    "wave": GaitPreset(60.0, 0.373, 2.21, {"hip_scale": 0.340, "hip_offset": 2.053, "foot_scale": 0.0336,
-                                         "foot_offset": -0.0587}, "metachronal wave: left legs 60 degrees apart"),
-    "ripple": GaitPreset(90.0, 0.455, 1.986, {"hip_scale": 0.382, "hip_offset": 1.978, "foot_scale": 0.019,
-                                              "foot_offset": -0.039}, "ripple: left legs 90 degrees apart"),
-    "tripod": GaitPreset(180.0, 0.663, 1.858, {"hip_scale": 0.376, "hip_offset": 1.777, "foot_scale": 0.043,
-                                               "foot_offset": -0.046},
+    "wave": GaitPreset(60.0, 1.227, 1.919, {"hip_scale": 0.326, "hip_offset": 0.683, "foot_scale": 0.0366,
+                                            "foot_offset": -0.0549}, "metachronal wave: left legs 60 degrees apart"),
+    "ripple": GaitPreset(90.0, 1.208, 1.41, {"hip_scale": 0.287, "hip_offset": 0.953, "foot_scale": 0.0423,
+                                             "foot_offset": -0.0594}, "ripple: left legs 90 degrees apart"),
+    "tripod": GaitPreset(180.0, 0.548, 1.873, {"hip_scale": 0.477, "hip_offset": 1.690, "foot_scale": 0.0226,
+                                               "foot_offset": -0.0197},
                          "alternating tripod {LF, LR, RM} / {LM, RR, RF}"),
 }
 
