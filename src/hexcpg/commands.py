@@ -56,8 +56,8 @@ def run_cpg(a: argparse.Namespace) -> int:
 
 def register_more(sub) -> None:
     """Commands added by later layers (walk, model, ...)."""
-    try:
-        from .sim import cli as sim_cli
-    except ImportError:
-        return
+    from .experiments import cli as experiments_cli
+    from .sim import cli as sim_cli
+
     sim_cli.register(sub)
+    experiments_cli.register(sub)

@@ -4,6 +4,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import mujoco
@@ -54,8 +55,14 @@ def circuit_start(circuit: Circuit, cfg: WalkConfig) -> np.ndarray:
     return sol.y[:, -1].copy()
 
 
+@lru_cache(maxsize=16)
+def _cached_model(robot, terrain, physics) -> mujoco.MjModel:
+    # sweeps walk many points on one model; MuJoCo only reads it while stepping
+    return _build(robot, terrain, physics)
+
+
 def simulate(cfg: WalkConfig, progress: bool = False) -> WalkResult:
-    model = _build(cfg.robot, cfg.terrain, cfg.physics)
+    model = _cached_model(cfg.robot, cfg.terrain, cfg.physics)
     circuit = make_circuit(**cfg.circuit)
     controller = Controller(circuit, cfg.mapping, cfg.robot)
     y_start = circuit_start(circuit, cfg)

@@ -1,0 +1,115 @@
+"""`hexcpg sweep`, `hexcpg results`, `hexcpg plot`."""
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+from ..errors import HexcpgError
+from .store import METRICS, open_existing
+
+
+def _cmd_sweep(a) -> int:
+    from .runner import run_sweep
+    from .spec import load_experiment
+    exp = load_experiment(a.experiment)
+    if a.workers is not None and a.workers < 1:
+        raise HexcpgError(f"workers must be >= 1, got {a.workers}")
+    out = a.out or Path("runs") / exp.name
+    print(f"{exp.name}: {len(exp.points)} points, varying {', '.join(exp.varied) or 'nothing'} -> {out}")
+    r = run_sweep(exp, out, workers=a.workers, scheduler=a.scheduler, dask=a.dask,
+                  keep_trajectories=a.keep_trajectories)
+    print(f"ran {r['ran']} points ({r['already_done']} were already done) in {r['wall_s']:.1f} s; "
+          f"{r['recorded']}/{r['points']} recorded in {out}/results.sqlite")
+    return 0
+
+
+def _table(store):
+    names, rows = store.rows()
+    cols = names + ["status"] + METRICS + ["error"]
+    return cols, rows
+
+
+def _cmd_results(a) -> int:
+    store = open_existing(a.run)
+    cols, rows = _table(store)
+    if a.csv:
+        with open(a.csv, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=cols)
+            w.writeheader()
+            w.writerows(rows)
+        print(f"wrote {len(rows)} rows to {a.csv}")
+    if a.parquet:
+        try:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+        except ImportError:
+            raise HexcpgError("--parquet needs pyarrow: pip install 'hexcpg[parquet]'") from None
+        table = pa.Table.from_pylist([{c: r.get(c) for c in cols} for r in rows])
+        pq.write_table(table, a.parquet)
+        print(f"wrote {len(rows)} rows to {a.parquet}")
+    if not a.csv and not a.parquet:
+        show = [c for c in cols if c in (store.rows()[0]) or c in
+                ("status", "speed", "slip", "duty", "cot", "gait_class", "fell", "heading_change")]
+        print("  ".join(f"{c:>12}" for c in show))
+        for r in rows[: a.limit]:
+            print("  ".join(f"{_fmt(r.get(c)):>12}" for c in show))
+        if len(rows) > a.limit:
+            print(f"... {len(rows) - a.limit} more rows (--limit, --csv or --parquet for all)")
+    return 0
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return "-" if v is None else str(v)
+
+
+def _cmd_plot(a) -> int:
+    import matplotlib.pyplot as plt
+
+    from ..figures.sweep import heatmap_figure, line_figure
+    store = open_existing(a.run)
+    names, rows = store.rows()
+    meta = store.meta()
+    for col in (a.x, a.y, a.hue, a.z):
+        if col and col not in names and col not in METRICS:
+            raise HexcpgError(f"{col!r} is neither a varied parameter ({', '.join(names)}) nor a metric")
+    if a.y in names:
+        if not a.z:
+            raise HexcpgError(f"--y {a.y} is a parameter: give --z METRIC for a heat map")
+        fig = heatmap_figure(rows, a.x, a.y, a.z, title=f"{meta.get('name', '')}: {a.z}")
+    else:
+        fig = line_figure(rows, a.x, a.y, a.hue, title=f"{meta.get('name', '')}: {a.y} against {a.x}")
+    out = a.out or Path(a.run) / f"{a.y if not a.z else a.z}_vs_{a.x}{'_by_' + a.hue if a.hue else ''}.png"
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    print(f"wrote {out}")
+    return 0
+
+
+def register(sub) -> None:
+    s = sub.add_parser("sweep", help="run an experiment file's points into a durable store",
+                       description="Run every point of EXPERIMENT.toml (a [base] walk, [grid] values, "
+                                   "[[points]], seeds) and record parameters and gait metrics in "
+                                   "OUT/results.sqlite. Rerunning resumes with only the missing points.")
+    s.add_argument("experiment", type=Path)
+    s.add_argument("--out", type=Path, help="output folder (default runs/NAME)")
+    s.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    s.add_argument("--scheduler", help="run on a Dask cluster at tcp://HOST:PORT")
+    s.add_argument("--dask", action="store_true", help="run on a local Dask cluster of --workers processes")
+    s.add_argument("--keep-trajectories", action="store_true", help="also keep each point's trajectory.csv")
+    s.set_defaults(func=_cmd_sweep)
+    r = sub.add_parser("results", help="print a sweep's table, or write it as CSV or Parquet")
+    r.add_argument("run", type=Path)
+    r.add_argument("--csv", type=Path)
+    r.add_argument("--parquet", type=Path)
+    r.add_argument("--limit", type=int, default=40, help="rows to print (default 40)")
+    r.set_defaults(func=_cmd_results)
+    p = sub.add_parser("plot", help="plot a sweep: --x PARAM --y METRIC [--hue PARAM], or --y PARAM --z METRIC")
+    p.add_argument("run", type=Path)
+    p.add_argument("--x", required=True, help="parameter on the x axis")
+    p.add_argument("--y", required=True, help="metric (line plot) or second parameter (heat map with --z)")
+    p.add_argument("--hue", help="parameter that splits the lines")
+    p.add_argument("--z", help="metric of a heat map")
+    p.add_argument("--out", type=Path, help="PNG to write (default in the run folder)")
+    p.set_defaults(func=_cmd_plot)

@@ -1,0 +1,96 @@
+"""Figures from a sweep: lines with spread over seeds, heat maps of two parameters."""
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ..errors import HexcpgError
+
+
+def _num(v):
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return np.nan
+
+
+def line_figure(rows: list[dict], x: str, y: str, hue: str | None = None, title: str = ""):
+    """Mean of y against x (one line per hue value), shaded +- one standard
+    deviation over the points that share x and hue (seeds)."""
+    fig, ax = plt.subplots(figsize=(8, 4.8))
+    hues = sorted({r.get(hue) for r in rows}, key=lambda v: (str(type(v)), v)) if hue else [None]
+    numeric_y = any(isinstance(r.get(y), (int, float)) and not isinstance(r.get(y), bool) for r in rows)
+    if not numeric_y:
+        return category_figure(rows, x, y, title)
+    for h in hues:
+        sel = [r for r in rows if hue is None or r.get(hue) == h]
+        xs = sorted({r.get(x) for r in sel}, key=lambda v: (_num(v), str(v)))
+        mean, sd, xv = [], [], []
+        for xx in xs:
+            vals = np.array([_num(r.get(y)) for r in sel if r.get(x) == xx])
+            vals = vals[np.isfinite(vals)]
+            if vals.size == 0:
+                continue
+            xv.append(xx)
+            mean.append(vals.mean())
+            sd.append(vals.std())
+        if not xv:
+            continue
+        xp = np.array([_num(v) for v in xv])
+        if np.any(np.isnan(xp)):
+            xp = np.arange(len(xv))
+            ax.set_xticks(xp, [str(v) for v in xv])
+        mean, sd = np.array(mean), np.array(sd)
+        label = None if hue is None else f"{hue} = {h}"
+        ax.plot(xp, mean, "o-", ms=3, label=label)
+        ax.fill_between(xp, mean - sd, mean + sd, alpha=0.2)
+    ax.set(xlabel=x, ylabel=y, title=title or f"{y} against {x}" + (f" by {hue}" if hue else ""))
+    if hue:
+        ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def category_figure(rows, x, y, title=""):
+    """A categorical metric (e.g. the gait class) against x: one marker row per category."""
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    cats = sorted({str(r.get(y)) for r in rows})
+    for r in rows:
+        ax.plot(_num(r.get(x)), cats.index(str(r.get(y))), "s", color="k", ms=4)
+    ax.set_yticks(range(len(cats)), cats)
+    ax.set(xlabel=x, ylabel=y, title=title or f"{y} against {x}")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def heatmap_figure(rows: list[dict], x: str, y: str, z: str, title: str = "", marks=()):
+    """Mean of metric z over a grid of parameters x and y."""
+    xs = sorted({_num(r.get(x)) for r in rows})
+    ys = sorted({_num(r.get(y)) for r in rows})
+    if len(xs) < 2 or len(ys) < 2:
+        raise HexcpgError(f"a heat map needs at least two values of {x} and of {y}")
+    grid = np.full((len(ys), len(xs)), np.nan)
+    for i, yy in enumerate(ys):
+        for j, xx in enumerate(xs):
+            v = [_num(r.get(z)) for r in rows if _num(r.get(x)) == xx and _num(r.get(y)) == yy]
+            v = [a for a in v if np.isfinite(a)]
+            if v:
+                grid[i, j] = np.mean(v)
+    fig, ax = plt.subplots(figsize=(7, 5.5))
+    im = ax.pcolormesh(_edges(xs), _edges(ys), grid, shading="flat", cmap="viridis")
+    fig.colorbar(im, ax=ax, label=z)
+    for mx, my, label in marks:
+        ax.plot(mx, my, "r*", ms=14, label=label)
+    if marks:
+        ax.legend(loc="upper right", fontsize=8)
+    ax.set(xlabel=x, ylabel=y, title=title or f"{z} over {x} and {y}")
+    fig.tight_layout()
+    return fig
+
+
+def _edges(v):
+    v = np.asarray(v, dtype=float)
+    mid = (v[:-1] + v[1:]) / 2
+    return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
