@@ -71,15 +71,32 @@ def _cmd_plot(a) -> int:
     store = open_existing(a.run)
     names, rows = store.rows()
     meta = store.meta()
-    for col in (a.x, a.y, a.hue, a.z):
+    for cond in a.where or []:
+        if "=" not in cond:
+            raise HexcpgError(f"--where takes PARAM=VALUE, got {cond!r}")
+        k, v = cond.split("=", 1)
+        if k not in names:
+            raise HexcpgError(f"--where: {k!r} is not a varied parameter ({', '.join(names)})")
+        rows = [r for r in rows if str(r.get(k)) == v]
+        if not rows:
+            raise HexcpgError(f"--where {cond}: no points match")
+    for col in (a.x, a.y, a.hue, a.z, a.min_over):
         if col and col not in names and col not in METRICS:
             raise HexcpgError(f"{col!r} is neither a varied parameter ({', '.join(names)}) nor a metric")
     if a.y in names:
         if not a.z:
             raise HexcpgError(f"--y {a.y} is a parameter: give --z METRIC for a heat map")
-        fig = heatmap_figure(rows, a.x, a.y, a.z, title=f"{meta.get('name', '')}: {a.z}")
+        marks = []
+        for m in a.mark or []:
+            try:
+                mx, my = (float(v) for v in m.split(","))
+            except ValueError:
+                raise HexcpgError(f"--mark takes X,Y numbers, got {m!r}") from None
+            marks.append((mx, my, f"({mx:g}, {my:g})"))
+        fig = heatmap_figure(rows, a.x, a.y, a.z, title=a.title or f"{meta.get('name', '')}: {a.z}", marks=marks,
+                             min_over=a.min_over)
     else:
-        fig = line_figure(rows, a.x, a.y, a.hue, title=f"{meta.get('name', '')}: {a.y} against {a.x}")
+        fig = line_figure(rows, a.x, a.y, a.hue, title=a.title or f"{meta.get('name', '')}: {a.y} against {a.x}")
     out = a.out or Path(a.run) / f"{a.y if not a.z else a.z}_vs_{a.x}{'_by_' + a.hue if a.hue else ''}.png"
     fig.savefig(out, dpi=110)
     plt.close(fig)
@@ -111,5 +128,9 @@ def register(sub) -> None:
     p.add_argument("--y", required=True, help="metric (line plot) or second parameter (heat map with --z)")
     p.add_argument("--hue", help="parameter that splits the lines")
     p.add_argument("--z", help="metric of a heat map")
+    p.add_argument("--where", action="append", help="keep only points with PARAM=VALUE (repeatable)")
+    p.add_argument("--min-over", help="heat map of the minimum over this parameter's values (e.g. gait)")
+    p.add_argument("--mark", action="append", help="mark X,Y on a heat map (repeatable)")
+    p.add_argument("--title", help="figure title")
     p.add_argument("--out", type=Path, help="PNG to write (default in the run folder)")
     p.set_defaults(func=_cmd_plot)

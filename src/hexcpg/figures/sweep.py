@@ -17,6 +17,7 @@ def _num(v):
 def line_figure(rows: list[dict], x: str, y: str, hue: str | None = None, title: str = ""):
     """Mean of y against x (one line per hue value), shaded +- one standard
     deviation over the points that share x and hue (seeds)."""
+    rows = [r for r in rows if r.get(x) is not None]
     fig, ax = plt.subplots(figsize=(8, 4.8))
     hues = sorted({r.get(hue) for r in rows}, key=lambda v: (str(type(v)), v)) if hue else [None]
     numeric_y = any(isinstance(r.get(y), (int, float)) and not isinstance(r.get(y), bool) for r in rows)
@@ -65,8 +66,22 @@ def category_figure(rows, x, y, title=""):
     return fig
 
 
-def heatmap_figure(rows: list[dict], x: str, y: str, z: str, title: str = "", marks=()):
-    """Mean of metric z over a grid of parameters x and y."""
+def heatmap_figure(rows: list[dict], x: str, y: str, z: str, title: str = "", marks=(), min_over: str | None = None):
+    """Mean of metric z over a grid of parameters x and y; with ``min_over``,
+    the minimum over that parameter's values of the per-value means (e.g.
+    the slowest gait at each mapping: where every gait walks)."""
+    rows = [r for r in rows if r.get(x) is not None and r.get(y) is not None]
+    if min_over:
+        groups = sorted({str(r.get(min_over)) for r in rows})
+        merged = {}
+        for g in groups:
+            for r in rows:
+                if str(r.get(min_over)) != g:
+                    continue
+                key = (_num(r.get(x)), _num(r.get(y)))
+                merged.setdefault(key, {}).setdefault(g, []).append(_num(r.get(z)))
+        rows = [{x: k[0], y: k[1], z: (min(np.nanmean(v) for v in d.values()) if len(d) == len(groups) else np.nan)}
+                for k, d in merged.items()]
     xs = sorted({_num(r.get(x)) for r in rows})
     ys = sorted({_num(r.get(y)) for r in rows})
     if len(xs) < 2 or len(ys) < 2:
@@ -80,7 +95,7 @@ def heatmap_figure(rows: list[dict], x: str, y: str, z: str, title: str = "", ma
                 grid[i, j] = np.mean(v)
     fig, ax = plt.subplots(figsize=(7, 5.5))
     im = ax.pcolormesh(_edges(xs), _edges(ys), grid, shading="flat", cmap="viridis")
-    fig.colorbar(im, ax=ax, label=z)
+    fig.colorbar(im, ax=ax, label=z if not min_over else f"min of {z} over {min_over}")
     for mx, my, label in marks:
         ax.plot(mx, my, "r*", ms=14, label=label)
     if marks:
