@@ -5,6 +5,7 @@ frame's cost; the "fast" look turns them off, "high" keeps MuJoCo's defaults.
 """
 from __future__ import annotations
 
+import os
 import queue
 import threading
 import time
@@ -83,11 +84,38 @@ def trail_points(traj: Trajectory, ground_height, spacing: float = 0.02) -> np.n
     return np.column_stack([p[k], z]), traj.t[k]
 
 
+class Encoder:
+    """H.264 through imageio-ffmpeg's ffmpeg, fed raw RGB frames on a pipe.
+
+    ffmpeg runs at a lower scheduling priority: on a small CPU machine the
+    software renderer then keeps the cores and the encoder fills the gaps."""
+
+    def __init__(self, path: Path, width: int, height: int, fps: float):
+        import subprocess
+
+        import imageio_ffmpeg
+
+        cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24",
+               "-s", f"{width}x{height}", "-r", f"{fps:g}", "-i", "-", "-an", "-c:v", "libx264",
+               "-preset", "ultrafast", "-threads", "1", "-pix_fmt", "yuv420p", "-movflags", "+faststart", str(path)]
+        self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE,
+                                     preexec_fn=(lambda: os.nice(10)) if hasattr(os, "nice") else None)
+
+    def append_data(self, frame: np.ndarray) -> None:
+        self.proc.stdin.write(np.ascontiguousarray(frame, dtype=np.uint8).tobytes())
+
+    def close(self) -> None:
+        if self.proc.stdin and not self.proc.stdin.closed:
+            self.proc.stdin.close()
+        err = self.proc.stderr.read().decode(errors="replace") if self.proc.stderr else ""
+        if self.proc.wait() != 0:
+            raise RuntimeError(f"ffmpeg failed to encode the video: {err.strip()[:500]}")
+
+
 def render_video(model: mujoco.MjModel, traj: Trajectory, path: Path, *, fps: float = 30.0,
                  playback_speed: float = 1.0, settings: RenderSettings = RenderSettings(),
                  ground_height=lambda x: np.zeros_like(x), progress: bool = False) -> dict:
     """Write ``path`` (H.264 MP4); returns frame count and ms per frame."""
-    import imageio.v2 as imageio
     from tqdm import tqdm
 
     t_setup = time.perf_counter()
@@ -101,9 +129,7 @@ def render_video(model: mujoco.MjModel, traj: Trajectory, path: Path, *, fps: fl
     data = mujoco.MjData(model)
     path = Path(path)
     tmp = path.with_name(path.stem + ".tmp.mp4")
-    writer = imageio.get_writer(str(tmp), fps=fps, codec="libx264", macro_block_size=1, quality=7,
-                                pixelformat="yuv420p", ffmpeg_log_level="error",
-                                output_params=["-preset", "ultrafast", "-threads", "1"])
+    writer = Encoder(tmp, settings.width, settings.height, fps)
     render_s = 0.0
     # Encoding runs in its own thread (the pipe to ffmpeg releases the GIL),
     # overlapping the next frame's rendering.
