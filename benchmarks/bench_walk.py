@@ -73,11 +73,12 @@ def main() -> None:
     short = traj.__class__(**{k: (v[traj.t <= secs] if isinstance(v, np.ndarray) and v.shape[:1] == traj.t.shape else v)
                               for k, v in traj.__dict__.items()})
     n_frames = int(round(secs * fps)) + 1
-    with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        info = render_video(model, short, Path(tmp) / "v.mp4", fps=fps, settings=RenderSettings(w, h, "fast"))
-        whole = (time.perf_counter() - t0) / n_frames
-        ours = info["frame_ms"] / 1e3
+
+    def ours_once():
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            info = render_video(model, short, Path(tmp) / "v.mp4", fps=fps, settings=RenderSettings(w, h, "fast"))
+            return info["frame_ms"] / 1e3, (time.perf_counter() - t0) / n_frames, info
 
     def bare_render(quality):
         st = RenderSettings(w, h, quality)
@@ -88,7 +89,8 @@ def main() -> None:
         cams = [follow_camera(q[:3]) for q in short.qpos[::3][:120]]
         d.qpos[:] = short.qpos[0]
         mujoco.mj_kinematics(model, d)
-        r.update_scene(d, camera=cams[0]); r.render()
+        r.update_scene(d, camera=cams[0])
+        r.render()
         t0 = time.perf_counter()
         for i, cam in enumerate(cams):
             d.qpos[:] = short.qpos[3 * i]
@@ -101,11 +103,19 @@ def main() -> None:
         r.close()
         return dt
 
-    fast = bare_render("fast")
+    # interleaved repeats, best of each: this machine's timing noise is larger than the effect
+    ours_runs, fast_runs = [], []
+    for _ in range(3):
+        ours_runs.append(ours_once())
+        fast_runs.append(bare_render("fast"))
+    ours, whole, info = min(ours_runs, key=lambda r: r[0])
+    fast = min(fast_runs)
     model.vis.quality.offsamples = 4  # MuJoCo's default look: shadows, reflections, 4x MSAA
     default = bare_render("default")
     print(f"video {w}x{h}:")
     print(f"  ours, per frame (replay, scene, trail, render, encode), fast look: {ours * 1e3:7.2f} ms/frame")
+    print(f"  (best of 3 interleaved runs each; ours ranged {min(r[0] for r in ours_runs) * 1e3:.1f}-"
+          f"{max(r[0] for r in ours_runs) * 1e3:.1f} ms, bare {min(fast_runs) * 1e3:.1f}-{max(fast_runs) * 1e3:.1f} ms)")
     print(f"  ours, including one-time setup ({info['setup_and_finish_s']:.2f} s: renderer, encoder): "
           f"{whole * 1e3:7.2f} ms/frame over {n_frames} frames")
     print(f"  bare Renderer, same fast settings    : {fast * 1e3:7.2f} ms/frame  ratio {ours / fast:.3f} (target <= 1.2)")
