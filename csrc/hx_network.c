@@ -28,10 +28,10 @@ void hx_network_rhs(double t, const double *y, double *dydt, const int *mode, vo
     }
     for (int r = 0; r < n->n_thresh; ++r) {
         int i = n->thresh_idx[r];
-        double tau = n->thresh_par[3 * r], gain = n->thresh_par[3 * r + 1];
+        double tau = n->thresh_par[4 * r], gain = n->thresh_par[4 * r + 1];
         double drive = mode ? (double)mode[r]
-                            : (input_sum(n, n->n_shift + r, y) > n->thresh_par[3 * r + 2]);
-        dydt[i] = (-y[i] + gain * drive) / tau;
+                            : (input_sum(n, n->n_shift + r, y) > n->thresh_par[4 * r + 2]);
+        dydt[i] = (-y[i] + gain * drive + n->thresh_par[4 * r + 3]) / tau;
     }
 }
 
@@ -39,7 +39,7 @@ void hx_network_switch(double t, const double *y, double *g, void *ctx) {
     (void)t;
     const hx_network *n = (const hx_network *)ctx;
     for (int r = 0; r < n->n_thresh; ++r)
-        g[r] = input_sum(n, n->n_shift + r, y) - n->thresh_par[3 * r + 2];
+        g[r] = input_sum(n, n->n_shift + r, y) - n->thresh_par[4 * r + 2];
 }
 
 static int run_one(const hx_network *net, const double *y0, double t0, double t1,
@@ -98,7 +98,7 @@ int hx_network_integrate_batch(const hx_network *shape, int n_batch,
         hx_network net = *shape;
         net.hopf_par = hopf_par + (size_t)b * 3 * shape->n_hopf;
         net.shift_par = shift_par + (size_t)b * 2 * shape->n_shift;
-        net.thresh_par = thresh_par + (size_t)b * 3 * shape->n_thresh;
+        net.thresh_par = thresh_par + (size_t)b * 4 * shape->n_thresh;
         net.in_w = in_w + (size_t)b * n_in;
         int rc = run_one(&net, y0 + (size_t)b * n, t0, t1, t_out, n_out, rtol, atol,
                          y_out + (size_t)b * n_out * n, stats + 4 * b, t_fail + b, wd, wi);

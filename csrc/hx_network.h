@@ -3,7 +3,7 @@
  * Three neuron kinds, each acting on named state slots:
  *  - Hopf pairs (x, y):   dx = a(mu - r^2)x - w y,  dy = w x + a(mu - r^2)y
  *  - phase-shift neurons: dy = (-y + k * I) / tau,  I = sum_j w_j y_src(j)
- *  - threshold neurons:   dy = (-y + gain * [I > thresh]) / tau
+ *  - threshold neurons:   dy = (-y + gain * [I > thresh] + bias) / tau
  * The inputs of the last two are one CSR table (phase-shift rows first).
  * Each threshold neuron contributes a switching function I - thresh, so the
  * solver locates every on/off switch instead of stepping across it.
@@ -27,7 +27,7 @@ typedef struct {
     const double *shift_par;  /* 2 * n_shift: tau, k */
     int n_thresh;
     const int *thresh_idx;    /* n_thresh */
-    const double *thresh_par; /* 3 * n_thresh: tau, gain, thresh */
+    const double *thresh_par; /* 4 * n_thresh: tau, gain, thresh, bias */
     const int *in_ptr;        /* n_shift + n_thresh + 1 */
     const int *in_src;        /* in_ptr[last] */
     const double *in_w;       /* in_ptr[last] */

@@ -123,7 +123,7 @@ static void test_phase_shift(void) {
 static void test_threshold_event(void) {
     const double w = 2.0 * M_PI;
     int hopf_idx[2] = {0, 1}, thr_idx[1] = {2}, in_ptr[2] = {0, 1}, in_src[1] = {0};
-    double hopf_par[3] = {5.0, 1.0, w}, thr_par[3] = {0.2, 5.0, 0.5}, in_w[1] = {1.0};
+    double hopf_par[3] = {5.0, 1.0, w}, thr_par[4] = {0.2, 5.0, 0.5, 0.0}, in_w[1] = {1.0};
     hx_network net = {3, 1, hopf_idx, hopf_par, 0, NULL, NULL, 1, thr_idx, thr_par,
                       in_ptr, in_src, in_w};
     double y0[3] = {1.0, 0.0, 0.0}, t_out[1] = {1.0}, y_out[3];

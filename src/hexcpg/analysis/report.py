@@ -24,6 +24,13 @@ def analyze_run(traj, out: Path, summary: dict, print_table: bool = True) -> lis
     circ = p.get("circuit_resolved", {})
     amp = math.sqrt(circ.get("mu") or 2.25)
     tduty = commanded_duty(p["mapping"]["foot_offset"], p["mapping"]["foot_scale"], p["robot"]["foot_range"], amp)
+    from ..robot.config import TerrainConfig
+    from .turning import climb_metrics, turning_metrics
+    res["turning"] = turning_metrics(traj, p["run"]["settle"], ga.body["stride_period_s"], ga.per_leg)
+    terrain = TerrainConfig(**p["terrain"])
+    climb = climb_metrics(traj, terrain, p["robot"]["body_length"])
+    if climb:
+        res["climb"] = climb
     res["target_duty_factor"] = round(tduty, 4)
     res["target_duty_rule"] = "fraction of the cycle the foot is commanded fully down"
     write_json(out / "gait.json", res)
@@ -39,7 +46,11 @@ def analyze_run(traj, out: Path, summary: dict, print_table: bool = True) -> lis
     plt.close(fig)
     summary["gait"] = {"class": ga.gait_class, "class_distance_deg": round(ga.class_distance, 2),
                        "slip_ratio": res["slip_ratio"], "cost_of_transport": res["cost_of_transport"],
-                       "duty_factor_mean": res["duty_factor_mean"]}
+                       "duty_factor_mean": res["duty_factor_mean"], "radius_m": res["turning"]["radius_m"],
+                       "yaw_rate_deg_s": res["turning"]["yaw_rate_deg_s"],
+                       "circle": res["turning"]["circle"] if res["turning"]["radius_m"] else None}
+    if climb:
+        summary["climb"] = climb
     if print_table:
         print_gait_table(res)
     return ["gait.json", "gait.png", "phases.png"]

@@ -20,6 +20,7 @@ from .network import Circuit
 from .neurons import chain_plan, phase_shift_constants
 from .params import CpgOptions
 from .spec import LEGS, CircuitSpec, Oscillator, PhaseShiftNeuron, ThresholdNeuron
+from .turning import spec_with_turn
 
 
 def target_phases(phi: float) -> dict[str, float]:
@@ -79,16 +80,20 @@ def reference_circuit(**options) -> Circuit:
     """The seed's circuit.  Options: gait, phase [deg], alpha, mu, freq [Hz]
     or omega [rad/s], thresh, tau1 [s], gain (see :class:`CpgOptions`)."""
     opts = CpgOptions.from_kwargs(**options)
-    return Circuit(reference_spec(opts), {"circuit": "reference", **_as_dict(opts)})
+    base = reference_spec(opts)
+    return Circuit(spec_with_turn(base, opts.turn, opts.turn_mode), {"circuit": "reference", **_as_dict(opts)},
+                   base_spec=base)
 
 
 def quadrature_circuit(**options) -> Circuit:
     """The quadrature circuit (investigation 6); same options as the reference."""
     opts = CpgOptions.from_kwargs(**options)
-    return Circuit(quadrature_spec(opts), {"circuit": "quadrature", **_as_dict(opts)})
+    base = quadrature_spec(opts)
+    return Circuit(spec_with_turn(base, opts.turn, opts.turn_mode), {"circuit": "quadrature", **_as_dict(opts)},
+                   base_spec=base)
 
 
 def _as_dict(opts: CpgOptions) -> dict:
     return {"gait": opts.gait, "phase": opts.lag, "alpha": opts.alpha, "mu": opts.mu,
             "freq": opts.frequency, "omega": opts.omega, "thresh": opts.threshold,
-            "tau1": opts.tau1, "gain": opts.gain}
+            "tau1": opts.tau1, "gain": opts.gain, "turn": opts.turn, "turn_mode": opts.turn_mode}

@@ -17,6 +17,17 @@ class FlatNetwork:
     """The C core's view of a circuit.  Parameter arrays may be edited in
     place between closed-loop ticks (then call the stepper's params_changed)."""
 
+    turn_rows: list = []
+
+    def set_turn(self, turn: float, mode: str = "amplitude") -> None:
+        """Set the leg neurons' gain and bias in place for a new turn command."""
+        from .turning import side_factors
+        f_left, f_right = side_factors(turn, mode)
+        for r, side, gain, bias, swing in self.turn_rows:
+            f = f_left if side == "L" else f_right if side == "R" else 1.0
+            self.thresh_par[4 * r + 1] = gain * f
+            self.thresh_par[4 * r + 3] = bias + gain * (1.0 - f) * swing
+
     def __init__(self, spec: CircuitSpec):
         index = {nm: i for i, nm in enumerate(spec.state_names)}
         o = spec.oscillator
@@ -30,7 +41,7 @@ class FlatNetwork:
         self.shift_idx = np.array([index[n.name] for n in shift] or [0], dtype=np.intc)
         self.shift_par = np.array([v for n in shift for v in (n.tau, n.k)] or [0.0], dtype=float)
         self.thresh_idx = np.array([index[n.name] for n in thresh] or [0], dtype=np.intc)
-        self.thresh_par = np.array([v for n in thresh for v in (n.tau, n.gain, n.thresh)] or [0.0])
+        self.thresh_par = np.array([v for n in thresh for v in (n.tau, n.gain, n.thresh, n.bias)] or [0.0])
         ptr, src, w = [0], [], []
         for n in shift + thresh:
             for s, wt in n.inputs:
@@ -65,8 +76,9 @@ class Circuit:
     :func:`hexcpg.reference_circuit`, :func:`hexcpg.quadrature_circuit` or
     :func:`hexcpg.load_circuit`."""
 
-    def __init__(self, spec: CircuitSpec, options: dict | None = None):
+    def __init__(self, spec: CircuitSpec, options: dict | None = None, base_spec: CircuitSpec | None = None):
         self.spec = spec.validate()
+        self.base_spec = base_spec or spec   # the same circuit with no turn command
         self.options = dict(options or {})
 
     # -- structure ---------------------------------------------------------
@@ -110,7 +122,14 @@ class Circuit:
         return dict(self.spec.targets)
 
     def network(self) -> FlatNetwork:
-        return FlatNetwork(self.spec)
+        from .turning import swing_fraction
+        net = FlatNetwork(self.spec)
+        side_of = {name: leg[0] for leg, name in self.spec.legs.items()}
+        base = {n.name: n for n in self.base_spec.neurons if isinstance(n, ThresholdNeuron)}
+        net.turn_rows = [(r, side_of.get(name), base[name].gain, base[name].bias,
+                          swing_fraction(base[name], self.spec.oscillator.mu))
+                         for r, name in enumerate(net.thresh_names) if name in base]
+        return net
 
     def python_rhs(self):
         """The same right-hand side in numpy, ``f(t, y) -> dydt``: the scipy
@@ -126,7 +145,7 @@ class Circuit:
         si = net.shift_idx[:net.n_shift]
         tau_s, k_s = net.shift_par[0:2 * net.n_shift:2], net.shift_par[1:2 * net.n_shift:2]
         ti = net.thresh_idx[:net.n_switch]
-        tp = net.thresh_par[:3 * net.n_switch].reshape(-1, 3)
+        tp = net.thresh_par[:4 * net.n_switch].reshape(-1, 4)
         w_shift, w_thr = rows[:net.n_shift], rows[net.n_shift:]
 
         def f(t, y):
@@ -138,7 +157,7 @@ class Circuit:
                 d[si] = (-y[si] + k_s * (w_shift @ y)) / tau_s
             if net.n_switch:
                 drive = (w_thr @ y > tp[:, 2]).astype(float)
-                d[ti] = (-y[ti] + tp[:, 1] * drive) / tp[:, 0]
+                d[ti] = (-y[ti] + tp[:, 1] * drive + tp[:, 3]) / tp[:, 0]
             return d
 
         return f

@@ -55,7 +55,10 @@ class CpgOptions:
     [state units^2]; freq: stepping frequency [Hz] (omega = 2 pi freq;
     default: the gait's); thresh: leg-neuron threshold [state units]
     (default: the gait's);
-    tau1: leg-neuron time constant [s]; gain: leg-neuron drive level [-].
+    tau1: leg-neuron time constant [s]; gain: leg-neuron drive level [-];
+    turn: steering command in [-1, 1] (positive turns left, counter-clockwise
+    seen from above); turn_mode: how the inner side's leg neurons see their
+    drive, see :func:`hexcpg.circuit.turning.side_weights`.
     """
 
     gait: str | None = None
@@ -66,6 +69,8 @@ class CpgOptions:
     thresh: float | None = None
     tau1: float = 0.2
     gain: float = 5.0
+    turn: float = 0.0
+    turn_mode: str = "amplitude"
 
     @property
     def frequency(self) -> float:
@@ -129,4 +134,10 @@ class CpgOptions:
         finite_number("gain", self.gain)
         if self.thresh is not None:
             finite_number("thresh", self.thresh)
+        t = finite_number("turn", self.turn)
+        if not -1.0 <= t <= 1.0:
+            raise HexcpgError(f"turn must be in [-1, 1] (positive turns left), got {t:g}")
+        from .turning import TURN_MODES
+        if self.turn_mode not in TURN_MODES:
+            raise HexcpgError(f"turn_mode must be one of {', '.join(TURN_MODES)}, got {self.turn_mode!r}")
         return self

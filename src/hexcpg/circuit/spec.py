@@ -48,10 +48,12 @@ class PhaseShiftNeuron:
 
 @dataclass(frozen=True)
 class ThresholdNeuron:
-    """``dy/dt = (-y + gain*[I > thresh])/tau``: a leg (swing) neuron.
+    """``dy/dt = (-y + gain*[I > thresh] + bias)/tau``: a leg (swing) neuron.
 
     tau: time constant [s] (the seed's tau1); gain: drive level [-] (5 in the
-    seed); thresh: input level above which the drive is on [state units].
+    seed); thresh: input level above which the drive is on [state units];
+    bias: constant input [-] (0 in the seed; steering uses it to keep the
+    stroke centred while it changes the gain).
     """
 
     name: str
@@ -59,6 +61,7 @@ class ThresholdNeuron:
     tau: float
     gain: float
     thresh: float
+    bias: float = 0.0
 
 
 Neuron = PhaseShiftNeuron | ThresholdNeuron

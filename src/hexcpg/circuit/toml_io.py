@@ -38,7 +38,7 @@ from .neurons import phase_shift_constants
 from .spec import LEGS, CircuitSpec, Oscillator, PhaseShiftNeuron, ThresholdNeuron
 
 _NEURON_KEYS = {"phase_shift": {"name", "kind", "inputs", "phase", "tau", "k"},
-                "threshold": {"name", "kind", "inputs", "tau", "gain", "thresh"}}
+                "threshold": {"name", "kind", "inputs", "tau", "gain", "thresh", "bias"}}
 
 
 def _num(where: str, v, *, positive: bool = False) -> float:
@@ -116,7 +116,8 @@ def spec_from_dict(data: dict, source: str = "circuit") -> CircuitSpec:
         else:
             neurons.append(ThresholdNeuron(name, inputs, _num(f"{where}: tau", n.get("tau", 0.2), positive=True),
                                            _num(f"{where}: gain", n.get("gain", 5.0)),
-                                           _num(f"{where}: thresh", n.get("thresh", 0.0))))
+                                           _num(f"{where}: thresh", n.get("thresh", 0.0)),
+                                           _num(f"{where}: bias", n.get("bias", 0.0))))
     outputs_raw = data.get("outputs")
     if not isinstance(outputs_raw, dict):
         raise HexcpgError(f"{source}: [outputs] table is missing")
@@ -141,7 +142,7 @@ def apply_overrides(spec: CircuitSpec, **options) -> CircuitSpec:
     for key in ("gait", "phase"):
         if options.get(key) is not None:
             raise HexcpgError(f"{key} applies to the built-in circuits; a circuit file sets its own wiring")
-    allowed = {"alpha", "mu", "freq", "omega", "thresh", "tau1", "gain", "gait", "phase"}
+    allowed = {"alpha", "mu", "freq", "omega", "thresh", "tau1", "gain", "gait", "phase", "turn", "turn_mode"}
     unknown = sorted(k for k, v in options.items() if k not in allowed and v is not None)
     if unknown:
         raise HexcpgError(f"unknown circuit option {unknown[0]!r}")
@@ -178,12 +179,20 @@ def load_circuit(path: str | Path, **options) -> Circuit:
         raise HexcpgError(f"circuit file {str(p)!r} does not exist") from None
     except tomllib.TOMLDecodeError as e:
         raise HexcpgError(f"circuit file {str(p)!r} is not valid TOML: {e}") from None
-    spec = apply_overrides(spec_from_dict(data, p.stem), **options)
+    turn, mode = options.pop("turn", None) or 0.0, options.pop("turn_mode", None) or "amplitude"
+    from .turning import TURN_MODES, spec_with_turn
+    if not -1.0 <= _num("turn", turn) <= 1.0:
+        raise HexcpgError(f"turn must be in [-1, 1] (positive turns left), got {turn:g}")
+    if mode not in TURN_MODES:
+        raise HexcpgError(f"turn_mode must be one of {', '.join(TURN_MODES)}, got {mode!r}")
+    base = apply_overrides(spec_from_dict(data, p.stem), **options)
+    spec = spec_with_turn(base, turn, mode)
     o = spec.oscillator
     thr = [n for n in spec.neurons if isinstance(n, ThresholdNeuron)]
     return Circuit(spec, {"circuit": str(p), "alpha": o.alpha, "mu": o.mu, "omega": o.omega,
-                          "freq": o.omega / (2 * math.pi),
-                          "thresh": thr[0].thresh if thr else None, "tau1": thr[0].tau if thr else None})
+                          "freq": o.omega / (2 * math.pi), "turn": turn, "turn_mode": mode,
+                          "thresh": thr[0].thresh if thr else None, "tau1": thr[0].tau if thr else None},
+                   base_spec=base)
 
 
 def _fmt(v) -> str:
@@ -214,7 +223,7 @@ def spec_to_toml(spec: CircuitSpec) -> str:
                      [f"tau = {_fmt(n.tau)}", f"k = {_fmt(n.k)}"]
         else:
             lines += ['kind = "threshold"', f"tau = {_fmt(n.tau)}", f"gain = {_fmt(n.gain)}",
-                      f"thresh = {_fmt(n.thresh)}"]
+                      f"thresh = {_fmt(n.thresh)}"] + ([f"bias = {_fmt(n.bias)}"] if n.bias else [])
         lines += [f"inputs = {_terms_toml(n.inputs)}", ""]
     lines.append("[outputs]")
     lines += [f"{leg} = {_terms_toml(spec.outputs[leg])}" for leg in LEGS]

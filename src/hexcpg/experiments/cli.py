@@ -80,7 +80,7 @@ def _cmd_plot(a) -> int:
         rows = [r for r in rows if str(r.get(k)) == v]
         if not rows:
             raise HexcpgError(f"--where {cond}: no points match")
-    for col in (a.x, a.y, a.hue, a.z, a.min_over):
+    for col in (a.x, a.y, a.hue, a.z, a.min_over, a.also):
         if col and col not in names and col not in METRICS:
             raise HexcpgError(f"{col!r} is neither a varied parameter ({', '.join(names)}) nor a metric")
     if a.y in names:
@@ -96,7 +96,8 @@ def _cmd_plot(a) -> int:
         fig = heatmap_figure(rows, a.x, a.y, a.z, title=a.title or f"{meta.get('name', '')}: {a.z}", marks=marks,
                              min_over=a.min_over)
     else:
-        fig = line_figure(rows, a.x, a.y, a.hue, title=a.title or f"{meta.get('name', '')}: {a.y} against {a.x}")
+        fig = line_figure(rows, a.x, a.y, a.hue, title=a.title or f"{meta.get('name', '')}: {a.y} against {a.x}",
+                          also=a.also, logy=a.logy)
     out = a.out or Path(a.run) / f"{a.y if not a.z else a.z}_vs_{a.x}{'_by_' + a.hue if a.hue else ''}.png"
     fig.savefig(out, dpi=110)
     plt.close(fig)
@@ -129,6 +130,8 @@ def register(sub) -> None:
     p.add_argument("--hue", help="parameter that splits the lines")
     p.add_argument("--z", help="metric of a heat map")
     p.add_argument("--where", action="append", help="keep only points with PARAM=VALUE (repeatable)")
+    p.add_argument("--also", help="a second metric drawn dashed on a line plot (e.g. a prediction)")
+    p.add_argument("--logy", action="store_true", help="logarithmic y axis")
     p.add_argument("--min-over", help="heat map of the minimum over this parameter's values (e.g. gait)")
     p.add_argument("--mark", action="append", help="mark X,Y on a heat map (repeatable)")
     p.add_argument("--title", help="figure title")

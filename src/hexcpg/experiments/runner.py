@@ -28,6 +28,13 @@ def metrics_of(summary: dict, gait: dict | None) -> dict:
         for leg, r in gait["legs"].items():
             m[f"phase_{leg}"] = r["phase_deg"]
             m[f"duty_{leg}"] = r["duty_factor"]
+        tr = gait.get("turning") or {}
+        m.update(radius=tr.get("radius_m"), predicted_radius=tr.get("predicted_radius_m"),
+                 yaw_rate=tr.get("yaw_rate_deg_s"), circle_residual=(tr.get("circle") or {}).get("residual_rms"))
+    climb = summary.get("climb")
+    if climb:
+        m.update(reached_top=int(climb["reached_top"]), time_to_top=climb["time_to_top_s"],
+                 incline_speed=climb["incline_speed_m_s"])
     return m
 
 
@@ -45,11 +52,16 @@ def evaluate_point(options: dict, keep_dir: str | None = None) -> dict:
         return {"status": "failed", "error": str(e), "metrics": {"wall_s": time.perf_counter() - t0}}
     s = r.summary
     error, gait = None, None
+    from ..analysis.turning import climb_metrics, turning_metrics
+    climb = climb_metrics(r.trajectory, cfg.terrain, cfg.robot.body_length)
+    if climb:
+        s["climb"] = climb
     try:
         ga = analyze(r.trajectory, settle=cfg.run.settle, mass=s["robot_mass_kg"],
                      body_length=cfg.robot.body_length, target_phases=s["target_phases_deg"])
         gait = ga.as_dict()
         gait.update(ga.body)
+        gait["turning"] = turning_metrics(r.trajectory, cfg.run.settle, ga.body["stride_period_s"], ga.per_leg)
     except HexcpgError as e:
         error = f"gait analysis: {e}"
     if keep_dir:

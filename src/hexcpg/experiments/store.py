@@ -24,6 +24,8 @@ METRIC_COLUMNS = [
     ("class_distance", "REAL"), ("slip", "REAL"), ("duty", "REAL"), ("cot", "REAL"),
     *[(f"phase_{l}", "REAL") for l in ("LF", "LM", "LR", "RF", "RM", "RR")],
     *[(f"duty_{l}", "REAL") for l in ("LF", "LM", "LR", "RF", "RM", "RR")],
+    ("radius", "REAL"), ("predicted_radius", "REAL"), ("yaw_rate", "REAL"), ("circle_residual", "REAL"),
+    ("reached_top", "INTEGER"), ("time_to_top", "REAL"), ("incline_speed", "REAL"),
     ("wall_s", "REAL"),
 ]
 METRICS = [c for c, _ in METRIC_COLUMNS]

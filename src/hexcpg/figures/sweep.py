@@ -14,7 +14,8 @@ def _num(v):
         return np.nan
 
 
-def line_figure(rows: list[dict], x: str, y: str, hue: str | None = None, title: str = ""):
+def line_figure(rows: list[dict], x: str, y: str, hue: str | None = None, title: str = "", also: str | None = None,
+                logy: bool = False):
     """Mean of y against x (one line per hue value), shaded +- one standard
     deviation over the points that share x and hue (seeds)."""
     rows = [r for r in rows if r.get(x) is not None]
@@ -43,10 +44,15 @@ def line_figure(rows: list[dict], x: str, y: str, hue: str | None = None, title:
             ax.set_xticks(xp, [str(v) for v in xv])
         mean, sd = np.array(mean), np.array(sd)
         label = None if hue is None else f"{hue} = {h}"
-        ax.plot(xp, mean, "o-", ms=3, label=label)
-        ax.fill_between(xp, mean - sd, mean + sd, alpha=0.2)
+        line, = ax.plot(xp, mean, "o-", ms=3, label=label if not also else f"{label or y}: {y}")
+        ax.fill_between(xp, mean - sd, mean + sd, alpha=0.2, color=line.get_color())
+        if also:
+            av = [np.nanmean([_num(r.get(also)) for r in sel if r.get(x) == xx]) for xx in xv]
+            ax.plot(xp, av, "--", color=line.get_color(), label=f"{label or also}: {also}")
     ax.set(xlabel=x, ylabel=y, title=title or f"{y} against {x}" + (f" by {hue}" if hue else ""))
-    if hue:
+    if logy:
+        ax.set_yscale("log")
+    if hue or also:
         ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()

@@ -40,17 +40,17 @@ def add_terrain(spec: mujoco.MjSpec, terrain: TerrainConfig) -> None:
         # top surface from (start, 0) to the top edge; the box hangs below it
         cx = terrain.start + 0.5 * L * math.cos(th) + 0.5 * thick * math.sin(th)
         cz = 0.5 * L * math.sin(th) - 0.5 * thick * math.cos(th)
-        wb.add_geom(name="ramp", type=G.mjGEOM_BOX, size=[0.5 * L, 1.0, 0.5 * thick], pos=[cx, 0, cz],
+        wb.add_geom(name="ramp", type=G.mjGEOM_BOX, size=[0.5 * L, 5.0, 0.5 * thick], pos=[cx, 0, cz],
                     quat=_axis_quat([0, 1, 0], -th), friction=friction, rgba=colour)
         h = terrain.top_height
-        wb.add_geom(name="ramp_top", type=G.mjGEOM_BOX, size=[0.5 * terrain.landing, 1.0, 0.5 * h],
+        wb.add_geom(name="ramp_top", type=G.mjGEOM_BOX, size=[0.5 * terrain.landing, 5.0, 0.5 * h],
                     pos=[terrain.top_start + 0.5 * terrain.landing, 0, 0.5 * h], friction=friction, rgba=colour)
     elif terrain.kind == "steps" and terrain.step_height > 0:
         for i in range(terrain.steps):
             top = (i + 1) * terrain.step_height
             depth = terrain.step_depth + (terrain.landing if i == terrain.steps - 1 else 0.0)
             x0 = terrain.start + i * terrain.step_depth
-            wb.add_geom(name=f"step{i}", type=G.mjGEOM_BOX, size=[0.5 * depth, 1.0, 0.5 * top],
+            wb.add_geom(name=f"step{i}", type=G.mjGEOM_BOX, size=[0.5 * depth, 5.0, 0.5 * top],
                         pos=[x0 + 0.5 * depth, 0, 0.5 * top], friction=friction, rgba=colour)
 
 

@@ -78,7 +78,7 @@ class TerrainConfig:
     step_height: float = 0.02
     step_depth: float = 0.25
     steps: int = 4
-    landing: float = 1.5
+    landing: float = 20.0
     friction: float = 0.5
 
     def validated(self) -> "TerrainConfig":

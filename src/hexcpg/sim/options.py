@@ -35,6 +35,12 @@ CIRCUIT_OPTIONS = [
     Option("thresh", float, None, "leg-neuron threshold; sets the swing fraction (default: the gait's preset)",
            group="circuit"),
     Option("tau1", float, None, "leg-neuron time constant [s] (default 0.2)", group="circuit"),
+    Option("turn", float, None, "steering command in [-1, 1]: 0 straight, > 0 turns left (counter-clockwise), "
+           "< 0 right (default 0)", group="circuit"),
+    Option("turn_mode", str, None, "amplitude (inner legs' strokes shrink) or reverse (inner legs step "
+           "backwards beyond |turn| = 0.5) (default amplitude)", ("amplitude", "reverse"), group="circuit"),
+    Option("turn_schedule", list, None, "turn over time: TIME:VALUE pairs, e.g. 0:0,5:0.5,15:-0.5 "
+           "(linear between points, held after the last) [s]", group="circuit"),
 ]
 MAPPING_OPTIONS = [
     Option("hip_scale", float, None, "hip target = hip_scale * (y_leg - hip_offset) [rad per unit] "
@@ -121,17 +127,55 @@ class WalkConfig:
     physics: PhysicsConfig
     run: RunConfig
     video: VideoConfig
+    turn_schedule: tuple | None = None
 
     def as_dict(self) -> dict:
         from dataclasses import asdict
         return {"circuit": dict(self.circuit), "mapping": asdict(self.mapping), "robot": asdict(self.robot),
                 "terrain": asdict(self.terrain), "physics": asdict(self.physics), "run": asdict(self.run),
-                "video": asdict(self.video)}
+                "video": asdict(self.video),
+                "turn_schedule": [list(p) for p in self.turn_schedule] if self.turn_schedule else None}
+
+    def turn_at(self, t):
+        """The turn command at time(s) t: linear between schedule points, held outside."""
+        import numpy as np
+        if not self.turn_schedule:
+            return np.full_like(np.asarray(t, dtype=float), float(self.circuit.get("turn", 0.0)))
+        ts, vs = zip(*self.turn_schedule)
+        return np.interp(t, ts, vs)
+
+
+def parse_schedule(name: str, value) -> tuple[tuple[float, float], ...]:
+    """[[t, v], ...] or "t:v,t:v" -> validated pairs: times increasing, values in [-1, 1]."""
+    if isinstance(value, str):
+        pairs = []
+        for item in value.replace(" ", "").split(","):
+            if item.count(":") != 1:
+                raise HexcpgError(f"{name} must be TIME:VALUE pairs separated by commas, got {item!r}")
+            pairs.append(item.split(":"))
+        value = pairs
+    if not isinstance(value, (list, tuple)) or not value:
+        raise HexcpgError(f"{name} must be a non-empty list of [time, value] pairs")
+    out = []
+    for i, pair in enumerate(value):
+        if not isinstance(pair, (list, tuple)) or len(pair) != 2:
+            raise HexcpgError(f"{name}[{i}] must be a [time, value] pair, got {pair!r}")
+        t, v = finite_number(f"{name}[{i}] time", pair[0]), finite_number(f"{name}[{i}] value", pair[1])
+        if t < 0:
+            raise HexcpgError(f"{name}[{i}] time must be >= 0 s, got {t:g}")
+        if out and t <= out[-1][0]:
+            raise HexcpgError(f"{name} times must increase: {t:g} s follows {out[-1][0]:g} s")
+        if not -1.0 <= v <= 1.0:
+            raise HexcpgError(f"{name}[{i}] value must be in [-1, 1], got {v:g}")
+        out.append((t, v))
+    return tuple(out)
 
 
 def _coerce(opt: Option, value):
     if value is None:
         return None
+    if opt.type is list:
+        return parse_schedule(opt.name, value)
     if opt.type is bool:
         if isinstance(value, bool):
             return value
@@ -176,7 +220,13 @@ def resolve(**options) -> WalkConfig:
         raise HexcpgError(f"unknown option {unknown[0]!r}")
     v = {name: _coerce(OPTIONS[name], val) for name, val in options.items()}
     get = lambda name: v[name] if v.get(name) is not None else OPTIONS[name].default  # noqa: E731
-    circuit = {o.name: v.get(o.name) for o in CIRCUIT_OPTIONS if v.get(o.name) is not None}
+    circuit = {o.name: v.get(o.name) for o in CIRCUIT_OPTIONS if v.get(o.name) is not None
+               and o.name != "turn_schedule"}
+    schedule = v.get("turn_schedule")
+    if schedule is not None and "turn" in circuit:
+        raise HexcpgError("give turn or turn_schedule, not both")
+    if schedule is not None:
+        circuit["turn"] = schedule[0][1]
     circuit.setdefault("circuit", "reference")
     if circuit["circuit"] in ("reference", "quadrature") and "gait" not in circuit and "phase" not in circuit:
         circuit["gait"] = "tripod"
@@ -220,4 +270,4 @@ def resolve(**options) -> WalkConfig:
     # circuit options are validated by building the circuit once
     from ..circuit import make_circuit
     make_circuit(**circuit)
-    return WalkConfig(circuit, mapping, robot, terrain, physics, run, video)
+    return WalkConfig(circuit, mapping, robot, terrain, physics, run, video, schedule)

@@ -13,12 +13,6 @@ def write_outputs(result: WalkResult, out: Path, progress: bool = False) -> dict
     out.mkdir(parents=True, exist_ok=True)
     cfg = result.config
     result.trajectory.to_csv(out / "trajectory.csv")
-    from ..figures.path import path_figure
-    gait = cfg.circuit.get("gait") or f"phase {cfg.circuit.get('phase', '?')}"
-    fig = path_figure(result.trajectory, cfg.terrain,
-                      title=f"{gait}: body path (pen) and foot marks, {result.summary['mean_forward_speed_m_s']:.3f} m/s")
-    fig.savefig(out / "path.png", dpi=110)
-    plt.close(fig)
     files = ["trajectory.csv", "summary.json", "path.png"]
     if cfg.video.video:
         from ..video import RenderSettings, render_video
@@ -34,6 +28,14 @@ def write_outputs(result: WalkResult, out: Path, progress: bool = False) -> dict
         files += analyze_run(result.trajectory, out, result.summary, print_table=False)
     except HexcpgError as e:  # a walk that fell or is too short still keeps its files
         result.summary["gait"] = {"error": str(e)}
+    from ..figures.path import path_figure
+    gait = cfg.circuit.get("gait") or f"phase {cfg.circuit.get('phase', '?')}"
+    turning = bool(cfg.turn_schedule) or cfg.circuit.get("turn", 0) != 0
+    circle = result.summary.get("gait", {}).get("circle") if turning else None
+    fig = path_figure(result.trajectory, cfg.terrain, circle=circle,
+                      title=f"{gait}: body path (pen) and foot marks, {result.summary['mean_forward_speed_m_s']:.3f} m/s")
+    fig.savefig(out / "path.png", dpi=110)
+    plt.close(fig)
     write_json(out / "summary.json", result.summary)
     result.summary["files"] = files
     return result.summary

@@ -71,7 +71,9 @@ def simulate(cfg: WalkConfig, progress: bool = False) -> WalkResult:
     t0 = time.perf_counter()
     traj = runner(model, circuit, controller, y_start, cfg.run.duration, cfg.run.sample_rate,
                   cfg.run.rtol, cfg.run.atol, progress=progress,
-                  ground=(cfg.terrain.height_at, cfg.robot.tibia_radius))
+                  ground=(cfg.terrain.height_at, cfg.robot.tibia_radius),
+                  turn_at=cfg.turn_at if cfg.turn_schedule else None,
+                  turn_mode=cfg.circuit.get("turn_mode", "amplitude"))
     wall = time.perf_counter() - t0
     summary = summarize(traj, cfg, circuit, mass=float(model.body_mass.sum()))
     summary["run"] = {"mode": mode, "wall_time_s": round(wall, 4),

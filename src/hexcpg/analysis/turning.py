@@ -1,0 +1,118 @@
+"""Turning and climbing: pure functions of a trajectory.
+
+Circle fit: algebraic (Kasa) start, refined by geometric least squares
+(scipy) on the body path over the steady window; the residual is the RMS
+distance of the path from the circle.  Curvature over time from the path
+smoothed over one stride (Savitzky-Golay).  The geometric prediction of the
+radius treats the robot as a differential drive: R = (W/2)(L_o + L_i)/(L_o -
+L_i), W the lateral distance between the left and right feet, L_o and L_i
+the outer and inner sides' stance strokes.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.signal import savgol_filter
+
+from ..errors import HexcpgError
+
+#: A path straighter than this radius [m] is reported as straight.
+STRAIGHT_RADIUS = 50.0
+
+
+def fit_circle(x: np.ndarray, y: np.ndarray) -> dict:
+    """Least-squares circle through points: centre, radius, RMS residual [m]."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    if x.size < 3:
+        raise HexcpgError("a circle fit needs at least three points")
+    A = np.column_stack([x, y, np.ones_like(x)])
+    b = x * x + y * y
+    (c0, c1, c2), *_ = np.linalg.lstsq(A, b, rcond=None)
+    cx, cy = c0 / 2, c1 / 2
+    r0 = math.sqrt(max(c2 + cx * cx + cy * cy, 1e-12))
+
+    def resid(p):
+        return np.hypot(x - p[0], y - p[1]) - p[2]
+
+    sol = least_squares(resid, [cx, cy, r0], method="lm")
+    cx, cy, r = sol.x
+    return {"cx": float(cx), "cy": float(cy), "radius": float(abs(r)),
+            "residual_rms": float(np.sqrt(np.mean(resid(sol.x) ** 2)))}
+
+
+def curvature(t: np.ndarray, x: np.ndarray, y: np.ndarray, window_s: float) -> np.ndarray:
+    """Signed curvature [1/m] of the path (positive turning left)."""
+    dt = float(np.median(np.diff(t)))
+    n = max(5, int(round(window_s / dt)) | 1)
+    if n >= len(t):
+        n = (len(t) - 1) | 1
+        if n < 5:
+            return np.zeros_like(t)
+    xs = savgol_filter(x, n, 3)
+    ys = savgol_filter(y, n, 3)
+    dx, dy = np.gradient(xs, t), np.gradient(ys, t)
+    ddx, ddy = np.gradient(dx, t), np.gradient(dy, t)
+    speed2 = dx * dx + dy * dy
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k = (dx * ddy - dy * ddx) / np.power(speed2, 1.5)
+    return np.where(speed2 > 1e-8, k, 0.0)
+
+
+def turning_metrics(traj, settle: float, stride_period: float, per_leg: dict | None = None,
+                    track_width: float = 0.30) -> dict:
+    m = traj.t >= settle - 1e-9
+    t, x, y = traj.t[m], traj.pos[m, 0], traj.pos[m, 1]
+    yaw = traj.euler[m, 2]
+    yaw_rate = float(np.degrees(np.polyfit(t, yaw, 1)[0])) if len(t) > 2 else 0.0
+    fit = fit_circle(x, y)
+    straight = fit["radius"] > STRAIGHT_RADIUS
+    k = curvature(t, x, y, stride_period)
+    every = max(1, int(round(0.2 / float(np.median(np.diff(t))))))
+    out = {"yaw_rate_deg_s": round(yaw_rate, 4), "direction": "straight" if straight else
+           ("left" if yaw_rate > 0 else "right"),
+           "circle": {k2: round(v, 5) for k2, v in fit.items()}, "radius_m": None if straight else round(fit["radius"], 4),
+           "laps": round(abs(float(yaw[-1] - yaw[0])) / (2 * math.pi), 3),
+           "fit_window_s": [float(t[0]), float(t[-1])],
+           "curvature_t_s": [round(float(v), 3) for v in t[::every]],
+           "curvature_1_per_m": [round(float(v), 4) for v in k[::every]]}
+    if per_leg:
+        left = np.mean([per_leg[l]["stance_stroke_m"] for l in ("LF", "LM", "LR")])
+        right = np.mean([per_leg[l]["stance_stroke_m"] for l in ("RF", "RM", "RR")])
+        outer, inner = (right, left) if yaw_rate > 0 else (left, right)
+        pred = None if abs(outer - inner) < 1e-6 else track_width / 2 * (outer + inner) / (outer - inner)
+        out["stroke_left_m"], out["stroke_right_m"] = round(float(left), 5), round(float(right), 5)
+        out["predicted_radius_m"] = None if pred is None or not math.isfinite(pred) else round(float(pred), 4)
+    return out
+
+
+def climb_metrics(traj, terrain, body_length: float) -> dict | None:
+    """Whether the robot got onto the obstacle's top: its body centre past the
+    top's start by half a body length, at least 80 % of the top's height up,
+    without falling first.  Time to get there, and the mean forward speed from
+    the front touching the obstacle to that moment (or to the end)."""
+    if terrain.kind == "flat" or terrain.top_height <= 0:
+        return None
+    from ..sim.summary import fall_state
+    fell, fall_t, _ = fall_state(traj)
+    goal_x = terrain.top_start + 0.5 * body_length
+    front = traj.pos[:, 0] + 0.5 * body_length
+    # standing height on the flat, once the robot has settled from its spawn
+    flat = (traj.t >= 0.5) & (front < terrain.start)
+    z_ref = float(np.median(traj.pos[flat, 2])) if np.any(flat) else float(traj.pos[0, 2])
+    on_top = (traj.pos[:, 0] >= goal_x) & (traj.pos[:, 2] - z_ref >= 0.8 * terrain.top_height)
+    reached = bool(np.any(on_top))
+    t_top = float(traj.t[int(np.argmax(on_top))]) if reached else None
+    if reached and fell and fall_t <= t_top:
+        reached, t_top = False, None
+    touch = np.flatnonzero(front >= terrain.start)
+    speed = None
+    if touch.size:
+        i0 = touch[0]
+        i1 = int(np.searchsorted(traj.t, t_top)) if t_top is not None else len(traj.t) - 1
+        if i1 > i0:
+            speed = float((traj.pos[i1, 0] - traj.pos[i0, 0]) / (traj.t[i1] - traj.t[i0]))
+    return {"reached_top": reached, "time_to_top_s": t_top, "incline_speed_m_s": None if speed is None else round(speed, 5),
+            "top_height_m": round(terrain.top_height, 4), "criterion": "body centre at least half a body length onto the "
+            "top and 80 % of its height up, before any fall", "fell": fell, "fall_time_s": fall_t}

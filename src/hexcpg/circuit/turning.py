@@ -1,0 +1,64 @@
+"""Steering by changing each side's leg neurons (the oscillator's downstream circuit).
+
+A leg neuron integrates ``dy/dt = (-y + g*[I > thresh] + b)/tau1``.  Its
+swing timing comes from the chain output I and the threshold, untouched by
+steering, so the footfall pattern (the gait) is kept.  Steering scales the
+inner side's drive level g by a factor f and adds the bias b = g (1 - f) s
+(s: the swing fraction, acos(thresh / A) / pi for an output of amplitude A),
+so the neuron's mean, and with it the centre of the hip's stroke, stays put
+while the stroke's length scales by f:
+
+- ``amplitude``: f = 1 - |T| on the inner side.  The inner legs' strokes
+  shrink to nothing at |T| = 1 (a pivot about the inner legs).
+- ``reverse``: f = 1 - 2|T| on the inner side.  At |T| = 1/2 the inner legs
+  stand still; beyond, their strokes reverse (they swing backwards while
+  lifted), and at |T| = 1 the two sides step in opposite directions: a turn
+  on the spot.
+
+T > 0 turns left (counter-clockwise seen from above): the left side is the
+inner side.  As a differential drive with track width W (left to right
+feet) and stroke ratio f, the radius is R = (W/2)(1 + f)/(1 - f).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+TURN_MODES = ("amplitude", "reverse")
+
+
+def side_factors(turn: float, mode: str = "amplitude") -> tuple[float, float]:
+    """(f_left, f_right): the stroke factor of each side for a turn command."""
+    m = abs(turn)
+    inner = 1.0 - m if mode == "amplitude" else 1.0 - 2.0 * m
+    return (inner, 1.0) if turn > 0 else ((1.0, inner) if turn < 0 else (1.0, 1.0))
+
+
+def swing_fraction(neuron, mu: float) -> float:
+    """Fraction of a cycle the neuron's drive is on, for inputs on the limit cycle."""
+    amp = math.sqrt(mu) * sum(abs(w) for _s, w in neuron.inputs)
+    if amp <= 0:
+        return 0.0
+    return math.acos(max(-1.0, min(1.0, neuron.thresh / amp))) / math.pi
+
+
+def predicted_radius(turn: float, mode: str, track_width: float) -> float:
+    """Differential-drive radius [m] for a turn command (inf when straight)."""
+    f = min(side_factors(turn, mode))
+    return math.inf if f >= 1.0 else track_width / 2 * (1 + f) / (1 - f)
+
+
+def spec_with_turn(spec, turn: float, mode: str = "amplitude"):
+    """``spec`` with its leg neurons' gain and bias set for a turn command."""
+    if turn == 0:
+        return spec
+    f_left, f_right = side_factors(turn, mode)
+    side_of = {name: leg[0] for leg, name in spec.legs.items()}
+    mu = spec.oscillator.mu
+    neurons = []
+    for n in spec.neurons:
+        if n.name in side_of:
+            f = f_left if side_of[n.name] == "L" else f_right
+            n = replace(n, gain=n.gain * f, bias=n.bias + n.gain * (1.0 - f) * swing_fraction(n, mu))
+        neurons.append(n)
+    return replace(spec, neurons=tuple(neurons))

@@ -1,0 +1,127 @@
+"""Steering (turn commands and schedules), the circle fit, and climbing ramps and steps."""
+import json
+
+import numpy as np
+import pytest
+
+import hexcpg
+from hexcpg.analysis.turning import climb_metrics, fit_circle
+from hexcpg.circuit.turning import side_factors
+from hexcpg.errors import HexcpgError
+from hexcpg.robot.config import TerrainConfig
+from hexcpg.sim.summary import fall_state
+
+
+@pytest.mark.parametrize("cx,cy,r,arc", [(0.3, 1.2, 1.5, 1.0), (-2.0, 0.5, 0.4, 4.0), (5.0, -3.0, 12.0, 0.6)])
+def test_circle_fit_recovers_noisy_arcs(cx, cy, r, arc):
+    rng = np.random.default_rng(7)
+    th = np.linspace(0.2, 0.2 + arc, 400)
+    x = cx + r * np.cos(th) + rng.normal(0, 0.002 * r, th.size)
+    y = cy + r * np.sin(th) + rng.normal(0, 0.002 * r, th.size)
+    f = fit_circle(x, y)
+    assert f["radius"] == pytest.approx(r, rel=0.01)
+    assert np.hypot(f["cx"] - cx, f["cy"] - cy) < 0.01 * r
+    assert f["residual_rms"] < 0.005 * r
+
+
+def test_side_factors():
+    assert side_factors(0.0) == (1.0, 1.0)
+    assert side_factors(0.4, "amplitude") == (pytest.approx(0.6), 1.0)   # left is inner
+    assert side_factors(-0.4, "amplitude") == (1.0, pytest.approx(0.6))
+    assert side_factors(1.0, "reverse") == (-1.0, 1.0)
+
+
+def _turn(gait, turn, mode="amplitude", duration=20, **kw):
+    r = hexcpg.walk(gait=gait, duration=duration, video=False, turn=turn, turn_mode=mode, **kw)
+    from hexcpg.analysis.gait import analyze
+    from hexcpg.analysis.turning import turning_metrics
+    s = r.summary
+    ga = analyze(r.trajectory, settle=2.0, mass=s["robot_mass_kg"], body_length=0.48, target_phases=s["target_phases_deg"])
+    return s, ga, turning_metrics(r.trajectory, 2.0, ga.body["stride_period_s"], ga.per_leg)
+
+
+@pytest.mark.parametrize("gait", ["wave", "ripple", "tripod"])
+def test_turn_sign_side_and_radius_shrinking(gait):
+    radii = []
+    for turn in (0.3, 0.6, 0.9):
+        s, ga, tm = _turn(gait, turn)
+        assert not s["fell"] and tm["direction"] == "left" and tm["yaw_rate_deg_s"] > 0
+        assert ga.gait_class == gait  # steering keeps the footfall pattern
+        radii.append(tm["radius_m"])
+    assert radii[0] > radii[1] > radii[2]
+    s, ga, tm = _turn(gait, -0.6)
+    assert tm["direction"] == "right" and tm["yaw_rate_deg_s"] < 0
+    assert tm["radius_m"] == pytest.approx(radii[1], rel=0.1)  # mirror image
+
+
+def test_reverse_mode_turns_on_the_spot():
+    s, ga, tm = _turn("tripod", 1.0, "reverse", duration=12)
+    assert tm["radius_m"] < 0.05 and tm["yaw_rate_deg_s"] > 30 and not s["fell"]
+
+
+def test_turn_schedule_changes_direction_and_both_modes_agree(tmp_path):
+    sched = "0:0.5,8:0.5,9:-0.5"
+    # tight tolerances: the walks then differ only by the circuit solver's error
+    # (1e-6 also agrees on the targets to 1e-5 rad, but contacts amplify that to cm)
+    kw = dict(gait="tripod", duration=16, video=False, turn_schedule=sched, rtol=1e-9, atol=1e-12)
+    a = hexcpg.walk(tmp_path / "a", mode="open", **kw)
+    b = hexcpg.walk(mode="closed", **kw)
+    yaw = a.trajectory.euler[:, 2]
+    t = a.trajectory.t
+    early = np.polyfit(t[(t > 2) & (t < 8)], yaw[(t > 2) & (t < 8)], 1)[0]
+    late = np.polyfit(t[t > 10], yaw[t > 10], 1)[0]
+    assert early > 0 > late  # a figure of eight's two halves
+    assert np.max(np.abs(a.trajectory.hip_target - b.trajectory.hip_target)) < 1e-6
+    assert np.max(np.abs(a.trajectory.pos - b.trajectory.pos)) < 1e-4
+    s = json.loads((tmp_path / "a" / "summary.json").read_text())
+    assert s["parameters"]["turn_schedule"] == [[0.0, 0.5], [8.0, 0.5], [9.0, -0.5]]
+    assert (tmp_path / "a" / "path.png").exists()
+
+
+@pytest.mark.parametrize("sched,match", [
+    ("0:0,5:0.5,3:0", "turn_schedule times must increase"),
+    ("0:1.5", r"turn_schedule\[0\] value must be in \[-1, 1\]"),
+    ("0-0.5", "TIME:VALUE pairs"),
+    ([[0, 0], [1]], r"turn_schedule\[1\] must be a \[time, value\] pair"),
+])
+def test_malformed_turn_schedules(sched, match):
+    with pytest.raises(HexcpgError, match=match):
+        hexcpg.walk(gait="tripod", duration=2, video=False, turn_schedule=sched)
+
+
+def test_turn_out_of_range():
+    with pytest.raises(HexcpgError, match=r"turn must be in \[-1, 1\]"):
+        hexcpg.walk(gait="tripod", duration=2, video=False, turn=1.5)
+
+
+@pytest.mark.parametrize("gait", ["wave", "ripple", "tripod"])
+def test_small_ramp_every_gait_gets_to_the_top(gait):
+    kw = dict(terrain="ramp", slope=3.0, ramp_length=0.8, terrain_start=0.5)
+    r = hexcpg.walk(gait=gait, duration=40, video=False, **kw)
+    c = climb_metrics(r.trajectory, r.config.terrain, 0.48)
+    assert c["reached_top"] and not r.summary["fell"], c
+
+
+def test_climb_criterion_fails_on_a_too_high_step():
+    r = hexcpg.walk(gait="tripod", duration=15, video=False, terrain="steps", step_height=0.06, terrain_start=0.5)
+    c = climb_metrics(r.trajectory, r.config.terrain, 0.48)
+    assert not c["reached_top"] and c["time_to_top_s"] is None
+
+
+def test_fall_detection_and_success_on_a_synthetic_fall():
+    import hexcpg.sim.trajectory as T
+    n = 200
+    t = np.linspace(0, 10, n)
+    x = 0.2 * t
+    z = np.full(n, 0.09)
+    euler = np.zeros((n, 3))
+    euler[120:, 1] = np.radians(80)  # pitched over at t = 6 s, before reaching the top
+    z[120:] = 0.03
+    zeros = np.zeros((n, 6))
+    tr = T.Trajectory(t=t, pos=np.column_stack([x, np.zeros(n), z]), euler=euler, vel=np.zeros((n, 3)), hip=zeros,
+                      foot=zeros, contact=zeros, foot_pos=np.zeros((n, 6, 3)), grf=zeros, body_contact=np.zeros(n),
+                      work=np.zeros(n), hip_target=zeros, foot_target=zeros)
+    fell, when, why = fall_state(tr)
+    assert fell and when == pytest.approx(t[120]) and "tilted" in why
+    c = climb_metrics(tr, TerrainConfig(kind="steps", step_height=0.02, start=1.0), 0.48)
+    assert not c["reached_top"] and c["fell"]
