@@ -50,8 +50,9 @@ def add_terrain(spec: mujoco.MjSpec, terrain: TerrainConfig) -> None:
             top = (i + 1) * terrain.step_height
             depth = terrain.step_depth + (terrain.landing if i == terrain.steps - 1 else 0.0)
             x0 = terrain.start + i * terrain.step_depth
+            shade = [0.62, 0.56, 0.5, 1] if i % 2 else colour  # alternate, so each step shows
             wb.add_geom(name=f"step{i}", type=G.mjGEOM_BOX, size=[0.5 * depth, 5.0, 0.5 * top],
-                        pos=[x0 + 0.5 * depth, 0, 0.5 * top], friction=friction, rgba=colour)
+                        pos=[x0 + 0.5 * depth, 0, 0.5 * top], friction=friction, rgba=shade)
 
 
 def add_robot(spec: mujoco.MjSpec, robot: RobotConfig, spawn_z: float) -> None:

@@ -30,7 +30,7 @@ def write_outputs(result: WalkResult, out: Path, progress: bool = False) -> dict
         result.summary["gait"] = {"error": str(e)}
     from ..figures.path import path_figure
     gait = cfg.circuit.get("gait") or f"phase {cfg.circuit.get('phase', '?')}"
-    turning = bool(cfg.turn_schedule) or cfg.circuit.get("turn", 0) != 0
+    turning = not cfg.turn_schedule and cfg.circuit.get("turn", 0) != 0  # one circle only for a constant turn
     circle = result.summary.get("gait", {}).get("circle") if turning else None
     fig = path_figure(result.trajectory, cfg.terrain, circle=circle,
                       title=f"{gait}: body path (pen) and foot marks, {result.summary['mean_forward_speed_m_s']:.3f} m/s")
