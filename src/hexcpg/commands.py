@@ -54,6 +54,36 @@ def run_cpg(a: argparse.Namespace) -> int:
     return 0
 
 
+def run_compare(a: argparse.Namespace) -> int:
+    import csv
+
+    import matplotlib.pyplot as plt
+
+    from .circuit.compare import compare_circuits
+    from .figures.circuits import lock_figure, mismatch_figure
+    kinds = ["reference", "quadrature"] + [str(p) for p in a.circuits]
+    out = a.out
+    out.mkdir(parents=True, exist_ok=True)
+    cols = ("circuit", "gait", "neurons", "lock_time_s", "steady_error_deg", "error_at_0.5x_deg",
+            "error_at_2x_deg", "walk_speed_m_s", "walk_class")
+    print("  ".join(f"{c:>16}" for c in cols))
+    res = compare_circuits(kinds, tuple(a.gaits), a.walk_duration,
+                           progress=lambda r: print("  ".join(f"{str(r[c]):>16}" for c in cols)))
+    with open(out / "circuits.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(res["rows"][0]))
+        w.writeheader()
+        w.writerows(res["rows"])
+    write_json(out / "circuits.json", {"rows": res["rows"],
+                                       "lock_rule": "first time after which the max phase error over the legs, "
+                                                    "fitted in one-period windows, stays below 2 degrees"})
+    for name, fig in (("lock_in.png", lock_figure(res["curves"])), ("frequency_mismatch.png",
+                                                                      mismatch_figure(res["curves"]))):
+        fig.savefig(out / name, dpi=110)
+        plt.close(fig)
+    print(f"wrote {out}/circuits.csv, circuits.json, lock_in.png, frequency_mismatch.png")
+    return 0
+
+
 def register_more(sub) -> None:
     """Commands added by later layers (walk, model, ...)."""
     from .experiments import cli as experiments_cli
@@ -61,3 +91,10 @@ def register_more(sub) -> None:
 
     sim_cli.register(sub)
     experiments_cli.register(sub)
+    c = sub.add_parser("compare-circuits", help="reference vs quadrature (and your files): lock-in, phase "
+                       "error against frequency mismatch, walking speed and class")
+    c.add_argument("circuits", nargs="*", type=Path, help="extra circuit files (TOML)")
+    c.add_argument("--gaits", nargs="+", default=["wave", "ripple", "tripod"], choices=("wave", "ripple", "tripod"))
+    c.add_argument("--walk-duration", type=float, default=20.0, help="length of each walk [s]")
+    c.add_argument("--out", type=Path, default=Path("runs/circuits"))
+    c.set_defaults(func=run_compare)

@@ -204,3 +204,30 @@ def commanded_duty(foot_offset: float, foot_scale: float, foot_range: float, amp
     c = (-foot_range - foot_offset) / (foot_scale * amplitude)  # down while cos(theta) <= c
     c = max(-1.0, min(1.0, c))
     return 1.0 - math.acos(c) / math.pi
+
+
+def class_over_time(traj, *, window: float = 3.0, step: float = 0.5, settle: float = 0.0) -> list[dict]:
+    """The gait class and forward speed in sliding windows of ``window``
+    seconds every ``step`` seconds (windows without two strides of every leg
+    are 'unknown')."""
+    out = []
+    t = traj.t
+    start = max(settle, t[0])
+    while start + window <= t[-1] + 1e-9:
+        m = (t >= start) & (t <= start + window)
+        tt = t[m]
+        tds, _ = events(traj.contact[m], tt)
+        mid = round(start + window / 2, 3)
+        speed = float((traj.pos[m][-1, 0] - traj.pos[m][0, 0]) / (tt[-1] - tt[0])) if tt.size > 1 else float("nan")
+        rec = {"t": mid, "class": "unknown", "distance_deg": None, "speed_m_s": round(speed, 5)}
+        if all(len(td) >= 2 for td in tds):
+            period = float(np.median(np.diff(tds[0])))
+            ph = leg_phases(tds, period)
+            phases = np.array([p[0] for p in ph])
+            spreads = np.array([p[1] for p in ph])
+            cls, d, _ = classify(phases, spreads)
+            rec.update({"class": cls, "distance_deg": round(d, 2),
+                        "phases_deg": [round(float(x), 1) for x in phases]})
+        out.append(rec)
+        start += step
+    return out

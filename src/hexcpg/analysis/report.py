@@ -31,13 +31,18 @@ def analyze_run(traj, out: Path, summary: dict, print_table: bool = True) -> lis
     climb = climb_metrics(traj, terrain, p["robot"]["body_length"])
     if climb:
         res["climb"] = climb
+    from .gait import class_over_time
+    res["class_over_time"] = class_over_time(traj, window=max(3.0, 3.0 * ga.body["stride_period_s"]), step=0.5)
     res["target_duty_factor"] = round(tduty, 4)
     res["target_duty_rule"] = "fraction of the cycle the foot is commanded fully down"
     write_json(out / "gait.json", res)
     from ..figures.gait import gait_figure, phases_figure
     period = 1.0 / circ["freq"] if circ.get("freq") else ga.body["stride_period_s"]
+    sched = p.get("schedule") or []
+    marks = [(f["time"], f["time"] + f["transition"]) for f in sched[1:]]
     fig = gait_figure(traj.t, traj.contact, targets, tduty, period,
-                      measured_label=f"(class: {ga.gait_class})")
+                      measured_label=f"(class: {ga.gait_class})", schedule_marks=marks,
+                      window=traj.t[-1] - traj.t[0] if sched else 4.0, classes=res["class_over_time"] if sched else None)
     fig.savefig(out / "gait.png", dpi=110)
     plt.close(fig)
     fig = phases_figure({l: ga.per_leg[l]["phase_deg"] for l in LEGS}, targets,

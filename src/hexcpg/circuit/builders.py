@@ -48,14 +48,14 @@ def _leg_neurons(first_index: int, drivers: dict[str, tuple], opts: CpgOptions) 
 
 
 def reference_spec(opts: CpgOptions) -> CircuitSpec:
-    w, phi = opts.omega, opts.lag
+    w, phi = opts.tuning_omega, opts.lag
     chains = (_chain(2, "y0", phi, w) + _chain(5, "y4", phi, w) + _chain(8, "y0", 180.0, w)
               + _chain(11, "y4", 180.0, w) + _chain(14, "y7", 180.0, w))
     out_names = {"LF": "y0", "LM": "y4", "LR": "y7", "RF": "y10", "RM": "y13", "RR": "y16"}
     outputs = {leg: ((nm, 1.0),) for leg, nm in out_names.items()}
     legs = _leg_neurons(17, outputs, opts)
     return CircuitSpec(
-        name="reference", oscillator=Oscillator(("y0", "y1"), opts.alpha, opts.mu, w),
+        name="reference", oscillator=Oscillator(("y0", "y1"), opts.alpha, opts.mu, opts.omega),
         neurons=tuple(chains + legs), outputs=outputs,
         legs={leg: n.name for leg, n in zip(LEGS, legs)}, targets=target_phases(phi),
         gait=opts.gait if opts.phase is None else None, phase=phi)

@@ -58,7 +58,9 @@ class CpgOptions:
     tau1: leg-neuron time constant [s]; gain: leg-neuron drive level [-];
     turn: steering command in [-1, 1] (positive turns left, counter-clockwise
     seen from above); turn_mode: how the inner side's leg neurons see their
-    drive, see :func:`hexcpg.circuit.turning.side_weights`.
+    drive, see :mod:`hexcpg.circuit.turning`; tuning_freq: the frequency the
+    phase-shift neurons are tuned for [Hz] (default: freq; a chain tuned for
+    another frequency lags by other than its target).
     """
 
     gait: str | None = None
@@ -71,6 +73,7 @@ class CpgOptions:
     gain: float = 5.0
     turn: float = 0.0
     turn_mode: str = "amplitude"
+    tuning_freq: float | None = None
 
     @property
     def frequency(self) -> float:
@@ -82,6 +85,10 @@ class CpgOptions:
     @property
     def omega(self) -> float:
         return 2.0 * math.pi * self.frequency
+
+    @property
+    def tuning_omega(self) -> float:
+        return 2.0 * math.pi * (self.tuning_freq if self.tuning_freq is not None else self.frequency)
 
     @property
     def preset(self) -> GaitPreset | None:
@@ -113,7 +120,7 @@ class CpgOptions:
         unknown = sorted(set(kw) - known)
         if unknown:
             raise HexcpgError(f"unknown circuit option {unknown[0]!r} (known: {', '.join(sorted(known | {'omega'}))})")
-        kw = {k: v for k, v in kw.items() if v is not None or k in ("phase", "thresh", "gait", "freq")}
+        kw = {k: v for k, v in kw.items() if v is not None or k in ("phase", "thresh", "gait", "freq", "tuning_freq")}
         if kw.get("gait") is None and kw.get("phase") is None:
             kw["gait"] = "tripod"  # the default gait
         opts = cls(**kw)
@@ -130,6 +137,8 @@ class CpgOptions:
         positive("mu", self.mu)
         if self.freq is not None:
             positive("freq", self.freq, "Hz")
+        if self.tuning_freq is not None:
+            positive("tuning_freq", self.tuning_freq, "Hz")
         positive("tau1", self.tau1, "s")
         finite_number("gain", self.gain)
         if self.thresh is not None:

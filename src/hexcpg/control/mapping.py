@@ -84,3 +84,13 @@ class Controller:
 
     def reset(self) -> None:
         self.struct.has_prev = 0
+
+    def set_mapping(self, mapping: dict, new_outputs=None) -> None:
+        """Change the mapping (and, optionally, the output weights) in place."""
+        for i in range(6):
+            self.struct.hip_scale[i] = mapping["hip_scale"]
+            self.struct.hip_offset[i] = mapping["hip_offset"]
+            self.struct.foot_scale[i] = mapping["foot_scale"]
+            self.struct.foot_offset[i] = mapping["foot_offset"]
+        if new_outputs is not None:
+            self.out_w[:] = new_outputs

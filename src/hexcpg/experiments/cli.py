@@ -71,6 +71,19 @@ def _cmd_plot(a) -> int:
     store = open_existing(a.run)
     names, rows = store.rows()
     meta = store.meta()
+    if a.over_time:
+        from ..figures.sweep import over_time_figure
+        series = [(p, m["class_over_time"]) for p, m in store.full_metrics() if m.get("class_over_time")]
+        if not series:
+            raise HexcpgError(f"no point of {a.run} has a schedule (class over time is recorded for those)")
+        fig = over_time_figure(series[0][0], series[0][1], title=a.title)
+        out = a.out or Path(a.run) / "over_time.png"
+        fig.savefig(out, dpi=110)
+        plt.close(fig)
+        print(f"wrote {out}")
+        return 0
+    if not a.x or not a.y:
+        raise HexcpgError("plot needs --x and --y (or --over-time)")
     for cond in a.where or []:
         if "=" not in cond:
             raise HexcpgError(f"--where takes PARAM=VALUE, got {cond!r}")
@@ -80,7 +93,7 @@ def _cmd_plot(a) -> int:
         rows = [r for r in rows if str(r.get(k)) == v]
         if not rows:
             raise HexcpgError(f"--where {cond}: no points match")
-    for col in (a.x, a.y, a.hue, a.z, a.min_over, a.also):
+    for col in (a.y, a.hue, a.z, a.min_over, a.also):
         if col and col not in names and col not in METRICS:
             raise HexcpgError(f"{col!r} is neither a varied parameter ({', '.join(names)}) nor a metric")
     if a.y in names:
@@ -125,8 +138,9 @@ def register(sub) -> None:
     r.set_defaults(func=_cmd_results)
     p = sub.add_parser("plot", help="plot a sweep: --x PARAM --y METRIC [--hue PARAM], or --y PARAM --z METRIC")
     p.add_argument("run", type=Path)
-    p.add_argument("--x", required=True, help="parameter on the x axis")
-    p.add_argument("--y", required=True, help="metric (line plot) or second parameter (heat map with --z)")
+    p.add_argument("--x", help="parameter (or metric) on the x axis")
+    p.add_argument("--y", help="metric (line plot) or second parameter (heat map with --z)")
+    p.add_argument("--over-time", action="store_true", help="speed and gait class over time of a scheduled point")
     p.add_argument("--hue", help="parameter that splits the lines")
     p.add_argument("--z", help="metric of a heat map")
     p.add_argument("--where", action="append", help="keep only points with PARAM=VALUE (repeatable)")

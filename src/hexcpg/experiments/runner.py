@@ -28,6 +28,8 @@ def metrics_of(summary: dict, gait: dict | None) -> dict:
         for leg, r in gait["legs"].items():
             m[f"phase_{leg}"] = r["phase_deg"]
             m[f"duty_{leg}"] = r["duty_factor"]
+        if gait.get("class_over_time") is not None:
+            m["class_over_time"] = gait["class_over_time"]
         tr = gait.get("turning") or {}
         m.update(radius=tr.get("radius_m"), predicted_radius=tr.get("predicted_radius_m"),
                  yaw_rate=tr.get("yaw_rate_deg_s"), circle_residual=(tr.get("circle") or {}).get("residual_rms"))
@@ -62,6 +64,9 @@ def evaluate_point(options: dict, keep_dir: str | None = None) -> dict:
         gait = ga.as_dict()
         gait.update(ga.body)
         gait["turning"] = turning_metrics(r.trajectory, cfg.run.settle, ga.body["stride_period_s"], ga.per_leg)
+        if cfg.schedule:
+            from ..analysis.gait import class_over_time
+            gait["class_over_time"] = class_over_time(r.trajectory, window=max(3.0, 3 * ga.body["stride_period_s"]))
     except HexcpgError as e:
         error = f"gait analysis: {e}"
     if keep_dir:

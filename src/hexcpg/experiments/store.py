@@ -105,6 +105,11 @@ class ResultStore:
             out.append(rec)
         return varied, out
 
+    def full_metrics(self) -> list[tuple[dict, dict]]:
+        """(parameters, every metric incl. series) per recorded point, in point order."""
+        q = "SELECT p.params, r.metrics FROM points p JOIN results r USING (point_id) ORDER BY p.idx"
+        return [(json.loads(a), json.loads(b or "{}")) for a, b in self.db.execute(q)]
+
     def count(self) -> int:
         return self.db.execute("SELECT COUNT(*) FROM results").fetchone()[0]
 

@@ -22,15 +22,21 @@ def _bars(ax, t, lifted, title):
 
 
 def gait_figure(t, contact, target_phases: dict, target_duty: float, period: float, window: float = 4.0,
-                measured_label: str = "", schedule_marks=()):
-    """Left: the measured footfall diagram (black = leg off the ground);
-    right: the ideal one from the target phases and duty factor."""
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 3.8), gridspec_kw={"width_ratios": [3, 2]})
+                measured_label: str = "", schedule_marks=(), classes=None):
+    """Left: the measured footfall diagram (black = leg off the ground),
+    with a schedule's transitions shaded and the class over time above it;
+    right: the ideal one from the (first) target phases and duty factor."""
+    wide = window > 8
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(16 if wide else 12, 3.8),
+                                 gridspec_kw={"width_ratios": [5 if wide else 3, 2]})
     m = t >= t[-1] - window
     _bars(a1, t[m], contact[m] < 0.5, f"Measured footfall pattern {measured_label}".strip())
-    for x in schedule_marks:
-        if t[m][0] <= x <= t[m][-1]:
-            a1.axvline(x, color="tab:red", ls="--", lw=1)
+    for x0, x1 in schedule_marks:
+        a1.axvspan(x0, max(x1, x0 + 0.05), color="tab:red", alpha=0.25, lw=0)
+    if classes:
+        for c in classes[::4]:
+            a1.text(c["t"], -0.75, c["class"][:3], fontsize=7, ha="center", color="tab:blue")
+        a1.set_ylim(len(LEGS) - 0.5, -1.0)
     ti = np.arange(0, 3 * period, period / 200)
     ideal = np.zeros((len(ti), 6), dtype=bool)
     for i, leg in enumerate(LEGS):

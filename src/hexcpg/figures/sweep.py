@@ -115,3 +115,29 @@ def _edges(v):
     v = np.asarray(v, dtype=float)
     mid = (v[:-1] + v[1:]) / 2
     return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
+
+
+def over_time_figure(params: dict, series: list[dict], title: str | None = None):
+    """Speed and gait class in sliding windows, with the schedule's keyframes shaded."""
+    t = np.array([r["t"] for r in series])
+    v = np.array([r["speed_m_s"] for r in series], dtype=float)
+    cls = [r["class"] for r in series]
+    names = ["wave", "ripple", "tetrapod", "tripod", "irregular", "unknown"]
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True, gridspec_kw={"height_ratios": [3, 2]})
+    a1.plot(t, v, "k-")
+    a2.plot(t, [names.index(c) for c in cls], "s", color="tab:blue", ms=4)
+    a2.set_yticks(range(len(names)), names)
+    for i, f in enumerate(params.get("schedule") or []):
+        if i == 0 or not isinstance(f, dict):
+            continue
+        t0 = float(f.get("time", 0))
+        tr = float(f.get("transition", params.get("transition", 1.0)))
+        for ax in (a1, a2):
+            ax.axvspan(t0, t0 + max(tr, 0.05), color="tab:red", alpha=0.2, lw=0)
+        a1.text(t0, np.nanmax(v), f" -> {f.get('gait', '')}", fontsize=8, va="top")
+    a1.set(ylabel="speed [m/s]", title=title or "Speed and gait class over time (sliding windows)")
+    a2.set(xlabel="time [s]", ylabel="class")
+    for ax in (a1, a2):
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig

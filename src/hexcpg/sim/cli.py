@@ -17,7 +17,7 @@ def add_walk_options(p: argparse.ArgumentParser, groups=("circuit", "mapping", "
             continue
         flag = "--" + o.name.replace("_", "-")
         default = "" if o.default is None else f" (default {o.default})"
-        if o.type is list:
+        if o.type in (list, dict):
             g[o.group].add_argument(flag, dest=o.name, type=str, default=None, help=o.help)
         elif o.type is bool:
             g[o.group].add_argument("--no-" + o.name.replace("_", "-"), dest=o.name, action="store_const",

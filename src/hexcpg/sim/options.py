@@ -39,6 +39,11 @@ CIRCUIT_OPTIONS = [
            "< 0 right (default 0)", group="circuit"),
     Option("turn_mode", str, None, "amplitude (inner legs' strokes shrink) or reverse (inner legs step "
            "backwards beyond |turn| = 0.5) (default amplitude)", ("amplitude", "reverse"), group="circuit"),
+    Option("schedule", dict, None, "gait changes while walking: TIME:key=value,...;TIME:... with keys gait, "
+           "phase, freq, thresh, turn, hip_scale, hip_offset, foot_scale, foot_offset, transition "
+           "(or [[schedule]] tables in a TOML config)", group="circuit"),
+    Option("transition", float, 1.0, "default blend time of a schedule's keyframes [s]", group="circuit"),
+    Option("retune", bool, True, "re-tune the chains' phase-shift neurons when a schedule changes freq", group="circuit"),
     Option("turn_schedule", list, None, "turn over time: TIME:VALUE pairs, e.g. 0:0,5:0.5,15:-0.5 "
            "(linear between points, held after the last) [s]", group="circuit"),
 ]
@@ -128,13 +133,17 @@ class WalkConfig:
     run: RunConfig
     video: VideoConfig
     turn_schedule: tuple | None = None
+    schedule: tuple | None = None
+    retune: bool = True
 
     def as_dict(self) -> dict:
         from dataclasses import asdict
         return {"circuit": dict(self.circuit), "mapping": asdict(self.mapping), "robot": asdict(self.robot),
                 "terrain": asdict(self.terrain), "physics": asdict(self.physics), "run": asdict(self.run),
                 "video": asdict(self.video),
-                "turn_schedule": [list(p) for p in self.turn_schedule] if self.turn_schedule else None}
+                "turn_schedule": [list(p) for p in self.turn_schedule] if self.turn_schedule else None,
+                "schedule": [{"time": f.time, "transition": f.transition, "gait": f.gait, **f.values}
+                             for f in self.schedule] if self.schedule else None, "retune": self.retune}
 
     def turn_at(self, t):
         """The turn command at time(s) t: linear between schedule points, held outside."""
@@ -174,6 +183,8 @@ def parse_schedule(name: str, value) -> tuple[tuple[float, float], ...]:
 def _coerce(opt: Option, value):
     if value is None:
         return None
+    if opt.type is dict:  # a schedule: checked against the circuit in resolve()
+        return value
     if opt.type is list:
         return parse_schedule(opt.name, value)
     if opt.type is bool:
@@ -221,7 +232,7 @@ def resolve(**options) -> WalkConfig:
     v = {name: _coerce(OPTIONS[name], val) for name, val in options.items()}
     get = lambda name: v[name] if v.get(name) is not None else OPTIONS[name].default  # noqa: E731
     circuit = {o.name: v.get(o.name) for o in CIRCUIT_OPTIONS if v.get(o.name) is not None
-               and o.name != "turn_schedule"}
+               and o.name not in ("turn_schedule", "schedule", "transition", "retune")}
     schedule = v.get("turn_schedule")
     if schedule is not None and "turn" in circuit:
         raise HexcpgError("give turn or turn_schedule, not both")
@@ -235,6 +246,19 @@ def resolve(**options) -> WalkConfig:
     base = dict(preset.mapping) if preset else {}
     mapping = MappingConfig(**{**base, **{o.name: v[o.name] for o in MAPPING_OPTIONS if v.get(o.name) is not None}}
                             ).validated()
+    frames = None
+    if v.get("schedule") is not None:
+        from dataclasses import asdict
+
+        from .schedule import MAPPING_KEYS, resolve_schedule
+        if schedule is not None:
+            raise HexcpgError("give schedule or turn_schedule, not both (a schedule's keyframes may set turn)")
+        frames = resolve_schedule(v["schedule"], circuit, asdict(mapping), get("transition"))
+        first = frames[0].values
+        circuit.update(phase=first["phase"], freq=first["freq"], thresh=first["thresh"], turn=first["turn"])
+        if frames[0].gait:
+            circuit["gait"] = frames[0].gait
+        mapping = MappingConfig(**{k: first[k] for k in MAPPING_KEYS}).validated()
     robot = RobotConfig(friction=get("friction")).validated()
     terrain = TerrainConfig(kind=get("terrain"), start=get("terrain_start"), slope=get("slope"),
                             ramp_length=get("ramp_length"), step_height=get("step_height"),
@@ -270,4 +294,4 @@ def resolve(**options) -> WalkConfig:
     # circuit options are validated by building the circuit once
     from ..circuit import make_circuit
     make_circuit(**circuit)
-    return WalkConfig(circuit, mapping, robot, terrain, physics, run, video, schedule)
+    return WalkConfig(circuit, mapping, robot, terrain, physics, run, video, schedule, frames, get("retune"))

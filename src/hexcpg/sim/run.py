@@ -46,43 +46,47 @@ def _check_physics(model, time_col, qpos, t_expected):
             f"the state); lower timestep (now {model.opt.timestep:g} s)", when)
 
 
-def circuit_at_ticks(circuit: Circuit, y0: np.ndarray, n_steps: int, dt: float, every: int, rtol: float,
-                     atol: float, turn_at=None, turn_mode: str = "amplitude") -> np.ndarray:
-    """Circuit states at every physics tick k*dt, k = 0..n_steps.  With a turn
-    schedule the leg weights are updated every ``every`` ticks, exactly as
-    the closed loop does between its chunks."""
-    if turn_at is None:
-        return circuit.integrate(n_steps * dt, rtol=rtol, atol=atol, sample_rate=1.0 / dt, y0=y0).y.T
+def circuit_and_controls(circuit: Circuit, controller: Controller, y0: np.ndarray, n_steps: int, dt: float,
+                         every: int, rtol: float, atol: float, updater=None) -> np.ndarray:
+    """Controls for every physics tick k*dt, k = 0..n_steps.  With an updater
+    (a schedule) the circuit and mapping change every ``every`` ticks, exactly
+    as the closed loop does between its chunks: the values for ticks
+    k0..k0+every-1 are set while the circuit stands at tick k0-1."""
+    controller.reset()
+    if updater is None:
+        Y = circuit.integrate(n_steps * dt, rtol=rtol, atol=atol, sample_rate=1.0 / dt, y0=y0).y.T
+        return controller.map(Y, dt)
     st = _Stepper(circuit, y0, rtol, atol)
-    Y = np.zeros((n_steps + 1, circuit.n_states))
-    Y[0] = y0
-    # the same chunks as the closed loop: the command for ticks k0..k0+every-1
-    # is set while the circuit stands at tick k0-1
+    ctrl = np.zeros((n_steps + 1, 12))
     for k0 in range(0, n_steps + 1, every):
-        ks = np.arange(max(k0, 1), min(k0 + every, n_steps + 1))
-        st.net.set_turn(float(turn_at(k0 * dt)), turn_mode)
-        _core.stepper_params_changed(st.ptr)
-        if ks.size == 0:
-            continue
-        t_out = ks * dt
-        out = np.zeros((len(t_out), circuit.n_states))
-        rc = _core.stepper_advance(st.ptr, t_out[-1], _core.dptr(t_out), len(t_out), _core.dptr(out))
-        if rc != 0:
-            _, tf = st.stats()
-            raise DivergenceError(f"the circuit integration failed at t = {tf:.4g} s: {_core.STATUS_MESSAGES[rc]}", tf)
-        Y[ks] = out
-    return Y
+        if updater(k0 * dt, st.net, controller):
+            _core.stepper_params_changed(st.ptr)
+        k1 = min(k0 + every, n_steps + 1)
+        Y = np.zeros((k1 - k0, circuit.n_states))
+        ks = np.arange(max(k0, 1), k1)
+        if k0 == 0:
+            Y[0] = y0
+        if ks.size:
+            t_out = ks * dt
+            out = np.zeros((len(t_out), circuit.n_states))
+            rc = _core.stepper_advance(st.ptr, t_out[-1], _core.dptr(t_out), len(t_out), _core.dptr(out))
+            if rc != 0:
+                _, tf = st.stats()
+                raise DivergenceError(f"the circuit integration failed at t = {tf:.4g} s: "
+                                      f"{_core.STATUS_MESSAGES[rc]}", tf)
+            Y[ks - k0] = out
+        ctrl[k0:k1] = controller.map(Y, dt)
+    return ctrl
 
 
 def run_open_loop(model: mujoco.MjModel, circuit: Circuit, controller: Controller, y_start: np.ndarray,
                   duration: float, sample_rate: float, rtol: float, atol: float,
-                  progress: bool = False, ground=None, turn_at=None, turn_mode: str = "amplitude") -> Trajectory:
+                  progress: bool = False, ground=None, updater=None) -> Trajectory:
     dt = model.opt.timestep
     n_steps = int(round(duration / dt))
     every = int(round(1.0 / (sample_rate * dt)))
-    states = circuit_at_ticks(circuit, y_start, n_steps, dt, every, rtol, atol, turn_at, turn_mode)
-    controller.reset()
-    ctrl = controller.map(states, dt)           # ctrl[k] acts during step k (time k*dt)
+    ctrl = circuit_and_controls(circuit, controller, y_start, n_steps, dt, every, rtol, atol, updater)
+
     d = initial_data(model, ctrl[0])
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     state0 = np.zeros(mujoco.mj_stateSize(model, spec))
@@ -143,7 +147,7 @@ class _Stepper:
 
 def run_closed_loop(model: mujoco.MjModel, circuit: Circuit, controller: Controller, y_start: np.ndarray,
                     duration: float, sample_rate: float, rtol: float, atol: float,
-                    progress: bool = False, ground=None, turn_at=None, turn_mode: str = "amplitude") -> Trajectory:
+                    progress: bool = False, ground=None, updater=None) -> Trajectory:
     dt = model.opt.timestep
     n_steps = int(round(duration / dt))
     every = int(round(1.0 / (sample_rate * dt)))
@@ -172,8 +176,7 @@ def run_closed_loop(model: mujoco.MjModel, circuit: Circuit, controller: Control
     per_update = max(1, int(round(1.0 / (dt * every))))
     for j in range(1, n_samples):
         k0 = (j - 1) * every
-        if turn_at is not None:
-            stepper.net.set_turn(float(turn_at(k0 * dt)), turn_mode)
+        if updater is not None and updater(k0 * dt, stepper.net, controller):
             _core.stepper_params_changed(stepper.ptr)
         rc = _core.lib.hx_closed_loop(*args, k0 * dt, dt, every, C.byref(work), C.byref(t_fail))
         if rc != 0:

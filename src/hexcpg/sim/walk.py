@@ -61,6 +61,16 @@ def _cached_model(robot, terrain, physics) -> mujoco.MjModel:
     return _build(robot, terrain, physics)
 
 
+def make_updater(cfg: WalkConfig):
+    """What changes the circuit (and mapping) during the walk, if anything."""
+    from .schedule import ScheduleUpdater, TurnUpdater
+    if cfg.schedule:
+        return ScheduleUpdater(cfg.schedule, cfg.circuit.get("circuit", "reference"), cfg.circuit, cfg.retune)
+    if cfg.turn_schedule:
+        return TurnUpdater(cfg.turn_at, cfg.circuit.get("turn_mode", "amplitude"))
+    return None
+
+
 def simulate(cfg: WalkConfig, progress: bool = False) -> WalkResult:
     model = _cached_model(cfg.robot, cfg.terrain, cfg.physics)
     circuit = make_circuit(**cfg.circuit)
@@ -71,9 +81,7 @@ def simulate(cfg: WalkConfig, progress: bool = False) -> WalkResult:
     t0 = time.perf_counter()
     traj = runner(model, circuit, controller, y_start, cfg.run.duration, cfg.run.sample_rate,
                   cfg.run.rtol, cfg.run.atol, progress=progress,
-                  ground=(cfg.terrain.height_at, cfg.robot.tibia_radius),
-                  turn_at=cfg.turn_at if cfg.turn_schedule else None,
-                  turn_mode=cfg.circuit.get("turn_mode", "amplitude"))
+                  ground=(cfg.terrain.height_at, cfg.robot.tibia_radius), updater=make_updater(cfg))
     wall = time.perf_counter() - t0
     summary = summarize(traj, cfg, circuit, mass=float(model.body_mass.sum()))
     summary["run"] = {"mode": mode, "wall_time_s": round(wall, 4),

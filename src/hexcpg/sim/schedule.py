@@ -1,0 +1,178 @@
+"""Changing the gait while walking: keyframes of circuit and mapping values.
+
+    [[schedule]]              # in a walk's TOML config
+    time = 0.0                # s; the first keyframe is at 0 and sets the start
+    gait = "wave"             # a gait brings its preset (phase, thresh, freq, mapping)
+    freq = 1.2                # explicit values win over the preset
+    [[schedule]]
+    time = 10.0
+    gait = "tripod"
+    transition = 3.0          # s to blend from the previous keyframe's values
+
+On the command line: ``--schedule "0:gait=wave,freq=1.2;10:gait=tripod"``
+with ``--transition S`` as the default blend.  Values blend linearly over
+each transition; every 10 ms the circuit is rebuilt from the blended values
+and its parameters are copied into the running network (same structure, new
+numbers), so the oscillator's state carries over.  With ``retune`` false the
+chains' phase-shift neurons stay tuned for the first keyframe's frequency.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+from ..circuit.params import GAITS
+from ..errors import HexcpgError, finite_number
+
+#: What a keyframe may set.
+KEYS = ("phase", "freq", "thresh", "turn", "hip_scale", "hip_offset", "foot_scale", "foot_offset")
+MAPPING_KEYS = ("hip_scale", "hip_offset", "foot_scale", "foot_offset")
+
+
+@dataclass(frozen=True)
+class Keyframe:
+    time: float
+    transition: float
+    values: dict          # resolved: every key in KEYS
+    gait: str | None
+
+
+def parse_schedule_string(text: str, default_transition: float) -> list[dict]:
+    frames = []
+    for part in [p for p in text.split(";") if p.strip()]:
+        if ":" not in part:
+            raise HexcpgError(f"schedule entries are TIME:key=value,... separated by ';', got {part!r}")
+        t, rest = part.split(":", 1)
+        frame = {"time": t.strip(), "transition": default_transition}
+        for kv in [x for x in rest.split(",") if x.strip()]:
+            if "=" not in kv:
+                raise HexcpgError(f"schedule values are key=value, got {kv!r}")
+            k, v = kv.split("=", 1)
+            frame[k.strip()] = v.strip()
+        frames.append(frame)
+    return frames
+
+
+def resolve_schedule(raw, base_circuit: dict, base_mapping: dict, default_transition: float = 1.0) -> tuple[Keyframe, ...]:
+    """Validate keyframes (times increasing from 0, transitions fitting before the
+    next keyframe, values in range) and fill in every value."""
+    if isinstance(raw, str):
+        raw = parse_schedule_string(raw, default_transition)
+    if not isinstance(raw, list) or not raw:
+        raise HexcpgError("schedule must be a non-empty list of keyframes")
+    if base_circuit.get("circuit", "reference") not in ("reference", "quadrature"):
+        raise HexcpgError("schedule works with the built-in circuits (reference, quadrature)")
+    from ..circuit.params import CpgOptions
+    from ..control.mapping import MappingConfig
+
+    frames: list[Keyframe] = []
+    current = None
+    for i, f in enumerate(raw):
+        where = f"schedule[{i}]"
+        if not isinstance(f, dict):
+            raise HexcpgError(f"{where} must be a table of time and values")
+        unknown = set(f) - set(KEYS) - {"time", "transition", "gait"}
+        if unknown:
+            raise HexcpgError(f"{where}: unknown key {sorted(unknown)[0]!r} (allowed: time, transition, gait, "
+                              f"{', '.join(KEYS)})")
+        if "time" not in f:
+            raise HexcpgError(f"{where}: time is missing")
+        t = finite_number(f"{where}.time", f["time"])
+        tr = finite_number(f"{where}.transition", f.get("transition", default_transition))
+        if tr < 0:
+            raise HexcpgError(f"{where}.transition must be >= 0 s, got {tr:g}")
+        if i == 0 and t != 0:
+            raise HexcpgError(f"{where}.time must be 0: the first keyframe sets the start")
+        if frames and t <= frames[-1].time:
+            raise HexcpgError(f"schedule times must increase: {t:g} s follows {frames[-1].time:g} s")
+        if frames and frames[-1].time + frames[-1].transition > t + 1e-9:
+            raise HexcpgError(f"schedule[{i - 1}].transition ({frames[-1].transition:g} s) runs past the next "
+                              f"keyframe at {t:g} s")
+        gait = f.get("gait")
+        if gait is not None and gait not in GAITS:
+            raise HexcpgError(f"{where}.gait must be one of {', '.join(GAITS)}, got {gait!r}")
+        if current is None:  # the walk's own start
+            opts = CpgOptions.from_kwargs(**{k: v for k, v in base_circuit.items()
+                                             if k in ("gait", "phase", "freq", "thresh", "turn")})
+            current = {"phase": opts.lag, "freq": opts.frequency, "thresh": opts.threshold,
+                       "turn": opts.turn, **base_mapping}
+        vals = dict(current)
+        if gait is not None:
+            p = GAITS[gait]
+            vals.update(phase=p.phase, thresh=p.thresh, freq=p.freq, **p.mapping)
+        for k in KEYS:
+            if k in f:
+                vals[k] = finite_number(f"{where}.{k}", f[k])
+        try:
+            CpgOptions.from_kwargs(phase=vals["phase"], freq=vals["freq"], thresh=vals["thresh"], turn=vals["turn"])
+            MappingConfig(**{k: vals[k] for k in MAPPING_KEYS}).validated()
+        except HexcpgError as e:
+            raise HexcpgError(f"{where}: {e}") from None
+        frames.append(Keyframe(t, tr, vals, gait))
+        current = vals
+    return tuple(frames)
+
+
+def values_at(frames: tuple[Keyframe, ...], t: float) -> dict:
+    """Blended values at time t."""
+    prev = frames[0].values
+    out = dict(prev)
+    for k in frames[1:]:
+        if t < k.time:
+            break
+        a = 1.0 if k.transition <= 0 else min(1.0, (t - k.time) / k.transition)
+        out = {key: (1 - a) * prev[key] + a * k.values[key] for key in KEYS}
+        prev = k.values
+    return out
+
+
+class ScheduleUpdater:
+    """Applies a schedule to a running network and controller every update."""
+
+    def __init__(self, frames, circuit_kind: str, base_circuit: dict, retune: bool = True):
+        self.frames, self.kind, self.retune = frames, circuit_kind, retune
+        self.base = {k: v for k, v in base_circuit.items() if k in ("alpha", "mu", "tau1", "turn_mode")}
+        self.tuning_freq = frames[0].values["freq"]
+        self.last = None
+
+    def circuit_for(self, vals: dict):
+        from ..circuit import make_circuit
+        kw = dict(self.base, phase=vals["phase"], freq=vals["freq"], thresh=vals["thresh"], turn=vals["turn"])
+        if not self.retune:
+            kw["tuning_freq"] = self.tuning_freq
+        return make_circuit(self.kind, **kw)
+
+    def __call__(self, t: float, net, controller) -> bool:
+        vals = values_at(self.frames, t)
+        key = tuple(round(vals[k], 12) for k in KEYS)
+        if key == self.last:
+            return False
+        self.last = key
+        circuit = self.circuit_for(vals)
+        new = circuit.network()
+        for name in ("hopf_par", "shift_par", "thresh_par", "in_w"):
+            getattr(net, name)[:] = getattr(new, name)
+        if controller is not None:
+            controller.set_mapping({k: vals[k] for k in MAPPING_KEYS}, new_outputs=circuit.output_matrix)
+        return True
+
+
+class TurnUpdater:
+    """A turn schedule: re-weights the leg neurons in place (cheaper than a rebuild)."""
+
+    def __init__(self, turn_at, mode: str):
+        self.turn_at, self.mode, self.last = turn_at, mode, None
+
+    def __call__(self, t: float, net, controller) -> bool:
+        v = float(self.turn_at(t))
+        if v == self.last:
+            return False
+        self.last = v
+        net.set_turn(v, self.mode)
+        return True
+
+
+def schedule_times(frames) -> list[float]:
+    return [f.time for f in frames[1:]]
+
+
