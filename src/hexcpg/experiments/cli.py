@@ -93,7 +93,7 @@ def _cmd_plot(a) -> int:
         rows = [r for r in rows if str(r.get(k)) == v]
         if not rows:
             raise HexcpgError(f"--where {cond}: no points match")
-    for col in (a.y, a.hue, a.z, a.min_over, a.also):
+    for col in (a.x, a.y, a.hue, a.z, a.min_over, a.also):
         if col and col not in names and col not in METRICS:
             raise HexcpgError(f"{col!r} is neither a varied parameter ({', '.join(names)}) nor a metric")
     if a.y in names:
