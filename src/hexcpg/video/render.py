@@ -114,8 +114,9 @@ class Encoder:
 
 def render_video(model: mujoco.MjModel, traj: Trajectory, path: Path, *, fps: float = 30.0,
                  playback_speed: float = 1.0, settings: RenderSettings = RenderSettings(),
-                 ground_height=lambda x: np.zeros_like(x), progress: bool = False) -> dict:
-    """Write ``path`` (H.264 MP4); returns frame count and ms per frame."""
+                 ground_height=lambda x: np.zeros_like(x), progress: bool = False, body_rgba=None) -> dict:
+    """Write ``path`` (H.264 MP4); returns frame count and ms per frame.
+    ``body_rgba(t)``, if given, colours the body over time (a schedule's gaits)."""
     from tqdm import tqdm
 
     t_setup = time.perf_counter()
@@ -127,6 +128,8 @@ def render_video(model: mujoco.MjModel, traj: Trajectory, path: Path, *, fps: fl
     renderer = make_renderer(model, settings)
     settings.apply_scene(renderer.scene)
     data = mujoco.MjData(model)
+    torso = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "torso")
+    rgba0 = model.geom_rgba[torso].copy()
     path = Path(path)
     tmp = path.with_name(path.stem + ".tmp.mp4")
     writer = Encoder(tmp, settings.width, settings.height, fps)
@@ -147,6 +150,8 @@ def render_video(model: mujoco.MjModel, traj: Trajectory, path: Path, *, fps: fl
         for i in tqdm(range(n_frames), disable=not progress, leave=False, unit="frame", desc="video"):
             data.qpos[:] = qs[i]
             mujoco.mj_kinematics(model, data)
+            if body_rgba is not None:
+                model.geom_rgba[torso] = body_rgba(i * dt_frame)
             t0 = time.perf_counter()
             renderer.update_scene(data, camera=follow_camera(qs[i, :3]))
             settings.apply_scene(renderer.scene)
@@ -164,6 +169,7 @@ def render_video(model: mujoco.MjModel, traj: Trajectory, path: Path, *, fps: fl
             encoder.join()
         writer.close()
         renderer.close()
+        model.geom_rgba[torso] = rgba0
     tmp.replace(path)
     return {"frames": n_frames, "fps": fps, "width": settings.width, "height": settings.height,
             "playback_speed": playback_speed, "quality": settings.quality,
