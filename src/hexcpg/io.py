@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import HexcpgError
+
 
 def _atomic_write(path: Path, write) -> None:
     path = Path(path)
@@ -32,6 +34,19 @@ def read_csv(path: Path) -> tuple[list[str], np.ndarray]:
         header = fh.readline().strip().split(",")
     data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     return header, data
+
+
+def read_toml(path, what: str) -> dict:
+    """A TOML file as a dict, or a one-line error naming the file (``what``: its role)."""
+    import tomllib
+
+    p = Path(path)
+    try:
+        return tomllib.loads(p.read_text())
+    except FileNotFoundError:
+        raise HexcpgError(f"{what} file {str(p)!r} does not exist") from None
+    except tomllib.TOMLDecodeError as e:
+        raise HexcpgError(f"{what} file {str(p)!r} is not valid TOML: {e}") from None
 
 
 def _clean(obj):

@@ -28,7 +28,6 @@
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import replace
 from pathlib import Path
 
@@ -172,13 +171,9 @@ def apply_overrides(spec: CircuitSpec, **options) -> CircuitSpec:
 def load_circuit(path: str | Path, **options) -> Circuit:
     """A circuit from a TOML file; options (alpha, mu, freq/omega, thresh,
     tau1, gain) override the file's values."""
+    from ..io import read_toml
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text())
-    except FileNotFoundError:
-        raise HexcpgError(f"circuit file {str(p)!r} does not exist") from None
-    except tomllib.TOMLDecodeError as e:
-        raise HexcpgError(f"circuit file {str(p)!r} is not valid TOML: {e}") from None
+    data = read_toml(p, "circuit")
     turn, mode = options.pop("turn", None) or 0.0, options.pop("turn_mode", None) or "amplitude"
     from .turning import TURN_MODES, spec_with_turn
     if not -1.0 <= _num("turn", turn) <= 1.0:

@@ -21,7 +21,6 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -163,13 +162,9 @@ def experiment_from_dict(data: dict, source: str = "experiment") -> Experiment:
 
 
 def load_experiment(path: str | Path) -> Experiment:
+    from ..io import read_toml
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text())
-    except FileNotFoundError:
-        raise HexcpgError(f"experiment file {str(p)!r} does not exist") from None
-    except tomllib.TOMLDecodeError as e:
-        raise HexcpgError(f"experiment file {str(p)!r} is not valid TOML: {e}") from None
+    data = read_toml(p, "experiment")
     return experiment_from_dict(data, p.stem)
 
 

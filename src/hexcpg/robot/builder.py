@@ -55,6 +55,16 @@ def add_terrain(spec: mujoco.MjSpec, terrain: TerrainConfig) -> None:
                         pos=[x0 + 0.5 * depth, 0, 0.5 * top], friction=friction, rgba=shade)
 
 
+def _position_servo(spec: mujoco.MjSpec, joint: str, kp: float, kv: float, span: float, force: float) -> None:
+    """A position actuator named after its joint, controls and force limited."""
+    a = spec.add_actuator(name=joint, target=joint, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+    a.set_to_position(kp=kp, kv=kv)
+    a.ctrlrange = [-span, span]
+    a.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+    a.forcerange = [-force, force]
+    a.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+
+
 def add_robot(spec: mujoco.MjSpec, robot: RobotConfig, spawn_z: float) -> None:
     r = robot
     body = spec.worldbody.add_body(name="torso", pos=[0, 0, spawn_z])
@@ -89,19 +99,9 @@ def add_robot(spec: mujoco.MjSpec, robot: RobotConfig, spawn_z: float) -> None:
         foot.add_site(name=f"tip_{leg}", type=G.mjGEOM_SPHERE, size=[r.tibia_radius * 1.3, 0, 0],
                       pos=[0, 0, -r.tibia_length], rgba=[0, 0, 0, 0])
     for leg in LEGS:
-        a = spec.add_actuator(name=f"hip_{leg}", target=f"hip_{leg}", trntype=mujoco.mjtTrn.mjTRN_JOINT)
-        a.set_to_position(kp=r.hip_kp, kv=r.hip_kv)
-        a.ctrlrange = [-r.hip_range, r.hip_range]
-        a.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        a.forcerange = [-r.hip_torque, r.hip_torque]
-        a.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        _position_servo(spec, f"hip_{leg}", r.hip_kp, r.hip_kv, r.hip_range, r.hip_torque)
     for leg in LEGS:
-        a = spec.add_actuator(name=f"foot_{leg}", target=f"foot_{leg}", trntype=mujoco.mjtTrn.mjTRN_JOINT)
-        a.set_to_position(kp=r.foot_kp, kv=r.foot_kv)
-        a.ctrlrange = [-r.foot_range, r.foot_range]
-        a.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        a.forcerange = [-r.foot_force, r.foot_force]
-        a.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        _position_servo(spec, f"foot_{leg}", r.foot_kp, r.foot_kv, r.foot_range, r.foot_force)
     S, O = mujoco.mjtSensor, mujoco.mjtObj
     for leg in LEGS:
         spec.add_sensor(name=f"touch_{leg}", type=S.mjSENS_TOUCH, objtype=O.mjOBJ_SITE, objname=f"tip_{leg}")

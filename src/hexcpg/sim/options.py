@@ -2,7 +2,6 @@
 arguments and sweep parameters all use these names."""
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -207,13 +206,9 @@ def _coerce(opt: Option, value):
 def load_config_file(path: str | Path) -> dict:
     """Options from a TOML file: top-level keys, or tables whose keys are
     option names (e.g. [circuit], [mapping]); dashes or underscores."""
+    from ..io import read_toml
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text())
-    except FileNotFoundError:
-        raise HexcpgError(f"config file {str(p)!r} does not exist") from None
-    except tomllib.TOMLDecodeError as e:
-        raise HexcpgError(f"config file {str(p)!r} is not valid TOML: {e}") from None
+    data = read_toml(p, "config")
     flat: dict = {}
     for k, v in data.items():
         if isinstance(v, dict) and (k.replace("-", "_") not in OPTIONS or OPTIONS[k.replace("-", "_")].type is not dict):

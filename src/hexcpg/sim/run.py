@@ -25,6 +25,10 @@ from .record import make_trajectory
 from .trajectory import Trajectory
 
 
+def _circuit_failed(rc: int, when: float):
+    raise DivergenceError(f"the circuit integration failed at t = {when:.4g} s: {_core.STATUS_MESSAGES[rc]}", when)
+
+
 def _bar(total: float, enabled: bool):
     from tqdm import tqdm
     return tqdm(total=round(total, 3), unit="sim s", disable=not enabled, leave=False,
@@ -71,9 +75,7 @@ def circuit_and_controls(circuit: Circuit, controller: Controller, y0: np.ndarra
             out = np.zeros((len(t_out), circuit.n_states))
             rc = _core.stepper_advance(st.ptr, t_out[-1], _core.dptr(t_out), len(t_out), _core.dptr(out))
             if rc != 0:
-                _, tf = st.stats()
-                raise DivergenceError(f"the circuit integration failed at t = {tf:.4g} s: "
-                                      f"{_core.STATUS_MESSAGES[rc]}", tf)
+                _circuit_failed(rc, st.stats()[1])
             Y[ks - k0] = out
         ctrl[k0:k1] = controller.map(Y, dt)
     return ctrl
@@ -180,8 +182,7 @@ def run_closed_loop(model: mujoco.MjModel, circuit: Circuit, controller: Control
             _core.stepper_params_changed(stepper.ptr)
         rc = _core.lib.hx_closed_loop(*args, k0 * dt, dt, every, C.byref(work), C.byref(t_fail))
         if rc != 0:
-            raise DivergenceError(f"the circuit integration failed at t = {t_fail.value:.4g} s: "
-                                  f"{_core.STATUS_MESSAGES[rc]}", t_fail.value)
+            _circuit_failed(rc, t_fail.value)
         if not (math.isfinite(d.qpos[0]) and abs(d.time - (k0 + every) * dt) < 0.5 * dt):
             when = k0 * dt
             raise DivergenceError(f"the physics diverged at t = {when:.3f} s (MuJoCo's accelerations became "
