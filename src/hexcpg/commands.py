@@ -6,7 +6,7 @@ import argparse
 import time
 from pathlib import Path
 
-from .circuit import LEGS, make_circuit
+from .circuit import make_circuit
 from .io import write_csv, write_json
 
 

@@ -2,7 +2,7 @@
 arguments and sweep parameters all use these names."""
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
