@@ -95,6 +95,10 @@ def run_sweep(exp: Experiment, out: Path, *, workers: int | None = None, schedul
         keep = str(Path(out) / "trajectories")
         os.makedirs(keep, exist_ok=True)
     workers = workers or os.cpu_count() or 1
+    # one process per core: keep each worker's BLAS/OpenMP to one thread, or the
+    # small linear algebra of the metrics oversubscribes the cores
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
     bar = _bar(len(ids), len(ids) - len(pending), progress)
     t0 = time.perf_counter()
     n_new = 0
