@@ -69,7 +69,7 @@ def main() -> None:
           f"  ratio {t_open / t_bare:.3f}")
 
     traj = run_open_loop(model, circuit, ctl, y0, duration, 100.0, 1e-6, 1e-9)
-    w, h, fps, secs = 640, 480, 30.0, 10.0
+    w, h, fps, secs = 640, 480, 30.0, 5.0
     short = traj.__class__(**{k: (v[traj.t <= secs] if isinstance(v, np.ndarray) and v.shape[:1] == traj.t.shape else v)
                               for k, v in traj.__dict__.items()})
     n_frames = int(round(secs * fps)) + 1
@@ -86,7 +86,7 @@ def main() -> None:
         if quality != "default":
             st.apply_scene(r.scene)
         d = mujoco.MjData(model)
-        cams = [follow_camera(q[:3]) for q in short.qpos[::3][:120]]
+        cams = [follow_camera(q[:3]) for q in short.qpos[::3][:150]]
         d.qpos[:] = short.qpos[0]
         mujoco.mj_kinematics(model, d)
         r.update_scene(d, camera=cams[0])
@@ -105,7 +105,7 @@ def main() -> None:
 
     # interleaved repeats, best of each: this machine's timing noise is larger than the effect
     ours_runs, fast_runs = [], []
-    for _ in range(3):
+    for _ in range(5):
         ours_runs.append(ours_once())
         fast_runs.append(bare_render("fast"))
     ours, whole, info = min(ours_runs, key=lambda r: r[0])
@@ -114,7 +114,7 @@ def main() -> None:
     default = bare_render("default")
     print(f"video {w}x{h}:")
     print(f"  ours, per frame (replay, scene, trail, render, encode), fast look: {ours * 1e3:7.2f} ms/frame")
-    print(f"  (best of 3 interleaved runs each; ours ranged {min(r[0] for r in ours_runs) * 1e3:.1f}-"
+    print(f"  (best of 5 interleaved runs each; ours ranged {min(r[0] for r in ours_runs) * 1e3:.1f}-"
           f"{max(r[0] for r in ours_runs) * 1e3:.1f} ms, bare {min(fast_runs) * 1e3:.1f}-{max(fast_runs) * 1e3:.1f} ms)")
     print(f"  ours, including one-time setup ({info['setup_and_finish_s']:.2f} s: renderer, encoder): "
           f"{whole * 1e3:7.2f} ms/frame over {n_frames} frames")
