@@ -94,7 +94,8 @@ def test_sweep_metrics_equal_single_walks(hexcpg_cli, tmp_path):
 
 
 def test_sigkill_then_resume_records_each_point_once(tmp_path):
-    text = SMALL.replace("duration = 3.0", "duration = 4.0")
+    # 20 points of 6 s, so the kill lands mid-run
+    text = SMALL.replace("duration = 3.0", "duration = 6.0").replace("seeds = [1, 2]", "seeds = [1, 2, 3, 4]")
     exp_file = _write(tmp_path, text)
     ref = tmp_path / "ref"
     subprocess.run([sys.executable, "-m", "hexcpg.cli", "sweep", str(exp_file), "--out", str(ref), "--workers", "2"],
@@ -114,16 +115,16 @@ def test_sigkill_then_resume_records_each_point_once(tmp_path):
                 n = 0
             if n >= 3:
                 break
-        time.sleep(0.05)
+        time.sleep(0.01)
     os.killpg(proc.pid, signal.SIGKILL)  # the whole process tree, workers included
     proc.wait()
-    assert 3 <= n < 10
+    assert 3 <= n < 20
     rc = subprocess.run([sys.executable, "-m", "hexcpg.cli", "sweep", str(exp_file), "--out", str(out),
                          "--workers", "2"], capture_output=True, text=True, timeout=600)
     assert rc.returncode == 0, rc.stderr
     assert "were already done" in rc.stdout
     rows, ref_rows = _rows(out), _rows(ref)
-    assert len(rows) == 10 and len({r[0] for r in rows}) == 10
+    assert len(rows) == 20 and len({r[0] for r in rows}) == 20
     assert rows == ref_rows
 
 
