@@ -60,3 +60,19 @@ def test_help_explains_units(hexcpg_cli):
     assert rc == 0 and "[Hz]" in so and "[degrees" in so and "[s]" in so
     rc, so, _ = hexcpg_cli("--help")
     assert rc == 0 and "cpg" in so
+
+
+def test_cpg_and_walk_with_a_circuit_file(hexcpg_cli, tmp_path):
+    import hexcpg
+    from hexcpg.circuit import spec_to_toml
+    f = tmp_path / "mine.toml"
+    f.write_text(spec_to_toml(hexcpg.reference_circuit(gait="ripple", thresh=1.22, freq=1.25).spec))
+    rc, so, se = hexcpg_cli("cpg", "--circuit", f, "--duration", "10", "--out", tmp_path / "c")
+    assert rc == 0, se
+    s = json.loads((tmp_path / "c" / "summary.json").read_text())
+    assert abs(s["legs"]["LR"]["error_deg"]) < 0.5 and s["legs"]["LR"]["target_deg"] == 180
+    rc, so, se = hexcpg_cli("walk", "--circuit", f, "--duration", "6", "--no-video", "--out", tmp_path / "w")
+    assert rc == 0, se
+    assert json.loads((tmp_path / "w" / "summary.json").read_text())["mean_forward_speed_m_s"] > 0.05
+    rc, so, se = hexcpg_cli("walk", "--circuit", f, "--gait", "wave", "--duration", "2", "--out", tmp_path / "x")
+    assert rc == 2 and "gait applies to the built-in circuits" in se

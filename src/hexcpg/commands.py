@@ -46,7 +46,8 @@ def run_cpg(a: argparse.Namespace) -> int:
     if not a.no_figures:
         from .figures.cpg import write_cpg_figures
         figures = write_cpg_figures(sol, out)
-    print(f"{circuit.name} circuit, {circuit.n_states} states, phase {circuit.spec.phase:g} deg, "
+    phase = f"phase {circuit.spec.phase:g} deg, " if circuit.spec.phase is not None else ""
+    print(f"{circuit.name} circuit, {circuit.n_states} states, {phase}"
           f"{a.duration:g} s in {wall * 1e3:.1f} ms ({sol.stats.n_accepted} steps, "
           f"{sol.stats.n_rejected} rejected, {sol.stats.nfev} evaluations)")
     print_phase_table(phases)

@@ -78,7 +78,7 @@ def chain_figure(sol: CircuitSolution, periods: float = 3.0):
     for nm, style in (("y0", "-"), ("y2", "--"), ("y3", "-."), ("y4", "-")):
         if nm in names:
             ax.plot(sol.t[m], sol.y[names.index(nm), m], style, label=nm)
-    phi = sol.circuit.options.get("phase", sol.circuit.spec.phase)
+    phi = sol.circuit.options.get("phase", sol.circuit.spec.phase) or 180.0
     ax.set(xlabel="time [s]", ylabel="neuron state",
            title=f"A chain of 3 phase-shift neurons (LF -> LM, {phi:g} deg, {phi / 3:g} deg each)")
     ax.legend(loc="lower right", fontsize=8)
@@ -99,8 +99,8 @@ def leg_outputs_figure(sol: CircuitSolution, periods: float = 4.0):
             ax.axhline(thr, color="grey", ls=":", lw=0.8, label=f"thresh {thr:g}")
         ax.set_ylabel(leg)
         ax.legend(loc="upper right", ncol=3, fontsize=7)
-    axes[0].set_title(f"{sol.circuit.name} circuit, phase {sol.circuit.spec.phase:g} deg: "
-                      "chain outputs (feet) and leg neurons (hips)")
+    phase = f", phase {sol.circuit.spec.phase:g} deg" if sol.circuit.spec.phase is not None else ""
+    axes[0].set_title(f"{sol.circuit.name} circuit{phase}: chain outputs (feet) and leg neurons (hips)")
     axes[-1].set_xlabel("time [s]")
     fig.tight_layout()
     return fig

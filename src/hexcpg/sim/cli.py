@@ -40,8 +40,9 @@ def gather_options(a: argparse.Namespace) -> dict:
 def _print_summary(s: dict, out: Path) -> None:
     p = s["parameters"]
     c = p["circuit_resolved"]
+    phase = f"phase {c['phase']:g} deg, " if c.get("phase") is not None else ""
     print(f"hexcpg walk: {s['parameters']['circuit_name']} circuit, gait {c.get('gait') or '-'}, "
-          f"phase {c.get('phase'):g} deg, {c.get('freq'):.3g} Hz, terrain {p['terrain']['kind']}, "
+          f"{phase}{c.get('freq'):.3g} Hz, terrain {p['terrain']['kind']}, "
           f"{p['run']['duration']:g} s ({s['run']['mode']} loop, {s['run']['real_time_factor']}x real time)")
     print(f"  mean forward speed  {s['mean_forward_speed_m_s']:.4f} m/s "
           f"({s['mean_forward_speed_body_lengths_s']:.3f} body lengths/s, after {s['settle_time_s']:g} s)")
