@@ -47,6 +47,11 @@ class ResultStore:
             self.db.execute("CREATE TABLE IF NOT EXISTS points (point_id TEXT PRIMARY KEY, idx INTEGER, params TEXT)")
             self.db.execute(f"CREATE TABLE IF NOT EXISTS results (point_id TEXT PRIMARY KEY REFERENCES points, "
                             f"status TEXT, error TEXT, {cols}, metrics TEXT, finished_at REAL)")
+            # a store made by an older hexcpg gains the metric columns added since (empty)
+            have = {r[1] for r in self.db.execute("PRAGMA table_info(results)")}
+            for c, t in METRIC_COLUMNS:
+                if c not in have:
+                    self.db.execute(f"ALTER TABLE results ADD COLUMN {c} {t}")
 
     # -- the experiment ------------------------------------------------------
     def meta(self) -> dict:
@@ -85,9 +90,10 @@ class ResultStore:
         """Commit one point's result; False if it was already recorded."""
         m = result.get("metrics", {})
         vals = [m.get(c) for c in METRICS]
+        names = ["point_id", "status", "error", *METRICS, "metrics", "finished_at"]
         with self.db:
             cur = self.db.execute(
-                f"INSERT OR IGNORE INTO results VALUES (?, ?, ?, {', '.join('?' * len(METRICS))}, ?, ?)",
+                f"INSERT OR IGNORE INTO results ({', '.join(names)}) VALUES ({', '.join('?' * len(names))})",
                 [pid, result["status"], result.get("error"), *vals, json.dumps(m, sort_keys=True), time.time()])
         return cur.rowcount == 1
 
