@@ -207,3 +207,12 @@ def test_store_refuses_duplicates(tmp_path):
     assert st.count() == 1
     with pytest.raises(HexcpgError):
         st.attach(experiment_from_dict({"base": {"duration": 2.0}, "grid": {"gait": ["wave"]}}))
+
+
+def test_local_dask_cluster_flag(hexcpg_cli, tmp_path):
+    text = "[base]\nduration = 2.0\n[grid]\ngait = [\"ripple\", \"tripod\"]\n"
+    exp = _write(tmp_path, text)
+    assert hexcpg_cli("sweep", exp, "--out", tmp_path / "local", "--workers", "1")[0] == 0
+    rc, so, se = hexcpg_cli("sweep", exp, "--out", tmp_path / "dask", "--dask", "--workers", "2")
+    assert rc == 0, se
+    assert _rows(tmp_path / "dask") == _rows(tmp_path / "local")
