@@ -216,3 +216,14 @@ def test_local_dask_cluster_flag(hexcpg_cli, tmp_path):
     rc, so, se = hexcpg_cli("sweep", exp, "--out", tmp_path / "dask", "--dask", "--workers", "2")
     assert rc == 0, se
     assert _rows(tmp_path / "dask") == _rows(tmp_path / "local")
+
+
+def test_trajectories_only_when_asked(hexcpg_cli, tmp_path):
+    exp = _write(tmp_path, "[base]\nduration = 2.0\n[grid]\ngait = [\"ripple\", \"tripod\"]\n")
+    assert hexcpg_cli("sweep", exp, "--out", tmp_path / "a", "--workers", "1")[0] == 0
+    assert not (tmp_path / "a" / "trajectories").exists()
+    assert hexcpg_cli("sweep", exp, "--out", tmp_path / "b", "--workers", "1", "--keep-trajectories")[0] == 0
+    kept = sorted((tmp_path / "b" / "trajectories").glob("*.csv"))
+    assert len(kept) == 2 and kept[0].read_text().startswith("t,x,y,z,roll,pitch,yaw")
+    rc, so, se = hexcpg_cli("results", tmp_path / "b")
+    assert rc == 0 and "ripple" in so and "tripod" in so
