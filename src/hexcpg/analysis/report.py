@@ -13,28 +13,46 @@ from ..io import write_json
 from .gait import analyze, commanded_duty
 
 
-def analyze_run(traj, out: Path, summary: dict, print_table: bool = True) -> list[str]:
-    """Analyse ``traj`` with the parameters in ``summary``; write gait.json,
-    gait.png and phases.png into ``out``; add the key figures to summary."""
+def climb_result(traj, summary: dict) -> dict | None:
+    """The climbing result for a ramp or steps walk (None on flat ground)."""
+    from ..robot.config import TerrainConfig
+    from .turning import climb_metrics
+    p = summary["parameters"]
+    return climb_metrics(traj, TerrainConfig(**p["terrain"]), p["robot"]["body_length"])
+
+
+def gait_results(traj, summary: dict):
+    """(gait.json's content, the GaitAnalysis) for a walk, from its summary's
+    parameters: the metrics, turning, climbing, class over time and target
+    duty.  Pure: the one place both ``hexcpg analyze`` and sweeps get them."""
+    from .gait import class_over_time
+    from .turning import turning_metrics
     p = summary["parameters"]
     targets = summary.get("target_phases_deg") or {}
     ga = analyze(traj, settle=p["run"]["settle"], mass=summary["robot_mass_kg"],
                  body_length=p["robot"]["body_length"], target_phases=targets)
     res = ga.as_dict()
-    circ = p.get("circuit_resolved", {})
-    amp = math.sqrt(circ.get("mu") or 2.25)
-    tduty = commanded_duty(p["mapping"]["foot_offset"], p["mapping"]["foot_scale"], p["robot"]["foot_range"], amp)
-    from ..robot.config import TerrainConfig
-    from .turning import climb_metrics, turning_metrics
     res["turning"] = turning_metrics(traj, p["run"]["settle"], ga.body["stride_period_s"], ga.per_leg)
-    terrain = TerrainConfig(**p["terrain"])
-    climb = climb_metrics(traj, terrain, p["robot"]["body_length"])
+    climb = climb_result(traj, summary)
     if climb:
         res["climb"] = climb
-    from .gait import class_over_time
     res["class_over_time"] = class_over_time(traj, window=max(3.0, 3.0 * ga.body["stride_period_s"]), step=0.5)
-    res["target_duty_factor"] = round(tduty, 4)
+    amp = math.sqrt(p.get("circuit_resolved", {}).get("mu") or 2.25)
+    res["target_duty_factor"] = round(commanded_duty(p["mapping"]["foot_offset"], p["mapping"]["foot_scale"],
+                                                     p["robot"]["foot_range"], amp), 4)
     res["target_duty_rule"] = "fraction of the cycle the foot is commanded fully down"
+    return res, ga
+
+
+def analyze_run(traj, out: Path, summary: dict, print_table: bool = True) -> list[str]:
+    """Analyse ``traj`` with the parameters in ``summary``; write gait.json,
+    gait.png and phases.png into ``out``; add the key figures to summary."""
+    p = summary["parameters"]
+    targets = summary.get("target_phases_deg") or {}
+    circ = p.get("circuit_resolved", {})
+    res, ga = gait_results(traj, summary)
+    tduty = res["target_duty_factor"]
+    climb = res.get("climb")
     write_json(out / "gait.json", res)
     from ..figures.gait import gait_figure, phases_figure
     period = 1.0 / circ["freq"] if circ.get("freq") else ga.body["stride_period_s"]

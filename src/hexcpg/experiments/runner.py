@@ -42,7 +42,6 @@ def metrics_of(summary: dict, gait: dict | None) -> dict:
 
 def evaluate_point(options: dict, keep_dir: str | None = None) -> dict:
     """Walk one point and return its status and metrics (no store access)."""
-    from ..analysis.gait import analyze
     from ..sim.options import resolve
     from ..sim.walk import simulate
 
@@ -54,19 +53,14 @@ def evaluate_point(options: dict, keep_dir: str | None = None) -> dict:
         return {"status": "failed", "error": str(e), "metrics": {"wall_s": time.perf_counter() - t0}}
     s = r.summary
     error, gait = None, None
-    from ..analysis.turning import climb_metrics, turning_metrics
-    climb = climb_metrics(r.trajectory, cfg.terrain, cfg.robot.body_length)
+    from ..analysis.report import climb_result, gait_results
+    climb = climb_result(r.trajectory, s)
     if climb:
         s["climb"] = climb
     try:
-        ga = analyze(r.trajectory, settle=cfg.run.settle, mass=s["robot_mass_kg"],
-                     body_length=cfg.robot.body_length, target_phases=s["target_phases_deg"])
-        gait = ga.as_dict()
-        gait.update(ga.body)
-        gait["turning"] = turning_metrics(r.trajectory, cfg.run.settle, ga.body["stride_period_s"], ga.per_leg)
-        if cfg.schedule:
-            from ..analysis.gait import class_over_time
-            gait["class_over_time"] = class_over_time(r.trajectory, window=max(3.0, 3 * ga.body["stride_period_s"]))
+        gait, _ = gait_results(r.trajectory, s)
+        if not cfg.schedule:  # the series is only worth storing for scheduled walks
+            gait.pop("class_over_time", None)
     except HexcpgError as e:
         error = f"gait analysis: {e}"
     if keep_dir:
