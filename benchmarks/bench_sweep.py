@@ -22,8 +22,8 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from hexcpg.experiments.runner import run_sweep
-from hexcpg.experiments.spec import experiment_from_dict
+from hexcpg.app.experiments.runner import run_sweep
+from hexcpg.app.experiments.spec import experiment_from_dict
 
 
 def experiment(n: int, duration: float):

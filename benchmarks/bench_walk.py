@@ -23,10 +23,10 @@ import mujoco
 import numpy as np
 from hexcpg.circuit import make_circuit
 from hexcpg.control import Controller
-from hexcpg.sim.options import resolve
+from hexcpg.sim.config import resolve
 from hexcpg.sim.run import run_closed_loop, run_open_loop
 from hexcpg.sim.walk import circuit_start
-from hexcpg.video.render import RenderSettings, follow_camera, make_renderer, render_video
+from hexcpg.app.video.render import RenderSettings, follow_camera, make_renderer, render_video
 
 
 def best_of(fn, n=3):

@@ -1,4 +1,4 @@
-/* hexcpg C core: neuron outputs -> joint targets, and the closed loop.
+/* hexcpg C core: neuron outputs -> joint targets.
  *
  * hip target  = clamp(hip_scale * (y_leg - hip_offset)), rate-limited
  * foot target = clamp(foot_offset + foot_scale * y_out)
@@ -13,20 +13,27 @@
 extern "C" {
 #endif
 
-#define HX_MAX_LEGS 8
+/* One leg's mapping: rad per unit, state units, m per unit, m. */
+typedef struct { double hip_scale, hip_offset, foot_scale, foot_offset; } hx_leg_mapping;
 
-typedef struct {
-    int n_legs;
-    int n_states;
-    const int *leg_idx;      /* n_legs: state index of each leg neuron */
-    const double *out_w;     /* n_legs x n_states: foot-driving outputs */
-    double hip_scale[HX_MAX_LEGS], hip_offset[HX_MAX_LEGS];
-    double foot_scale[HX_MAX_LEGS], foot_offset[HX_MAX_LEGS];
-    double hip_lo, hip_hi, foot_lo, foot_hi;
-    double hip_rate;         /* max |d target / dt| [rad/s]; 0 = unlimited */
-    double prev_hip[HX_MAX_LEGS];
-    int has_prev;
-} hx_controller;
+/* Joint limits of the robot: +-hip_range rad, +-foot_range m, hip_rate
+ * rad/s the hip target may change at (0 = unlimited). */
+typedef struct { double hip_lo, hip_hi, foot_lo, foot_hi, hip_rate; } hx_joint_limits;
+
+typedef struct hx_controller hx_controller;  /* opaque */
+
+/* leg_idx: n_legs state indices of the leg (hip) neurons; out_w: n_legs x
+ * n_states weights of the foot-driving outputs (both copied).  Every leg
+ * starts with a zero mapping: set it with hx_controller_set_mapping.
+ * NULL when out of memory or the arguments are bad. */
+hx_controller *hx_controller_new(int n_legs, int n_states, const int *leg_idx,
+                                 const double *out_w, const hx_joint_limits *limits);
+void hx_controller_free(hx_controller *c);
+void hx_controller_set_mapping(hx_controller *c, int leg, const hx_leg_mapping *m);
+void hx_controller_set_outputs(hx_controller *c, const double *out_w);
+/* Forget the rate limiter's previous targets (the next tick is a first). */
+void hx_controller_reset(hx_controller *c);
+int hx_controller_n_legs(const hx_controller *c);
 
 /* One control tick from the circuit state y; dt is the time since the
  * previous tick (for the rate limit). */
@@ -34,20 +41,6 @@ void hx_controller_targets(hx_controller *c, const double *y, double dt, double 
 
 /* Targets for a whole recorded circuit run: Y is n_steps x n_states. */
 void hx_controller_map(hx_controller *c, int n_steps, const double *Y, double dt, double *ctrl);
-
-/* MuJoCo's mj_step, passed in as a pointer so the core has no link-time
- * dependency on MuJoCo. */
-typedef void (*hx_physics_step_fn)(const void *model, void *data);
-
-/* Closed loop for n_steps physics steps from physics time t0: at each step
- * advance the circuit to the step's time, write the targets into ctrl (the
- * physics' control buffer), step the physics, and add the actuators'
- * mechanical work sum |force * velocity| * dt to *work.
- * Returns HX_OK or the solver's error code (then *t_fail is set). */
-int hx_closed_loop(hx_network_stepper *st, hx_controller *c, hx_physics_step_fn step,
-                   const void *model, void *data, double *ctrl, const double *act_force,
-                   const double *act_vel, int n_act, double t0, double dt, int n_steps,
-                   double *work, double *t_fail);
 
 #ifdef __cplusplus
 }

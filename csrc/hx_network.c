@@ -4,6 +4,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+struct hx_network_stepper {
+    hx_solver *solver;
+    hx_network net;
+};
+
 static double input_sum(const hx_network *n, int row, const double *y) {
     double acc = 0.0;
     for (int p = n->in_ptr[row]; p < n->in_ptr[row + 1]; ++p) acc += n->in_w[p] * y[n->in_src[p]];
@@ -16,22 +21,22 @@ void hx_network_rhs(double t, const double *y, double *dydt, const int *mode, vo
     for (int i = 0; i < n->n_states; ++i) dydt[i] = 0.0; /* slots no neuron owns stay put */
     for (int h = 0; h < n->n_hopf; ++h) {
         int ix = n->hopf_idx[2 * h], iy = n->hopf_idx[2 * h + 1];
-        double a = n->hopf_par[3 * h], mu = n->hopf_par[3 * h + 1], w = n->hopf_par[3 * h + 2];
+        const hx_hopf_par *p = &n->hopf_par[h];
+        double a = p->alpha, mu = p->mu, w = p->omega;
         double x = y[ix], v = y[iy], rad = a * (mu - (x * x + v * v));
         dydt[ix] = rad * x - w * v;
         dydt[iy] = w * x + rad * v;
     }
     for (int s = 0; s < n->n_shift; ++s) {
         int i = n->shift_idx[s];
-        double tau = n->shift_par[2 * s], k = n->shift_par[2 * s + 1];
-        dydt[i] = (-y[i] + k * input_sum(n, s, y)) / tau;
+        const hx_shift_par *p = &n->shift_par[s];
+        dydt[i] = (-y[i] + p->k * input_sum(n, s, y)) / p->tau;
     }
     for (int r = 0; r < n->n_thresh; ++r) {
         int i = n->thresh_idx[r];
-        double tau = n->thresh_par[4 * r], gain = n->thresh_par[4 * r + 1];
-        double drive = mode ? (double)mode[r]
-                            : (input_sum(n, n->n_shift + r, y) > n->thresh_par[4 * r + 2]);
-        dydt[i] = (-y[i] + gain * drive + n->thresh_par[4 * r + 3]) / tau;
+        const hx_thresh_par *p = &n->thresh_par[r];
+        double drive = mode ? (double)mode[r] : (input_sum(n, n->n_shift + r, y) > p->thresh);
+        dydt[i] = (-y[i] + p->gain * drive + p->bias) / p->tau;
     }
 }
 
@@ -39,12 +44,12 @@ void hx_network_switch(double t, const double *y, double *g, void *ctx) {
     (void)t;
     const hx_network *n = (const hx_network *)ctx;
     for (int r = 0; r < n->n_thresh; ++r)
-        g[r] = input_sum(n, n->n_shift + r, y) - n->thresh_par[4 * r + 2];
+        g[r] = input_sum(n, n->n_shift + r, y) - n->thresh_par[r].thresh;
 }
 
 static int run_one(const hx_network *net, const double *y0, double t0, double t1,
                    const double *t_out, int n_out, double rtol, double atol,
-                   double *y_out, long *stats, double *t_fail, double *wd, int *wi) {
+                   double *y_out, hx_stats *stats, double *wd, int *wi) {
     hx_solver s;
     int rc = hx_solver_init(&s, hx_tableau_rkf45(), net->n_states, hx_network_rhs,
                             hx_network_switch, net->n_thresh, (void *)net, t0, y0,
@@ -52,37 +57,31 @@ static int run_one(const hx_network *net, const double *y0, double t0, double t1
     if (rc != HX_OK) return rc;
     rc = hx_solver_advance(&s, t1, t_out, n_out, y_out);
     if (stats) {
-        stats[0] = s.nfev;
-        stats[1] = s.n_accepted;
-        stats[2] = s.n_rejected;
-        stats[3] = s.n_switches;
+        *stats = s.stats;
+        if (rc == HX_OK) stats->t_fail = 0.0;
     }
-    if (t_fail) *t_fail = rc == HX_OK ? 0.0 : s.t_fail;
     return rc;
 }
 
 int hx_network_integrate(const hx_network *net, const double *y0, double t0,
                          double t1, const double *t_out, int n_out,
-                         double rtol, double atol, double *y_out,
-                         long *stats, double *t_fail) {
+                         double rtol, double atol, double *y_out, hx_stats *stats) {
     const hx_tableau *tab = hx_tableau_rkf45();
     double *wd = malloc(sizeof(double) * hx_solver_work_doubles(net->n_states, net->n_thresh, tab));
     int *wi = malloc(sizeof(int) * (hx_solver_work_ints(net->n_thresh) + 1));
-    int rc = (wd && wi) ? run_one(net, y0, t0, t1, t_out, n_out, rtol, atol, y_out, stats,
-                                  t_fail, wd, wi)
-                        : HX_ERR_BAD_ARGUMENT;
+    int rc = (wd && wi) ? run_one(net, y0, t0, t1, t_out, n_out, rtol, atol, y_out, stats, wd, wi)
+                        : HX_ERR_NO_MEMORY;
     free(wd);
     free(wi);
     return rc;
 }
 
 int hx_network_integrate_batch(const hx_network *shape, int n_batch,
-                               const double *hopf_par, const double *shift_par,
-                               const double *thresh_par, const double *in_w,
+                               const hx_hopf_par *hopf_par, const hx_shift_par *shift_par,
+                               const hx_thresh_par *thresh_par, const double *in_w,
                                const double *y0, double t0, double t1,
                                const double *t_out, int n_out, double rtol,
-                               double atol, double *y_out, long *stats,
-                               double *t_fail, int *status) {
+                               double atol, double *y_out, hx_stats *stats, int *status) {
     const hx_tableau *tab = hx_tableau_rkf45();
     const int n = shape->n_states;
     const int n_in = shape->in_ptr[shape->n_shift + shape->n_thresh];
@@ -91,17 +90,17 @@ int hx_network_integrate_batch(const hx_network *shape, int n_batch,
     if (!wd || !wi) {
         free(wd);
         free(wi);
-        return HX_ERR_BAD_ARGUMENT;
+        return HX_ERR_NO_MEMORY;
     }
     int worst = HX_OK;
     for (int b = 0; b < n_batch; ++b) {
         hx_network net = *shape;
-        net.hopf_par = hopf_par + (size_t)b * 3 * shape->n_hopf;
-        net.shift_par = shift_par + (size_t)b * 2 * shape->n_shift;
-        net.thresh_par = thresh_par + (size_t)b * 4 * shape->n_thresh;
+        net.hopf_par = hopf_par + (size_t)b * shape->n_hopf;
+        net.shift_par = shift_par + (size_t)b * shape->n_shift;
+        net.thresh_par = thresh_par + (size_t)b * shape->n_thresh;
         net.in_w = in_w + (size_t)b * n_in;
         int rc = run_one(&net, y0 + (size_t)b * n, t0, t1, t_out, n_out, rtol, atol,
-                         y_out + (size_t)b * n_out * n, stats + 4 * b, t_fail + b, wd, wi);
+                         y_out + (size_t)b * n_out * n, stats + b, wd, wi);
         status[b] = rc;
         if (rc != HX_OK) worst = rc;
     }
@@ -111,18 +110,17 @@ int hx_network_integrate_batch(const hx_network *shape, int n_batch,
 }
 
 hx_network_stepper *hx_stepper_new(const hx_network *net, const double *y0,
-                                   double t0, double rtol, double atol) {
-    const hx_tableau *tab = hx_tableau_rkf45();
+                                   double t0, double rtol, double atol, int *status) {
     hx_network_stepper *st = calloc(1, sizeof *st);
-    if (!st) return NULL;
+    if (!st) {
+        if (status) *status = HX_ERR_NO_MEMORY;
+        return NULL;
+    }
     st->net = *net;
-    st->work_d = malloc(sizeof(double) * hx_solver_work_doubles(net->n_states, net->n_thresh, tab));
-    st->work_i = malloc(sizeof(int) * (hx_solver_work_ints(net->n_thresh) + 1));
-    if (!st->work_d || !st->work_i ||
-        hx_solver_init(&st->solver, tab, net->n_states, hx_network_rhs, hx_network_switch,
-                       net->n_thresh, &st->net, t0, y0, rtol, atol, 0.0, st->work_d,
-                       st->work_i) != HX_OK) {
-        hx_stepper_free(st);
+    st->solver = hx_solver_new(hx_tableau_rkf45(), net->n_states, hx_network_rhs, hx_network_switch,
+                               net->n_thresh, &st->net, t0, y0, rtol, atol, 0.0, status);
+    if (!st->solver) {
+        free(st);
         return NULL;
     }
     return st;
@@ -130,25 +128,16 @@ hx_network_stepper *hx_stepper_new(const hx_network *net, const double *y0,
 
 int hx_stepper_advance(hx_network_stepper *st, double t_end, const double *t_out,
                        int n_out, double *y_out) {
-    return hx_solver_advance(&st->solver, t_end, t_out, n_out, y_out);
+    return hx_solver_advance(st->solver, t_end, t_out, n_out, y_out);
 }
 
-const double *hx_stepper_state(const hx_network_stepper *st) { return st->solver.y; }
-double hx_stepper_time(const hx_network_stepper *st) { return st->solver.t; }
-
-void hx_stepper_stats(const hx_network_stepper *st, long *stats, double *t_fail) {
-    stats[0] = st->solver.nfev;
-    stats[1] = st->solver.n_accepted;
-    stats[2] = st->solver.n_rejected;
-    stats[3] = st->solver.n_switches;
-    if (t_fail) *t_fail = st->solver.t_fail;
-}
-
-void hx_stepper_params_changed(hx_network_stepper *st) { hx_solver_reset_modes(&st->solver); }
+const double *hx_stepper_state(const hx_network_stepper *st) { return st->solver->y; }
+double hx_stepper_time(const hx_network_stepper *st) { return st->solver->t; }
+void hx_stepper_stats(const hx_network_stepper *st, hx_stats *stats) { *stats = st->solver->stats; }
+void hx_stepper_params_changed(hx_network_stepper *st) { hx_solver_reset_modes(st->solver); }
 
 void hx_stepper_free(hx_network_stepper *st) {
     if (!st) return;
-    free(st->work_d);
-    free(st->work_i);
+    hx_solver_free(st->solver);
     free(st);
 }

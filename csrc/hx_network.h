@@ -17,17 +17,22 @@
 extern "C" {
 #endif
 
+/* Parameters of each neuron kind (one struct per neuron). */
+typedef struct { double alpha, mu, omega; } hx_hopf_par;   /* 1/s, unit^2, rad/s */
+typedef struct { double tau, k; } hx_shift_par;            /* s, - */
+typedef struct { double tau, gain, thresh, bias; } hx_thresh_par; /* s, -, unit, - */
+
 typedef struct {
     int n_states;
     int n_hopf;
-    const int *hopf_idx;      /* 2 * n_hopf: x slot, y slot */
-    const double *hopf_par;   /* 3 * n_hopf: alpha, mu, omega */
+    const int *hopf_idx;            /* 2 * n_hopf: x slot, y slot */
+    const hx_hopf_par *hopf_par;    /* n_hopf */
     int n_shift;
-    const int *shift_idx;     /* n_shift */
-    const double *shift_par;  /* 2 * n_shift: tau, k */
+    const int *shift_idx;           /* n_shift */
+    const hx_shift_par *shift_par;  /* n_shift */
     int n_thresh;
-    const int *thresh_idx;    /* n_thresh */
-    const double *thresh_par; /* 4 * n_thresh: tau, gain, thresh, bias */
+    const int *thresh_idx;          /* n_thresh */
+    const hx_thresh_par *thresh_par; /* n_thresh */
     const int *in_ptr;        /* n_shift + n_thresh + 1 */
     const int *in_src;        /* in_ptr[last] */
     const double *in_w;       /* in_ptr[last] */
@@ -37,38 +42,33 @@ void hx_network_rhs(double t, const double *y, double *dydt, const int *mode, vo
 void hx_network_switch(double t, const double *y, double *g, void *net);
 
 /* Integrate one network from (t0, y0) to t1 with RKF45, sampling at t_out.
- * stats: nfev, n_accepted, n_rejected, n_switches; t_fail on failure. */
+ * stats (may be NULL) receives the counts and, on failure, t_fail. */
 int hx_network_integrate(const hx_network *net, const double *y0, double t0,
                          double t1, const double *t_out, int n_out,
-                         double rtol, double atol, double *y_out,
-                         long *stats, double *t_fail);
+                         double rtol, double atol, double *y_out, hx_stats *stats);
 
 /* A batch of networks with one structure and per-network parameters:
  * hopf_par, shift_par, thresh_par, in_w and y0 are stacked along the batch.
  * status[b] receives each network's return code. */
 int hx_network_integrate_batch(const hx_network *shape, int n_batch,
-                               const double *hopf_par, const double *shift_par,
-                               const double *thresh_par, const double *in_w,
+                               const hx_hopf_par *hopf_par, const hx_shift_par *shift_par,
+                               const hx_thresh_par *thresh_par, const double *in_w,
                                const double *y0, double t0, double t1,
                                const double *t_out, int n_out, double rtol,
-                               double atol, double *y_out, long *stats,
-                               double *t_fail, int *status);
+                               double atol, double *y_out, hx_stats *stats, int *status);
 
-/* Closed-loop use: a solver bound to a network, advanced tick by tick. */
-typedef struct {
-    hx_solver solver;
-    hx_network net;
-    double *work_d;
-    int *work_i;
-} hx_network_stepper;
+/* Closed-loop use: a solver bound to a network, advanced tick by tick
+ * (opaque; the network's arrays must outlive it). */
+typedef struct hx_network_stepper hx_network_stepper;
 
+/* NULL on failure; *status (may be NULL) says why. */
 hx_network_stepper *hx_stepper_new(const hx_network *net, const double *y0,
-                                   double t0, double rtol, double atol);
+                                   double t0, double rtol, double atol, int *status);
 int hx_stepper_advance(hx_network_stepper *st, double t_end, const double *t_out,
                        int n_out, double *y_out);
 const double *hx_stepper_state(const hx_network_stepper *st);
 double hx_stepper_time(const hx_network_stepper *st);
-void hx_stepper_stats(const hx_network_stepper *st, long *stats, double *t_fail);
+void hx_stepper_stats(const hx_network_stepper *st, hx_stats *stats);
 /* Parameters changed in place (the arrays the network points at): re-read
  * the modes and drop the cached derivative. */
 void hx_stepper_params_changed(hx_network_stepper *st);

@@ -4,7 +4,24 @@
 
 #include <float.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
+
+/* Step-size controller: h_new = h * clamp(SAFETY * err^(-1/(q+1))), q the
+ * tableau's error order; after a rejection the factor lies in
+ * [SHRINK_REJECTED, 1], after an acceptance in [SHRINK_ACCEPTED, GROW_MAX]. */
+static const double SAFETY = 0.9;
+static const double GROW_MAX = 5.0;
+static const double SHRINK_ACCEPTED = 0.2;
+static const double SHRINK_REJECTED = 0.1;
+/* A step whose stages overflowed is retried this much shorter. */
+static const double SHRINK_NONFINITE = 0.25;
+/* A step below this many ulps of t cannot advance t meaningfully. */
+static const double FLOOR_ULPS = 16.0;
+/* Switching-time location: at most this many Illinois iterations, to this
+ * fraction of the step. */
+enum { LOCATE_MAX_ITER = 80 };
+static const double LOCATE_TOL = 1e-14;
 
 /* ---- tableaux (data) ---------------------------------------------------- */
 
@@ -41,7 +58,7 @@ size_t hx_solver_work_doubles(int n, int n_switch, const hx_tableau *tab) {
 
 size_t hx_solver_work_ints(int n_switch) { return (size_t)n_switch; }
 
-static double h_floor(double t) { return 16.0 * DBL_EPSILON * fmax(fabs(t), 1.0); }
+static double h_floor(double t) { return FLOOR_ULPS * DBL_EPSILON * fmax(fabs(t), 1.0); }
 
 static int all_finite(const double *v, int n) {
     for (int i = 0; i < n; ++i)
@@ -61,7 +78,7 @@ static double initial_step(hx_solver *s) {
     double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
     for (int i = 0; i < n; ++i) s->ytmp[i] = s->y[i] + h0 * s->k[i];
     s->f(s->t + h0, s->ytmp, s->fnew, s->mode, s->ctx);
-    s->nfev++;
+    s->stats.nfev++;
     double d2 = 0.0;
     for (int i = 0; i < n; ++i) {
         double sc = s->atol + s->rtol * fabs(s->y[i]);
@@ -114,8 +131,53 @@ int hx_solver_init(hx_solver *s, const hx_tableau *tab, int n, hx_rhs_fn f,
     s->mode = work_i;
     memcpy(s->y, y0, sizeof(double) * (size_t)n);
     hx_solver_reset_modes(s);
-    s->h = h0;
+    s->h = h0 > 0.0 && isfinite(h0) ? h0 : 0.0;
     return HX_OK;
+}
+
+hx_solver *hx_solver_new(const hx_tableau *tab, int n, hx_rhs_fn f, hx_switch_fn g,
+                         int n_switch, void *ctx, double t0, const double *y0,
+                         double rtol, double atol, double h0, int *status) {
+    int rc = HX_ERR_BAD_ARGUMENT;
+    hx_solver *s = NULL;
+    double *wd = NULL;
+    int *wi = NULL;
+    if (tab && n > 0 && tab->stages <= HX_MAX_STAGES) {
+        rc = HX_ERR_NO_MEMORY;
+        s = malloc(sizeof *s);
+        wd = malloc(sizeof(double) * hx_solver_work_doubles(n, n_switch > 0 ? n_switch : 0, tab));
+        wi = malloc(sizeof(int) * (hx_solver_work_ints(n_switch > 0 ? n_switch : 0) + 1));
+        if (s && wd && wi)
+            rc = hx_solver_init(s, tab, n, f, g, n_switch, ctx, t0, y0, rtol, atol, h0, wd, wi);
+    }
+    if (rc != HX_OK) {
+        free(s);
+        free(wd);
+        free(wi);
+        s = NULL;
+    } else {
+        s->own_d = wd;
+        s->own_i = wi;
+    }
+    if (status) *status = rc;
+    return s;
+}
+
+void hx_solver_free(hx_solver *s) {
+    if (!s) return;
+    free(s->own_d);
+    free(s->own_i);
+    free(s);
+}
+
+void hx_solver_set_max_step(hx_solver *s, double h_max) { s->h_max = h_max > 0.0 ? h_max : 0.0; }
+void hx_solver_set_step_budget(hx_solver *s, long max_steps) { s->max_steps = max_steps > 0 ? max_steps : 0; }
+void hx_solver_get_stats(const hx_solver *s, hx_stats *out) { *out = s->stats; }
+double hx_solver_time(const hx_solver *s) { return s->t; }
+
+static int fail(hx_solver *s, int code) {
+    s->stats.t_fail = s->t;
+    return code;
 }
 
 /* ---- one step ------------------------------------------------------------ */
@@ -135,7 +197,7 @@ static double rk_stages(hx_solver *s, double h, double *yout) {
         }
         s->f(s->t + tb->c[st] * h, s->ytmp, s->k + (size_t)st * n, s->mode, s->ctx);
     }
-    s->nfev += S - 1;
+    s->stats.nfev += S - 1;
     double err = 0.0;
     for (int i = 0; i < n; ++i) {
         double acc = 0.0, eacc = 0.0;
@@ -163,7 +225,7 @@ static void ensure_midpoint(hx_solver *s, double h) {
     if (s->mid_valid) return;
     rk_stages(s, 0.5 * h, s->ymid);
     s->f(s->t + 0.5 * h, s->ymid, s->fmid, s->mode, s->ctx);
-    s->nfev++;
+    s->stats.nfev++;
     s->mid_valid = 1;
 }
 
@@ -192,7 +254,7 @@ static void hermite(hx_solver *s, double h, double th, double *out) {
 static double locate_crossing(hx_solver *s, double h, int j) {
     double a = 0.0, b = 1.0, ga = s->g0[j], gb = s->g1[j];
     int side = 0;
-    for (int it = 0; it < 80 && (b - a) > 1e-14; ++it) {
+    for (int it = 0; it < LOCATE_MAX_ITER && (b - a) > LOCATE_TOL; ++it) {
         double c = (a * gb - b * ga) / (gb - ga);
         if (!(c > a && c < b)) c = 0.5 * (a + b);
         hermite(s, h, c, s->yint);
@@ -227,11 +289,12 @@ static void accept(hx_solver *s, double h) {
     memcpy(s->y, s->ynew, sizeof(double) * (size_t)s->n);
     memcpy(s->k, s->fnew, sizeof(double) * (size_t)s->n);
     if (s->n_switch) memcpy(s->g0, s->g1, sizeof(double) * (size_t)s->n_switch);
-    s->n_accepted++;
+    s->stats.n_accepted++;
 }
 
-static double grow(double err, double lo, double hi) {
-    double fac = err > 0.0 ? 0.9 * pow(err, -0.2) : hi;
+/* The controller's factor for a step of scaled error err. */
+static double step_factor(const hx_solver *s, double err, double lo, double hi) {
+    double fac = err > 0.0 ? SAFETY * pow(err, -1.0 / (double)(s->tab->error_order + 1)) : hi;
     return fmin(hi, fmax(lo, fac));
 }
 
@@ -245,41 +308,39 @@ int hx_solver_advance(hx_solver *s, double t_end, const double *t_out,
     }
     if (!s->k1_valid) {
         s->f(s->t, s->y, s->k, s->mode, s->ctx);
-        s->nfev++;
+        s->stats.nfev++;
         s->k1_valid = 1;
-        if (!all_finite(s->k, n) || !all_finite(s->y, n)) {
-            s->t_fail = s->t;
-            return HX_ERR_NONFINITE;
-        }
+        if (!all_finite(s->k, n) || !all_finite(s->y, n)) return fail(s, HX_ERR_NONFINITE);
         if (ns) s->g(s->t, s->y, s->g0, s->ctx);
     }
     if (!(s->h > 0.0)) s->h = initial_step(s);
+    const double span = t_end - s->t;
+    const long budget = s->max_steps > 0 ? s->max_steps
+                        : HX_MIN_STEP_BUDGET + (long)fmin(1e15, HX_STEPS_PER_UNIT_TIME * fmax(span, 0.0));
     long steps = 0;
     while (s->t < t_end) {
-        if (s->max_steps > 0 && steps++ >= s->max_steps) {
-            s->t_fail = s->t;
-            return HX_ERR_MAX_STEPS;
-        }
+        /* every attempt counts, rejected ones and restarts at switches too */
+        if (steps++ >= budget) return fail(s, HX_ERR_MAX_STEPS);
         double h = s->h;
+        if (!isfinite(h)) h = t_end - s->t;
         if (s->h_max > 0.0 && h > s->h_max) h = s->h_max;
         int clipped = 0;
         if (s->t + h >= t_end || t_end - (s->t + h) < h_floor(t_end)) {
             h = t_end - s->t;
             clipped = 1;
         }
+        /* the floor holds on every path: first steps, restarts, shrunk steps */
+        if (!(h > h_floor(s->t)) && !(clipped && h > 0.0)) return fail(s, HX_ERR_STEP_TOO_SMALL);
         double err = rk_step(s, h);
         if (err > 1.0) {
-            s->n_rejected++;
-            s->h = h * (isfinite(err) ? grow(err, 0.1, 1.0) : 0.25);
-            if (s->h < h_floor(s->t)) {
-                s->t_fail = s->t;
-                return isfinite(err) ? HX_ERR_STEP_TOO_SMALL : HX_ERR_NONFINITE;
-            }
+            s->stats.n_rejected++;
+            s->h = h * (isfinite(err) ? step_factor(s, err, SHRINK_REJECTED, 1.0) : SHRINK_NONFINITE);
+            if (s->h < h_floor(s->t)) return fail(s, isfinite(err) ? HX_ERR_STEP_TOO_SMALL : HX_ERR_NONFINITE);
             continue;
         }
         s->f(s->t + h, s->ynew, s->fnew, s->mode, s->ctx);
-        s->nfev++;
-        double h_next = h * grow(err, 0.2, 5.0);
+        s->stats.nfev++;
+        double h_next = h * step_factor(s, err, SHRINK_ACCEPTED, GROW_MAX);
         if (ns) {
             s->g(s->t + h, s->ynew, s->g1, s->ctx);
             double th_star = 2.0;
@@ -298,12 +359,12 @@ int hx_solver_advance(hx_solver *s, double t_end, const double *t_out,
                 if (hs > h_floor(s->t)) {
                     double e2 = rk_step(s, hs);
                     if (e2 > 1.0) { /* rare: retry with a smaller step */
-                        s->n_rejected++;
+                        s->stats.n_rejected++;
                         s->h = hs * 0.5;
                         continue;
                     }
                     s->f(s->t + hs, s->ynew, s->fnew, s->mode, s->ctx);
-                    s->nfev++;
+                    s->stats.nfev++;
                     emit(s, hs, t_out, n_out, y_out, &iout, s->t + hs);
                     s->g(s->t + hs, s->ynew, s->g1, s->ctx);
                     accept(s, hs);
@@ -315,11 +376,11 @@ int hx_solver_advance(hx_solver *s, double t_end, const double *t_out,
                 for (int j = 0; j < ns; ++j) {
                     if (s->theta[j] <= th_tol) {
                         s->mode[j] = !s->mode[j];
-                        s->n_switches++;
+                        s->stats.n_switches++;
                     }
                 }
                 s->f(s->t, s->y, s->k, s->mode, s->ctx);
-                s->nfev++;
+                s->stats.nfev++;
                 if (h_next > h) h_next = h;
                 s->h = h_next;
                 continue;
@@ -329,10 +390,7 @@ int hx_solver_advance(hx_solver *s, double t_end, const double *t_out,
         accept(s, h);
         /* A step shortened to land on t_end says nothing about the next one. */
         if (!clipped || h_next > s->h) s->h = h_next;
-        if (!all_finite(s->y, n)) {
-            s->t_fail = s->t;
-            return HX_ERR_NONFINITE;
-        }
+        if (!all_finite(s->y, n)) return fail(s, HX_ERR_NONFINITE);
     }
     while (iout < n_out) { /* samples at t_end within rounding */
         memcpy(y_out + (size_t)iout * n, s->y, sizeof(double) * (size_t)n);

@@ -3,8 +3,9 @@
  * The stepper is generic: a method is its Butcher tableau (data below), the
  * right-hand side is a function pointer, and discontinuous right-hand sides
  * are described by "switching functions" g_j(t, y) whose sign selects a mode.
- * No allocation happens inside the step loop: the caller provides the
- * workspace (see hx_solver_worksize).  C99, no dependencies beyond libm.
+ * No allocation happens inside the step loop: either the caller provides the
+ * workspace (hx_solver_init, sized by hx_solver_work_doubles/_ints) or
+ * hx_solver_new allocates it once.  C99, no dependencies beyond libm.
  */
 #ifndef HX_SOLVER_H
 #define HX_SOLVER_H
@@ -19,7 +20,8 @@ extern "C" {
 
 /* Butcher tableau: a is row-major stages x stages (strictly lower part used),
  * b the weights of the propagated solution, e = b - b_hat the weights of the
- * error estimate (all zero for a fixed-step method). */
+ * error estimate (all zero for a fixed-step method).  The step-size
+ * controller's exponent is -1/(error_order + 1). */
 typedef struct {
     const char *name;
     int stages;
@@ -42,11 +44,25 @@ typedef void (*hx_switch_fn)(double t, const double *y, double *g, void *ctx);
 
 enum {
     HX_OK = 0,
-    HX_ERR_STEP_TOO_SMALL = -1,  /* step size underflow: stiff or singular */
+    HX_ERR_STEP_TOO_SMALL = -1,  /* step size below the spacing of doubles at t */
     HX_ERR_NONFINITE = -2,       /* NaN or Inf in the state or derivative */
-    HX_ERR_MAX_STEPS = -3,       /* step budget exhausted */
-    HX_ERR_BAD_ARGUMENT = -4
+    HX_ERR_MAX_STEPS = -3,       /* step budget of one advance call exhausted */
+    HX_ERR_BAD_ARGUMENT = -4,
+    HX_ERR_NO_MEMORY = -5        /* an allocation failed */
 };
+
+/* Step budget of one advance call when max_steps is 0: HX_MIN_STEP_BUDGET
+ * plus HX_STEPS_PER_UNIT_TIME per unit of the interval.  The seed's circuit
+ * needs a few hundred steps per second at rtol 1e-6, so the budget only
+ * stops problems that would otherwise run for hours. */
+#define HX_MIN_STEP_BUDGET 100000L
+#define HX_STEPS_PER_UNIT_TIME 100000.0
+
+/* Solver statistics; t_fail is where a failure happened (0 on success). */
+typedef struct {
+    long nfev, n_accepted, n_rejected, n_switches;
+    double t_fail;
+} hx_stats;
 
 typedef struct {
     /* problem */
@@ -59,22 +75,22 @@ typedef struct {
     /* controls */
     double rtol, atol;
     double h_max;        /* 0: unlimited */
-    long max_steps;      /* per advance call, 0: unlimited */
+    long max_steps;      /* per advance call; 0: the default budget above */
     /* state */
     double t;
     double *y;
     int *mode;
     double h;            /* next step size to try (kept across advance calls) */
     int k1_valid;
-    /* statistics */
-    long nfev, n_accepted, n_rejected, n_switches;
-    /* where a failure happened */
-    double t_fail;
+    hx_stats stats;
     /* workspace */
     double *k;           /* stages * n */
     double *ytmp, *ynew, *yerr, *fnew, *yint, *ymid, *fmid;
     int mid_valid;
     double *g0, *g1, *gscratch, *theta;
+    /* owned allocations (hx_solver_new), NULL for caller workspace */
+    double *own_d;
+    int *own_i;
 } hx_solver;
 
 /* Number of doubles and ints the workspace needs. */
@@ -87,14 +103,28 @@ int hx_solver_init(hx_solver *s, const hx_tableau *tab, int n, hx_rhs_fn f,
                    const double *y0, double rtol, double atol, double h0,
                    double *work_d, int *work_i);
 
+/* The same on the heap (an opaque handle for bindings); *status receives
+ * HX_OK, HX_ERR_BAD_ARGUMENT or HX_ERR_NO_MEMORY.  Free with hx_solver_free. */
+hx_solver *hx_solver_new(const hx_tableau *tab, int n, hx_rhs_fn f, hx_switch_fn g,
+                         int n_switch, void *ctx, double t0, const double *y0,
+                         double rtol, double atol, double h0, int *status);
+void hx_solver_free(hx_solver *s);
+void hx_solver_set_max_step(hx_solver *s, double h_max);
+void hx_solver_set_step_budget(hx_solver *s, long max_steps);
+void hx_solver_get_stats(const hx_solver *s, hx_stats *out);
+double hx_solver_time(const hx_solver *s);
+
 /* Re-read the modes from the switching functions at the current state
  * (after a caller changed parameters between advance calls). */
 void hx_solver_reset_modes(hx_solver *s);
 
 /* Adaptive integration to t_end.  Samples at t_out[0..n_out) (increasing,
- * within (t, t_end]) are written row-major into y_out (n_out x n) by cubic
- * Hermite interpolation.  Switching crossings are located and the step is
- * restarted there.  Returns HX_OK or an HX_ERR_* code (t_fail says when). */
+ * within [t, t_end]) are written row-major into y_out (n_out x n) from a
+ * quintic Hermite interpolant of each step.  Switching crossings are located
+ * and the step is restarted there.  Every step, the first and those after a
+ * restart included, must be longer than the spacing of doubles at t, and one
+ * call takes at most its step budget.  Returns HX_OK or an HX_ERR_* code
+ * (stats.t_fail says when). */
 int hx_solver_advance(hx_solver *s, double t_end, const double *t_out,
                       int n_out, double *y_out);
 

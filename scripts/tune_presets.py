@@ -20,7 +20,7 @@ import numpy as np
 
 import hexcpg
 from hexcpg.analysis.gait import analyze
-from hexcpg.errors import HexcpgError
+from hexcpg.core.errors import HexcpgError
 
 
 def candidate(rng, amplitude=1.5, foot_range=0.02) -> dict:

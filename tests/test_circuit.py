@@ -6,10 +6,10 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import hexcpg
-from hexcpg.analysis.phases import fundamental, wrap180
-from hexcpg.circuit import (phase_shift_constants, quadrature_circuit, reference_circuit,
-                            spec_to_toml, target_phases)
-from hexcpg.errors import HexcpgError
+from hexcpg.circuit.phases import fundamental, wrap180
+from hexcpg.circuit import phase_shift_constants, spec_to_toml, target_phases
+from hexcpg.sim.presets import quadrature_circuit, reference_circuit
+from hexcpg.core.errors import HexcpgError
 from hexcpg.solver import rkf45
 
 
@@ -188,13 +188,13 @@ def test_malformed_circuit_files_name_the_field(tmp_path, mutate, match):
 
 
 @pytest.mark.parametrize("kwargs,match", [
-    ({"omega": -1.0}, r"omega must be > 0 rad/s"),
-    ({"freq": 0.0}, r"freq must be > 0 Hz"),
+    ({"omega": -1.0}, r"omega must satisfy 0 < omega <= 125.664 rad/s, got -1"),
+    ({"freq": 0.0}, r"freq must satisfy 0 < freq <= 20 Hz, got 0"),
     ({"gait": "gallop"}, "gait must be one of wave, ripple, tripod"),
-    ({"phase": 360.0}, r"phase must be in \[0, 360\) degrees"),
-    ({"alpha": -2.0}, "alpha must be > 0"),
+    ({"phase": 360.0}, r"phase must satisfy 0 <= phase < 360 deg, got 360"),
+    ({"alpha": -2.0}, r"alpha must satisfy 0 < alpha <= 1000 1/s, got -2"),
     ({"mu": float("nan")}, "mu must be finite"),
-    ({"tau1": 0.0}, r"tau1 must be > 0 s"),
+    ({"tau1": 0.0}, r"tau1 must satisfy 0 < tau1 <= 100 s, got 0"),
     ({"speed": 1.0}, "unknown circuit option 'speed'"),
 ])
 def test_bad_circuit_options(kwargs, match):

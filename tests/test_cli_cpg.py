@@ -4,7 +4,7 @@ import json
 import numpy as np
 import pytest
 
-from hexcpg.io import read_csv
+from hexcpg.core.files import read_csv
 
 
 def test_cpg_writes_neurons_summary_and_figures(hexcpg_cli, tmp_path):
@@ -39,8 +39,8 @@ def test_cpg_quadrature_and_phase(hexcpg_cli, tmp_path):
 
 
 @pytest.mark.parametrize("args,match", [
-    (["--omega", "-1"], "omega must be > 0 rad/s"),
-    (["--phase", "400"], "phase must be in [0, 360) degrees"),
+    (["--omega", "-1"], "omega must satisfy 0 < omega <= 125.664 rad/s, got -1"),
+    (["--phase", "400"], "phase must satisfy 0 <= phase < 360 deg, got 400"),
     (["--circuit", "nope.toml"], "circuit file 'nope.toml' does not exist"),
     (["--duration", "0"], "duration must be > 0 s"),
 ])
@@ -57,7 +57,7 @@ def test_unknown_gait_is_refused_by_the_parser(hexcpg_cli, tmp_path):
 
 def test_help_explains_units(hexcpg_cli):
     rc, so, _ = hexcpg_cli("cpg", "--help")
-    assert rc == 0 and "[Hz]" in so and "[degrees" in so and "[s]" in so
+    assert rc == 0 and "[Hz]" in so and "[deg]" in so and "[s]" in so
     rc, so, _ = hexcpg_cli("--help")
     assert rc == 0 and "cpg" in so
 

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from hexcpg.analysis.gait import GAIT_TABLES, analyze, classify
-from hexcpg.errors import HexcpgError
-from hexcpg.io import read_csv
-from hexcpg.sim.trajectory import Trajectory
+from hexcpg.core.errors import HexcpgError
+from hexcpg.core.files import read_csv
+from hexcpg.core.trajectory import Trajectory
 
 LEGS = ("LF", "LM", "LR", "RF", "RM", "RR")
 

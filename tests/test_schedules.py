@@ -7,9 +7,9 @@ import pytest
 
 import hexcpg
 from hexcpg.analysis.gait import class_over_time
-from hexcpg.circuit import quadrature_circuit, reference_circuit
-from hexcpg.circuit.compare import change_mid_run, phase_error_after
-from hexcpg.errors import HexcpgError
+from hexcpg.sim.presets import quadrature_circuit, reference_circuit
+from hexcpg.app.studies.compare_circuits import change_mid_run, phase_error_after
+from hexcpg.core.errors import HexcpgError
 
 
 def test_quadrature_keeps_phases_when_omega_changes_and_chains_do_not():
@@ -54,12 +54,12 @@ def test_schedule_modes_agree():
 @pytest.mark.parametrize("sched,match", [
     ("0:gait=wave;5:gait=ripple;3:gait=tripod", "schedule times must increase"),
     ("2:gait=wave", r"schedule\[0\].time must be 0"),
-    ("0:gait=wave;5:phase=400", r"schedule\[1\]: phase must be in \[0, 360\)"),
-    ("0:gait=wave;5:freq=-1", r"schedule\[1\]: freq must be > 0 Hz"),
+    ("0:gait=wave;5:phase=400", r"schedule\[1\]: phase must satisfy 0 <= phase < 360 deg"),
+    ("0:gait=wave;5:freq=-1", r"schedule\[1\]: freq must satisfy 0 < freq <= 20 Hz"),
     ("0:gait=gallop", r"schedule\[0\].gait must be one of"),
     ("0:gait=wave;5:speed=2", r"schedule\[1\]: unknown key 'speed'"),
     ("0:gait=wave,transition=8;5:gait=tripod", r"schedule\[0\].transition \(8 s\) runs past"),
-    ("0:gait=wave;5:turn=3", r"schedule\[1\]: turn must be in \[-1, 1\]"),
+    ("0:gait=wave;5:turn=3", r"schedule\[1\]: turn must satisfy -1 <= turn <= 1"),
     ("0 gait=wave", "TIME:key=value"),
 ])
 def test_malformed_schedules(sched, match):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from hexcpg.errors import HexcpgError
+from hexcpg.core.errors import HexcpgError
 from hexcpg.solver import rk4, rkf45, tableau
 
 from .conftest import ROOT

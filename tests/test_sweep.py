@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from hexcpg.errors import HexcpgError
-from hexcpg.experiments.spec import load_experiment
+from hexcpg.core.errors import HexcpgError
+from hexcpg.app.experiments.spec import load_experiment
 
 SMALL = """
 [experiment]
@@ -56,7 +56,7 @@ def test_experiment_points_are_the_grid_product_plus_extras(tmp_path):
     ("[grid]\nfreq = []\n", r"grid.freq is empty"),
     ("[grid]\nfreq = \"fast\"\n", r"grid.freq must be a list of values or a range table"),
     ("[base]\nduration = \"long\"\n", "duration must be a number"),
-    ("[grid]\nfreq = [1.0, -2.0]\n", r"freq must be > 0 Hz"),
+    ("[grid]\nfreq = [1.0, -2.0]\n", r"freq must satisfy 0 < freq <= 20 Hz, got -2"),
     ("[grid]\ngait = [\"gallop\"]\n", "gait must be one of"),
     ("[grid]\nfreq = { start = 1, stop = 2 }\n", "a range needs num or step"),
     ("[base]\nvideo = true\n", "sweeps do not render video"),
@@ -196,8 +196,8 @@ def test_results_and_plots(hexcpg_cli, tmp_path):
 
 
 def test_store_refuses_duplicates(tmp_path):
-    from hexcpg.experiments.spec import experiment_from_dict
-    from hexcpg.experiments.store import ResultStore
+    from hexcpg.app.experiments.spec import experiment_from_dict
+    from hexcpg.app.experiments.store import ResultStore
     exp = experiment_from_dict({"base": {"duration": 2.0}, "grid": {"gait": ["tripod"]}})
     st = ResultStore(tmp_path)
     st.attach(exp)

@@ -7,9 +7,9 @@ import pytest
 import hexcpg
 from hexcpg.analysis.turning import climb_metrics, fit_circle
 from hexcpg.circuit.turning import side_factors
-from hexcpg.errors import HexcpgError
-from hexcpg.robot.config import TerrainConfig
-from hexcpg.sim.summary import fall_state
+from hexcpg.core.errors import HexcpgError
+from hexcpg.robot.arenas import make_arena
+from hexcpg.analysis.motion import fall_state
 
 
 @pytest.mark.parametrize("cx,cy,r,arc", [(0.3, 1.2, 1.5, 1.0), (-2.0, 0.5, 0.4, 4.0), (5.0, -3.0, 12.0, 0.6)])
@@ -37,7 +37,7 @@ def _turn(gait, turn, mode="amplitude", duration=20, **kw):
     from hexcpg.analysis.turning import turning_metrics
     s = r.summary
     ga = analyze(r.trajectory, settle=2.0, mass=s["robot_mass_kg"], body_length=0.48, target_phases=s["target_phases_deg"])
-    return s, ga, turning_metrics(r.trajectory, 2.0, ga.body["stride_period_s"], ga.per_leg)
+    return s, ga, turning_metrics(r.trajectory, 2.0, ga.body["stride_period_s"], ga.per_leg, r.config.robot.track_width)
 
 
 @pytest.mark.parametrize("gait", ["wave", "ripple", "tripod"])
@@ -74,7 +74,7 @@ def test_turn_schedule_changes_direction_and_both_modes_agree(tmp_path):
     assert np.max(np.abs(a.trajectory.hip_target - b.trajectory.hip_target)) < 1e-6
     assert np.max(np.abs(a.trajectory.pos - b.trajectory.pos)) < 1e-4
     s = json.loads((tmp_path / "a" / "summary.json").read_text())
-    assert s["parameters"]["turn_schedule"] == [[0.0, 0.5], [8.0, 0.5], [9.0, -0.5]]
+    assert s["parameters"]["run"]["turn_schedule"] == [[0.0, 0.5], [8.0, 0.5], [9.0, -0.5]]
     assert (tmp_path / "a" / "path.png").exists()
 
 
@@ -90,7 +90,7 @@ def test_malformed_turn_schedules(sched, match):
 
 
 def test_turn_out_of_range():
-    with pytest.raises(HexcpgError, match=r"turn must be in \[-1, 1\]"):
+    with pytest.raises(HexcpgError, match=r"turn must satisfy -1 <= turn <= 1"):
         hexcpg.walk(gait="tripod", duration=2, video=False, turn=1.5)
 
 
@@ -109,7 +109,7 @@ def test_climb_criterion_fails_on_a_too_high_step():
 
 
 def test_fall_detection_and_success_on_a_synthetic_fall():
-    import hexcpg.sim.trajectory as T
+    import hexcpg.core.trajectory as T
     n = 200
     t = np.linspace(0, 10, n)
     x = 0.2 * t
@@ -123,5 +123,5 @@ def test_fall_detection_and_success_on_a_synthetic_fall():
                       work=np.zeros(n), hip_target=zeros, foot_target=zeros)
     fell, when, why = fall_state(tr)
     assert fell and when == pytest.approx(t[120]) and "tilted" in why
-    c = climb_metrics(tr, TerrainConfig(kind="steps", step_height=0.02, start=1.0), 0.48)
+    c = climb_metrics(tr, make_arena("steps", step_height=0.02, terrain_start=1.0), 0.48)
     assert not c["reached_top"] and c["fell"]

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import hexcpg
-from hexcpg.errors import DivergenceError, HexcpgError
-from hexcpg.io import read_csv
+from hexcpg.core.errors import DivergenceError, HexcpgError
+from hexcpg.core.files import read_csv
 
 
 @pytest.mark.parametrize("gait", ["wave", "ripple", "tripod"])
@@ -106,10 +106,10 @@ def test_model_command_saves_loadable_xml(hexcpg_cli, tmp_path):
 
 @pytest.mark.parametrize("kwargs,match", [
     ({"terrain": "hills"}, "terrain must be one of flat, ramp, steps"),
-    ({"terrain": "ramp", "slope": -5.0}, r"slope must be in \[0, 45\) degrees"),
-    ({"terrain": "steps", "step_height": -0.01}, "step_height must be >= 0 m"),
-    ({"timestep": 0.5}, r"timestep must be in \(0, 0.02\] s"),
-    ({"duration": -1.0}, "duration must be > 0 s"),
+    ({"terrain": "ramp", "slope": -5.0}, r"slope must satisfy 0 <= slope < 45 deg, got -5"),
+    ({"terrain": "steps", "step_height": -0.01}, r"step_height must satisfy 0 <= step_height <= 0.2 m, got -0.01"),
+    ({"timestep": 0.5}, r"timestep must satisfy 0 < timestep <= 0.02 s, got 0.5"),
+    ({"duration": -1.0}, r"duration must satisfy 0 < duration <= 100000 s, got -1"),
     ({"hip_scale": float("nan")}, "hip_scale must be finite"),
     ({"walk_speed": 1.0}, "unknown option 'walk_speed'"),
 ])
@@ -120,12 +120,12 @@ def test_bad_walk_inputs(kwargs, match):
 
 def test_unstable_physics_is_reported_with_its_time(tmp_path):
     with pytest.raises(DivergenceError, match=r"the physics diverged at t = \d+\.\d+ s") as e:
-        hexcpg.walk(tmp_path, integrator="euler", timestep=0.02, duration=5, video=False)
+        hexcpg.walk(tmp_path, integrator="euler", timestep=0.02, solref=0.04, duration=5, video=False)
     assert 0 <= e.value.time <= 5
     assert not (tmp_path / "trajectory.csv").exists()
 
 
 def test_cli_divergence_is_one_line(hexcpg_cli, tmp_path):
-    rc, so, se = hexcpg_cli("walk", "--integrator", "euler", "--timestep", "0.02", "--duration", "5",
+    rc, so, se = hexcpg_cli("walk", "--integrator", "euler", "--timestep", "0.02", "--solref", "0.04", "--duration", "5",
                             "--no-video", "--out", tmp_path)
     assert rc == 2 and "physics diverged at t =" in se and "Traceback" not in se

@@ -5,8 +5,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "../hx_abi.h"
 #include "../hx_network.h"
 #include "../hx_solver.h"
+#include <time.h>
 
 static int failures = 0, passes = 0;
 
@@ -97,15 +99,16 @@ static void test_phase_shift(void) {
     const double w = 2.0 * M_PI, phi = 60.0 * M_PI / 180.0;
     const double tau = tan(phi) / w, k = sqrt(1.0 + tau * tau * w * w);
     int hopf_idx[2] = {0, 1}, shift_idx[1] = {2}, in_ptr[2] = {0, 1}, in_src[1] = {0};
-    double hopf_par[3] = {5.0, 1.0, w}, shift_par[2] = {tau, k}, in_w[1] = {1.0};
+    hx_hopf_par hopf_par[1] = {{5.0, 1.0, w}};
+    hx_shift_par shift_par[1] = {{tau, k}};
+    double in_w[1] = {1.0};
     hx_network net = {3, 1, hopf_idx, hopf_par, 1, shift_idx, shift_par, 0, NULL, NULL,
                       in_ptr, in_src, in_w};
     enum { N = 400 };
     double t_out[N], y_out[N * 3], y0[3] = {1.0, 0.0, 0.0};
     for (int i = 0; i < N; ++i) t_out[i] = 20.0 + (double)i / N * 2.0; /* two periods */
-    long stats[4];
-    double t_fail;
-    int rc = hx_network_integrate(&net, y0, 0.0, 22.0, t_out, N, 1e-10, 1e-12, y_out, stats, &t_fail);
+    hx_stats stats;
+    int rc = hx_network_integrate(&net, y0, 0.0, 22.0, t_out, N, 1e-10, 1e-12, y_out, &stats);
     CHECK(rc == HX_OK, "phase shift rc=%d", rc);
     double ci = 0, si = 0, co = 0, so = 0;
     for (int i = 0; i < N; ++i) {
@@ -123,23 +126,64 @@ static void test_phase_shift(void) {
 static void test_threshold_event(void) {
     const double w = 2.0 * M_PI;
     int hopf_idx[2] = {0, 1}, thr_idx[1] = {2}, in_ptr[2] = {0, 1}, in_src[1] = {0};
-    double hopf_par[3] = {5.0, 1.0, w}, thr_par[4] = {0.2, 5.0, 0.5, 0.0}, in_w[1] = {1.0};
+    hx_hopf_par hopf_par[1] = {{5.0, 1.0, w}};
+    hx_thresh_par thr_par[1] = {{0.2, 5.0, 0.5, 0.0}};
+    double in_w[1] = {1.0};
     hx_network net = {3, 1, hopf_idx, hopf_par, 0, NULL, NULL, 1, thr_idx, thr_par,
                       in_ptr, in_src, in_w};
     double y0[3] = {1.0, 0.0, 0.0}, t_out[1] = {1.0}, y_out[3];
-    long stats[4];
-    int rc = hx_network_integrate(&net, y0, 0.0, 1.0, t_out, 1, 1e-10, 1e-12, y_out, stats, NULL);
+    hx_stats stats;
+    int rc = hx_network_integrate(&net, y0, 0.0, 1.0, t_out, 1, 1e-10, 1e-12, y_out, &stats);
     /* x = cos(wt) on the limit cycle: on for t < 1/6 and t > 5/6 of the period.
      * y(t) from 0: on  -> 5(1 - e^{-t/tau}); off -> decay; on again at 5/6. */
     double tau = 0.2, a = 5.0 * (1.0 - exp(-(1.0 / 6.0) / tau));
     double b = a * exp(-(4.0 / 6.0) / tau);
     double exact = 5.0 + (b - 5.0) * exp(-(1.0 / 6.0) / tau);
     CHECK(rc == HX_OK, "threshold rc=%d", rc);
-    CHECK(stats[3] == 2, "switches %ld", stats[3]);
+    CHECK(stats.n_switches == 2, "switches %ld", stats.n_switches);
     CHECK(fabs(y_out[2] - exact) < 1e-7, "threshold y(1)=%.10f exact %.10f", y_out[2], exact);
 }
 
+/* A degenerate neuron (tau = 1e-300) must fail with a status, never loop:
+ * the step floor holds on every path and each call has a step budget. */
+static void test_degenerate_fails_fast(void) {
+    const double w = 2.0 * M_PI;
+    int hopf_idx[2] = {0, 1}, shift_idx[1] = {2}, in_ptr[2] = {0, 1}, in_src[1] = {0};
+    hx_hopf_par hopf_par[1] = {{5.0, 1.0, w}};
+    hx_shift_par shift_par[1] = {{1e-300, 1.0}};
+    double in_w[1] = {1.0};
+    hx_network net = {3, 1, hopf_idx, hopf_par, 1, shift_idx, shift_par, 0, NULL, NULL,
+                      in_ptr, in_src, in_w};
+    double y0[3] = {1.0, 0.0, 0.0}, t_out[1] = {1.0}, y_out[3];
+    hx_stats stats;
+    clock_t c0 = clock();
+    int rc = hx_network_integrate(&net, y0, 0.0, 1.0, t_out, 1, 1e-6, 1e-9, y_out, &stats);
+    double secs = (double)(clock() - c0) / CLOCKS_PER_SEC;
+    CHECK(rc == HX_ERR_STEP_TOO_SMALL || rc == HX_ERR_NONFINITE || rc == HX_ERR_MAX_STEPS,
+          "degenerate rc=%d", rc);
+    CHECK(secs < 5.0, "degenerate problem took %.2f s", secs);
+    /* a tiny budget is honoured */
+    hx_shift_par ok[1] = {{0.05, 1.0}};
+    net.shift_par = ok;
+    double wd[64];
+    int wi[1];
+    hx_solver s;
+    hx_solver_init(&s, hx_tableau_rkf45(), 3, hx_network_rhs, NULL, 0, &net, 0.0, y0, 1e-10, 1e-12, 0.0, wd, wi);
+    hx_solver_set_step_budget(&s, 5);
+    rc = hx_solver_advance(&s, 10.0, NULL, 0, NULL);
+    CHECK(rc == HX_ERR_MAX_STEPS, "budget rc=%d", rc);
+    CHECK(s.stats.n_accepted + s.stats.n_rejected <= 5, "budget steps %ld", s.stats.n_accepted);
+}
+
+static void test_abi(void) {
+    CHECK(hx_abi_version() == HX_ABI_VERSION, "abi version");
+    CHECK(hx_sizeof(HX_SIZEOF_STATS) == sizeof(hx_stats), "sizeof stats");
+    CHECK(hx_sizeof(HX_SIZEOF_COUNT) == 0, "unknown sizeof");
+}
+
 int main(void) {
+    test_degenerate_fails_fast();
+    test_abi();
     test_tableaux();
     test_watts_shampine();
     test_harmonic();

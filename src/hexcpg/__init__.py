@@ -1,7 +1,8 @@
 """hexcpg: hexapod robots driven by a Central Pattern Generator.
 
-The data flow mirrors the packages: circuit -> solver -> control -> robot
--> sim -> analysis -> figures / video.
+The packages are layers that follow the data flow and import only downward
+(docs/architecture.md): core -> circuit -> solver -> control -> robot ->
+sim -> analysis -> app -> cli.
 """
 import os as _os
 import sys as _sys
@@ -19,13 +20,17 @@ if "MUJOCO_GL" not in _os.environ and _sys.platform.startswith("linux") and not 
         except (ImportError, AttributeError, OSError):  # pragma: no cover - no EGL here
             pass
 
-from .circuit import (GAITS, LEGS, Circuit, CircuitSolution, load_circuit, make_circuit,
-                      quadrature_circuit, reference_circuit)
-from .errors import DivergenceError, HexcpgError
+from .app.versions import hexcpg_version as _hexcpg_version  # noqa: E402
+from .app.walk import WalkResult, walk  # noqa: E402
+from .circuit import Circuit, CircuitSolution, load_circuit, make_circuit  # noqa: E402
+from .core.errors import DivergenceError, HexcpgError  # noqa: E402
+from .core.layout import LEGS  # noqa: E402
+from .core.trajectory import Trajectory  # noqa: E402
+from .sim import Simulation, build_model, resolve  # noqa: E402
+from .sim.presets import GAITS, quadrature_circuit, reference_circuit  # noqa: E402
 
-from .sim.walk import WalkResult, build_model, walk
+__version__ = _hexcpg_version()
 
-__version__ = "0.1.0"
-
-__all__ = ["WalkResult", "build_model", "walk", "GAITS", "LEGS", "Circuit", "CircuitSolution", "DivergenceError", "HexcpgError",
-           "load_circuit", "make_circuit", "quadrature_circuit", "reference_circuit"]
+__all__ = ["Circuit", "CircuitSolution", "DivergenceError", "GAITS", "HexcpgError", "LEGS", "Simulation",
+           "Trajectory", "WalkResult", "build_model", "load_circuit", "make_circuit", "quadrature_circuit",
+           "reference_circuit", "resolve", "walk"]

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..circuit.spec import LEGS
-from ..errors import HexcpgError
-from .phases import wrap180
+from ..circuit.phases import wrap180
+from ..core.errors import HexcpgError
+from ..core.layout import LEGS
 
 #: Reference phase tables: lag of each leg behind LF [degrees], legs in LEGS
 #: order.  Waves run front to back as in the reference circuit; each is also

@@ -16,7 +16,8 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.signal import savgol_filter
 
-from ..errors import HexcpgError
+from ..core.errors import HexcpgError
+from .motion import fall_state
 
 #: A path straighter than this radius [m] is reported as straight.
 STRAIGHT_RADIUS = 50.0
@@ -60,8 +61,9 @@ def curvature(t: np.ndarray, x: np.ndarray, y: np.ndarray, window_s: float) -> n
     return np.where(speed2 > 1e-8, k, 0.0)
 
 
-def turning_metrics(traj, settle: float, stride_period: float, per_leg: dict | None = None,
-                    track_width: float = 0.30) -> dict:
+def turning_metrics(traj, settle: float, stride_period: float, per_leg: dict | None, track_width: float) -> dict:
+    """Yaw rate, circle fit, curvature over time and (with per_leg strokes)
+    the differential-drive prediction for feet ``track_width`` [m] apart."""
     m = traj.t >= settle - 1e-9
     t, x, y = traj.t[m], traj.pos[m, 0], traj.pos[m, 1]
     yaw = traj.euler[m, 2]
@@ -92,21 +94,20 @@ def climb_metrics(traj, terrain, body_length: float) -> dict | None:
     top's start by half a body length, at least 80 % of the top's height up,
     without falling first.  Time to get there, and the mean forward speed from
     the front touching the obstacle to that moment (or to the end)."""
-    if terrain.kind == "flat" or terrain.top_height <= 0:
+    if not terrain.has_goal or terrain.top_height <= 0:
         return None
-    from ..sim.summary import fall_state
     fell, fall_t, _ = fall_state(traj)
     goal_x = terrain.top_start + 0.5 * body_length
     front = traj.pos[:, 0] + 0.5 * body_length
     # standing height on the flat, once the robot has settled from its spawn
-    flat = (traj.t >= 0.5) & (front < terrain.start)
+    flat = (traj.t >= 0.5) & (front < terrain.terrain_start)
     z_ref = float(np.median(traj.pos[flat, 2])) if np.any(flat) else float(traj.pos[0, 2])
     on_top = (traj.pos[:, 0] >= goal_x) & (traj.pos[:, 2] - z_ref >= 0.8 * terrain.top_height)
     reached = bool(np.any(on_top))
     t_top = float(traj.t[int(np.argmax(on_top))]) if reached else None
     if reached and fell and fall_t <= t_top:
         reached, t_top = False, None
-    touch = np.flatnonzero(front >= terrain.start)
+    touch = np.flatnonzero(front >= terrain.terrain_start)
     speed = None
     if touch.size:
         i0 = touch[0]

@@ -18,7 +18,7 @@ import math
 
 from .network import Circuit
 from .neurons import chain_plan, phase_shift_constants
-from .params import CpgOptions
+from .options import CircuitOptions
 from .spec import LEGS, CircuitSpec, Oscillator, PhaseShiftNeuron, ThresholdNeuron
 from .turning import spec_with_turn
 
@@ -42,12 +42,12 @@ def _chain(first_index: int, source: str, phase: float, omega: float) -> list[Ph
     return neurons
 
 
-def _leg_neurons(first_index: int, drivers: dict[str, tuple], opts: CpgOptions) -> list[ThresholdNeuron]:
+def _leg_neurons(first_index: int, drivers: dict[str, tuple], opts: CircuitOptions) -> list[ThresholdNeuron]:
     return [ThresholdNeuron(f"y{first_index + i}", drivers[leg], opts.tau1, opts.gain, opts.threshold)
             for i, leg in enumerate(LEGS)]
 
 
-def reference_spec(opts: CpgOptions) -> CircuitSpec:
+def reference_spec(opts: CircuitOptions) -> CircuitSpec:
     w, phi = opts.tuning_omega, opts.lag
     chains = (_chain(2, "y0", phi, w) + _chain(5, "y4", phi, w) + _chain(8, "y0", 180.0, w)
               + _chain(11, "y4", 180.0, w) + _chain(14, "y7", 180.0, w))
@@ -55,13 +55,13 @@ def reference_spec(opts: CpgOptions) -> CircuitSpec:
     outputs = {leg: ((nm, 1.0),) for leg, nm in out_names.items()}
     legs = _leg_neurons(17, outputs, opts)
     return CircuitSpec(
-        name="reference", oscillator=Oscillator(("y0", "y1"), opts.alpha, opts.mu, opts.omega),
+        name="reference", oscillator=Oscillator(("y0", "y1"), opts.alpha, opts.mu, opts.omega_used),
         neurons=tuple(chains + legs), outputs=outputs,
         legs={leg: n.name for leg, n in zip(LEGS, legs)}, targets=target_phases(phi),
-        gait=opts.gait if opts.phase is None else None, phase=phi)
+        gait=opts.gait, phase=phi)
 
 
-def quadrature_spec(opts: CpgOptions) -> CircuitSpec:
+def quadrature_spec(opts: CircuitOptions) -> CircuitSpec:
     targets = target_phases(opts.lag)
     outputs = {}
     for leg in LEGS:
@@ -71,15 +71,16 @@ def quadrature_spec(opts: CpgOptions) -> CircuitSpec:
         outputs[leg] = terms
     legs = _leg_neurons(2, outputs, opts)
     return CircuitSpec(
-        name="quadrature", oscillator=Oscillator(("y0", "y1"), opts.alpha, opts.mu, opts.omega),
+        name="quadrature", oscillator=Oscillator(("y0", "y1"), opts.alpha, opts.mu, opts.omega_used),
         neurons=tuple(legs), outputs=outputs, legs={leg: n.name for leg, n in zip(LEGS, legs)},
-        targets=targets, gait=opts.gait if opts.phase is None else None, phase=opts.lag)
+        targets=targets, gait=opts.gait, phase=opts.lag)
 
 
 def reference_circuit(**options) -> Circuit:
-    """The seed's circuit.  Options: gait, phase [deg], alpha, mu, freq [Hz]
-    or omega [rad/s], thresh, tau1 [s], gain (see :class:`CpgOptions`)."""
-    opts = CpgOptions.from_kwargs(**options)
+    """The seed's circuit.  Options: phase [deg], alpha, mu, freq [Hz] or
+    omega [rad/s], thresh, tau1 [s], gain, turn, turn_mode (see
+    :class:`CircuitOptions`; gait presets are applied above this layer)."""
+    opts = CircuitOptions.from_kwargs(**options)
     base = reference_spec(opts)
     return Circuit(spec_with_turn(base, opts.turn, opts.turn_mode), {"circuit": "reference", **_as_dict(opts)},
                    base_spec=base)
@@ -87,13 +88,11 @@ def reference_circuit(**options) -> Circuit:
 
 def quadrature_circuit(**options) -> Circuit:
     """The quadrature circuit (investigation 6); same options as the reference."""
-    opts = CpgOptions.from_kwargs(**options)
+    opts = CircuitOptions.from_kwargs(**options)
     base = quadrature_spec(opts)
     return Circuit(spec_with_turn(base, opts.turn, opts.turn_mode), {"circuit": "quadrature", **_as_dict(opts)},
                    base_spec=base)
 
 
-def _as_dict(opts: CpgOptions) -> dict:
-    return {"gait": opts.gait, "phase": opts.lag, "alpha": opts.alpha, "mu": opts.mu,
-            "freq": opts.frequency, "omega": opts.omega, "thresh": opts.threshold,
-            "tau1": opts.tau1, "gain": opts.gain, "turn": opts.turn, "turn_mode": opts.turn_mode}
+def _as_dict(opts: CircuitOptions) -> dict:
+    return opts.resolved()

@@ -8,40 +8,35 @@ from functools import cached_property
 
 import numpy as np
 
-from .. import _core
-from ..errors import DivergenceError, HexcpgError, positive
-from .spec import LEGS, CircuitSpec, PhaseShiftNeuron, ThresholdNeuron
+from ..core import native
+from ..core.errors import DivergenceError, HexcpgError, positive
+from ..core.layout import LEGS
+from .phases import phase_table
+from .spec import CircuitSpec, PhaseShiftNeuron, ThresholdNeuron
+from .turning import side_factors, swing_fraction
 
 
 class FlatNetwork:
-    """The C core's view of a circuit.  Parameter arrays may be edited in
-    place between closed-loop ticks (then call the stepper's params_changed)."""
-
-    turn_rows: list = []
-
-    def set_turn(self, turn: float, mode: str = "amplitude") -> None:
-        """Set the leg neurons' gain and bias in place for a new turn command."""
-        from .turning import side_factors
-        f_left, f_right = side_factors(turn, mode)
-        for r, side, gain, bias, swing in self.turn_rows:
-            f = f_left if side == "L" else f_right if side == "R" else 1.0
-            self.thresh_par[4 * r + 1] = gain * f
-            self.thresh_par[4 * r + 3] = bias + gain * (1.0 - f) * swing
+    """The C core's view of a circuit.  Parameters are structured arrays
+    (``hopf_par['omega']``, ``thresh_par['gain']``, ...) that may be edited
+    in place between closed-loop ticks (then call the stepper's
+    params_changed)."""
 
     def __init__(self, spec: CircuitSpec):
         index = {nm: i for i, nm in enumerate(spec.state_names)}
         o = spec.oscillator
         self.n_states = len(index)
         self.hopf_idx = np.array([index[o.states[0]], index[o.states[1]]], dtype=np.intc)
-        self.hopf_par = np.array([o.alpha, o.mu, o.omega], dtype=float)
+        self.hopf_par = np.array([(o.alpha, o.mu, o.omega)], dtype=native.HOPF_PAR)
         shift = [n for n in spec.neurons if isinstance(n, PhaseShiftNeuron)]
         thresh = [n for n in spec.neurons if isinstance(n, ThresholdNeuron)]
         self.shift_names = [n.name for n in shift]
         self.thresh_names = [n.name for n in thresh]
         self.shift_idx = np.array([index[n.name] for n in shift] or [0], dtype=np.intc)
-        self.shift_par = np.array([v for n in shift for v in (n.tau, n.k)] or [0.0], dtype=float)
+        self.shift_par = np.array([(n.tau, n.k) for n in shift] or [(0.0, 0.0)], dtype=native.SHIFT_PAR)
         self.thresh_idx = np.array([index[n.name] for n in thresh] or [0], dtype=np.intc)
-        self.thresh_par = np.array([v for n in thresh for v in (n.tau, n.gain, n.thresh, n.bias)] or [0.0])
+        self.thresh_par = np.array([(n.tau, n.gain, n.thresh, n.bias) for n in thresh] or [(0.0,) * 4],
+                                   dtype=native.THRESH_PAR)
         ptr, src, w = [0], [], []
         for n in shift + thresh:
             for s, wt in n.inputs:
@@ -52,11 +47,30 @@ class FlatNetwork:
         self.in_src = np.array(src or [0], dtype=np.intc)
         self.in_w = np.array(w or [0.0], dtype=float)
         self.n_shift, self.n_switch = len(shift), len(thresh)
-        self.struct = _core.Network(
-            self.n_states, 1, _core.iptr(self.hopf_idx), _core.dptr(self.hopf_par),
-            self.n_shift, _core.iptr(self.shift_idx), _core.dptr(self.shift_par),
-            self.n_switch, _core.iptr(self.thresh_idx), _core.dptr(self.thresh_par),
-            _core.iptr(self.in_ptr), _core.iptr(self.in_src), _core.dptr(self.in_w))
+        #: (row, side, base gain, base bias, swing fraction) of each leg neuron, for steering
+        self.turn_rows: list[tuple] = []
+        self.struct = native.Network(
+            self.n_states, 1, native.iptr(self.hopf_idx), native.vptr(self.hopf_par),
+            self.n_shift, native.iptr(self.shift_idx), native.vptr(self.shift_par),
+            self.n_switch, native.iptr(self.thresh_idx), native.vptr(self.thresh_par),
+            native.iptr(self.in_ptr), native.iptr(self.in_src), native.dptr(self.in_w))
+
+    def set_turn(self, turn: float, mode: str = "amplitude") -> None:
+        """Set the leg neurons' gain and bias in place for a new turn command."""
+        f_left, f_right = side_factors(turn, mode)
+        for r, side, gain, bias, swing in self.turn_rows:
+            f = f_left if side == "L" else f_right if side == "R" else 1.0
+            self.thresh_par["gain"][r] = gain * f
+            self.thresh_par["bias"][r] = bias + gain * (1.0 - f) * swing
+
+    def copy_params_from(self, other: "FlatNetwork") -> None:
+        """Take ``other``'s parameters (same structure) in place."""
+        for name in ("hopf_par", "shift_par", "thresh_par", "in_w"):
+            getattr(self, name)[:] = getattr(other, name)
+
+    def stepper(self, y0: np.ndarray, rtol: float, atol: float) -> native.Stepper:
+        """A C stepper over this network (which it keeps alive)."""
+        return native.Stepper(self.struct, self, y0, rtol, atol)
 
 
 @dataclass
@@ -65,6 +79,10 @@ class SolverStats:
     n_accepted: int
     n_rejected: int
     n_switches: int
+
+    @classmethod
+    def of(cls, s: native.Stats) -> "SolverStats":
+        return cls(int(s.nfev), int(s.n_accepted), int(s.n_rejected), int(s.n_switches))
 
     def as_dict(self) -> dict:
         return {"steps_accepted": self.n_accepted, "steps_rejected": self.n_rejected,
@@ -122,7 +140,6 @@ class Circuit:
         return dict(self.spec.targets)
 
     def network(self) -> FlatNetwork:
-        from .turning import swing_fraction
         net = FlatNetwork(self.spec)
         side_of = {name: leg[0] for leg, name in self.spec.legs.items()}
         base = {n.name: n for n in self.base_spec.neurons if isinstance(n, ThresholdNeuron)}
@@ -141,11 +158,11 @@ class Circuit:
             for p in range(net.in_ptr[r], net.in_ptr[r + 1]):
                 rows[r, net.in_src[p]] += net.in_w[p]
         ix, iy = net.hopf_idx
-        alpha, mu, omega = net.hopf_par
+        alpha, mu, omega = (float(net.hopf_par[0][k]) for k in ("alpha", "mu", "omega"))
         si = net.shift_idx[:net.n_shift]
-        tau_s, k_s = net.shift_par[0:2 * net.n_shift:2], net.shift_par[1:2 * net.n_shift:2]
+        tau_s, k_s = net.shift_par["tau"][:net.n_shift], net.shift_par["k"][:net.n_shift]
         ti = net.thresh_idx[:net.n_switch]
-        tp = net.thresh_par[:4 * net.n_switch].reshape(-1, 4)
+        tp = net.thresh_par[:net.n_switch]
         w_shift, w_thr = rows[:net.n_shift], rows[net.n_shift:]
 
         def f(t, y):
@@ -156,8 +173,8 @@ class Circuit:
             if net.n_shift:
                 d[si] = (-y[si] + k_s * (w_shift @ y)) / tau_s
             if net.n_switch:
-                drive = (w_thr @ y > tp[:, 2]).astype(float)
-                d[ti] = (-y[ti] + tp[:, 1] * drive + tp[:, 3]) / tp[:, 0]
+                drive = (w_thr @ y > tp["thresh"]).astype(float)
+                d[ti] = (-y[ti] + tp["gain"] * drive + tp["bias"]) / tp["tau"]
             return d
 
         return f
@@ -185,16 +202,15 @@ class Circuit:
         t = t0 + np.arange(n_out) / sample_rate
         net = self.network()
         y = np.zeros((n_out, self.n_states))
-        stats = np.zeros(4, dtype=np.int_)
-        t_fail = C.c_double(0.0)
-        rc = _core.network_integrate(C.byref(net.struct), _core.dptr(y_init), t0, t0 + duration,
-                                     _core.dptr(t), n_out, rtol, atol, _core.dptr(y),
-                                     _core.lptr(stats), C.byref(t_fail))
+        stats = native.Stats()
+        rc = native.network_integrate(C.byref(net.struct), native.dptr(y_init), t0, t0 + duration,
+                                      native.dptr(t), n_out, rtol, atol, native.dptr(y), C.byref(stats))
+        if rc == native.ERR_NO_MEMORY:
+            raise MemoryError(native.STATUS_MESSAGES[rc])
         if rc != 0:
-            raise DivergenceError(f"circuit integration failed at t = {t_fail.value:.6g} s: "
-                                  f"{_core.STATUS_MESSAGES[rc]}", t_fail.value)
-        return CircuitSolution(self, t, y.T.copy(), SolverStats(int(stats[0]), int(stats[1]),
-                                                                int(stats[2]), int(stats[3])))
+            raise DivergenceError(f"circuit integration failed at t = {stats.t_fail:.6g} s: "
+                                  f"{native.STATUS_MESSAGES[rc]}", stats.t_fail)
+        return CircuitSolution(self, t, y.T.copy(), SolverStats.of(stats))
 
     def integrate_batch(self, variants: list["Circuit"], duration: float, *, rtol: float = 1e-6,
                         atol: float = 1e-9, sample_rate: float = 200.0) -> list["CircuitSolution"]:
@@ -214,19 +230,20 @@ class Circuit:
         hopf, shift, thr, w = (stack(a) for a in ("hopf_par", "shift_par", "thresh_par", "in_w"))
         y0 = np.ascontiguousarray(np.concatenate([c.initial_state() for c in variants]))
         y = np.zeros((b, n_out, shape.n_states))
-        stats = np.zeros((b, 4), dtype=np.int_)
-        t_fail = np.zeros(b)
+        stats = (native.Stats * b)()
         status = np.zeros(b, dtype=np.intc)
-        _core.network_integrate_batch(C.byref(shape.struct), b, _core.dptr(hopf), _core.dptr(shift),
-                                      _core.dptr(thr), _core.dptr(w), _core.dptr(y0), 0.0, duration,
-                                      _core.dptr(t), n_out, rtol, atol, _core.dptr(y),
-                                      _core.lptr(stats), _core.dptr(t_fail), _core.iptr(status))
+        rc = native.network_integrate_batch(C.byref(shape.struct), b, native.vptr(hopf), native.vptr(shift),
+                                            native.vptr(thr), native.dptr(w), native.dptr(y0), 0.0, duration,
+                                            native.dptr(t), n_out, rtol, atol, native.dptr(y),
+                                            C.cast(stats, C.c_void_p), native.iptr(status))
+        if rc == native.ERR_NO_MEMORY:
+            raise MemoryError(native.STATUS_MESSAGES[rc])
         out = []
         for i, c in enumerate(variants):
             if status[i] != 0:
-                raise DivergenceError(f"circuit {i} of the batch failed at t = {t_fail[i]:.6g} s: "
-                                      f"{_core.STATUS_MESSAGES[int(status[i])]}", float(t_fail[i]))
-            out.append(CircuitSolution(c, t, y[i].T.copy(), SolverStats(*map(int, stats[i]))))
+                raise DivergenceError(f"circuit {i} of the batch failed at t = {stats[i].t_fail:.6g} s: "
+                                      f"{native.STATUS_MESSAGES[int(status[i])]}", float(stats[i].t_fail))
+            out.append(CircuitSolution(c, t, y[i].T.copy(), SolverStats.of(stats[i])))
         return out
 
 
@@ -248,7 +265,6 @@ class CircuitSolution:
 
     @cached_property
     def phase_table(self) -> list[dict]:
-        from ..analysis.phases import phase_table
         return phase_table(self.t, self.outputs, self.circuit.omega, self.circuit.targets)
 
     def columns(self) -> tuple[list[str], np.ndarray]:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from ..errors import HexcpgError, finite_number, positive
+from ..core.errors import HexcpgError, finite_number, positive
 
 #: Lags (degrees) that a three-neuron chain splits into thirds, as in the
 #: seed (this covers its 60, 90 and 180 degree chains).  Outside this band a

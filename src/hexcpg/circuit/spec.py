@@ -8,10 +8,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
-from ..errors import HexcpgError
+from ..core.errors import HexcpgError
+from ..core.layout import LEGS
 from .neurons import phase_shift_constants
-
-LEGS = ("LF", "LM", "LR", "RF", "RM", "RR")
 
 Terms = tuple[tuple[str, float], ...]
 

@@ -31,10 +31,14 @@ import math
 from dataclasses import replace
 from pathlib import Path
 
-from ..errors import HexcpgError
+from ..core.errors import HexcpgError
+from ..core.files import read_toml
+from ..core.layout import LEGS
 from .network import Circuit
 from .neurons import phase_shift_constants
-from .spec import LEGS, CircuitSpec, Oscillator, PhaseShiftNeuron, ThresholdNeuron
+from .turning import spec_with_turn
+from .options import TURN_MODES
+from .spec import CircuitSpec, Oscillator, PhaseShiftNeuron, ThresholdNeuron
 
 _NEURON_KEYS = {"phase_shift": {"name", "kind", "inputs", "phase", "tau", "k"},
                 "threshold": {"name", "kind", "inputs", "tau", "gain", "thresh", "bias"}}
@@ -131,7 +135,13 @@ def spec_from_dict(data: dict, source: str = "circuit") -> CircuitSpec:
         if not isinstance(v, str):
             raise HexcpgError(f"legs.{leg} must name a threshold neuron")
         legs[leg] = v
-    targets = {str(k): _num(f"targets.{k}", v) % 360.0 for k, v in data.get("targets", {}).items()}
+    targets_raw = data.get("targets", {})
+    if not isinstance(targets_raw, dict):
+        raise HexcpgError(f"{source}: [targets] must be a table of leg = degrees")
+    bad_legs = sorted(set(targets_raw) - set(LEGS))
+    if bad_legs:
+        raise HexcpgError(f"targets: unknown leg {bad_legs[0]!r} (legs are {', '.join(LEGS)})")
+    targets = {str(k): _num(f"targets.{k}", v) % 360.0 for k, v in targets_raw.items()}
     return CircuitSpec(str(data.get("name", source)), oscillator, tuple(neurons), outputs, legs,
                        targets).validate()
 
@@ -156,8 +166,8 @@ def apply_overrides(spec: CircuitSpec, **options) -> CircuitSpec:
     if options.get("alpha") is not None or options.get("mu") is not None:
         spec = replace(spec, oscillator=replace(
             spec.oscillator,
-            alpha=_num("alpha", options.get("alpha") or o.alpha, positive=True),
-            mu=_num("mu", options.get("mu") or o.mu, positive=True)))
+            alpha=_num("alpha", o.alpha if options.get("alpha") is None else options["alpha"], positive=True),
+            mu=_num("mu", o.mu if options.get("mu") is None else options["mu"], positive=True)))
     new = []
     for n in spec.neurons:
         if isinstance(n, ThresholdNeuron):
@@ -171,11 +181,11 @@ def apply_overrides(spec: CircuitSpec, **options) -> CircuitSpec:
 def load_circuit(path: str | Path, **options) -> Circuit:
     """A circuit from a TOML file; options (alpha, mu, freq/omega, thresh,
     tau1, gain) override the file's values."""
-    from ..io import read_toml
     p = Path(path)
     data = read_toml(p, "circuit")
-    turn, mode = options.pop("turn", None) or 0.0, options.pop("turn_mode", None) or "amplitude"
-    from .turning import TURN_MODES, spec_with_turn
+    turn, mode = options.pop("turn", None), options.pop("turn_mode", None)
+    turn = 0.0 if turn is None else turn
+    mode = "amplitude" if mode is None else mode
     if not -1.0 <= _num("turn", turn) <= 1.0:
         raise HexcpgError(f"turn must be in [-1, 1] (positive turns left), got {turn:g}")
     if mode not in TURN_MODES:

@@ -24,7 +24,9 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-TURN_MODES = ("amplitude", "reverse")
+from .options import TURN_MODES
+
+__all__ = ["TURN_MODES", "side_factors", "spec_with_turn", "swing_fraction"]
 
 
 def side_factors(turn: float, mode: str = "amplitude") -> tuple[float, float]:
@@ -40,12 +42,6 @@ def swing_fraction(neuron, mu: float) -> float:
     if amp <= 0:
         return 0.0
     return math.acos(max(-1.0, min(1.0, neuron.thresh / amp))) / math.pi
-
-
-def predicted_radius(turn: float, mode: str, track_width: float) -> float:
-    """Differential-drive radius [m] for a turn command (inf when straight)."""
-    f = min(side_factors(turn, mode))
-    return math.inf if f >= 1.0 else track_width / 2 * (1 + f) / (1 - f)
 
 
 def spec_with_turn(spec, turn: float, mode: str = "amplitude"):

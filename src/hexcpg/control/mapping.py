@@ -12,85 +12,94 @@ window that brackets the swing window.
 from __future__ import annotations
 
 import ctypes as C
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .. import _core
 from ..circuit.network import Circuit
-from ..errors import finite_number, positive
-from ..robot.config import RobotConfig
+from ..core import native
+from ..core.layout import LEGS, N_LEGS
+from ..core.options import Option, option, options_of, validate_fields
+
+_PRESET = "the gait's preset, else {:g}"
 
 
 @dataclass(frozen=True, kw_only=True)
 class MappingConfig:
-    """hip_scale [rad per unit], hip_offset [state units], foot_scale [m per
-    unit], foot_offset [m].  Defaults walk all three gaits forward."""
+    """The mapping of every leg.  The defaults are the seed study's common
+    set, which walks all three gaits forward (a gait preset brings its own)."""
 
-    hip_scale: float = 0.277
-    hip_offset: float = 1.21
-    foot_scale: float = 0.028
-    foot_offset: float = -0.040
+    hip_scale: float = option(0.277, unit="rad/unit", help="hip target = hip_scale * (y_leg - hip_offset)",
+                              low=0.0, low_open=True, high=10.0, affects="controller", schedule=True,
+                              default_text=_PRESET.format(0.277))
+    hip_offset: float = option(1.21, unit="unit", help="leg-neuron level at the hip's centre", low=-100.0,
+                               high=100.0, affects="controller", schedule=True, default_text=_PRESET.format(1.21))
+    foot_scale: float = option(0.028, unit="m/unit", help="foot target = foot_offset + foot_scale * y_out",
+                               low=-1.0, high=1.0, affects="controller", schedule=True,
+                               default_text=_PRESET.format(0.028))
+    foot_offset: float = option(-0.040, unit="m", help="foot target offset (+z lifts)", low=-1.0, high=1.0,
+                                affects="controller", schedule=True, default_text=_PRESET.format(-0.040))
 
     def validated(self) -> "MappingConfig":
-        for name in ("hip_scale", "hip_offset", "foot_scale", "foot_offset"):
-            finite_number(name, getattr(self, name))
-        positive("hip_scale", self.hip_scale, "rad per unit")
+        validate_fields(self, "mapping")
         return self
 
-
-class _CController(C.Structure):
-    L = 8
-    _fields_ = [("n_legs", C.c_int), ("n_states", C.c_int), ("leg_idx", _core.IP), ("out_w", _core.DP),
-                ("hip_scale", C.c_double * L), ("hip_offset", C.c_double * L),
-                ("foot_scale", C.c_double * L), ("foot_offset", C.c_double * L),
-                ("hip_lo", C.c_double), ("hip_hi", C.c_double), ("foot_lo", C.c_double),
-                ("foot_hi", C.c_double), ("hip_rate", C.c_double),
-                ("prev_hip", C.c_double * L), ("has_prev", C.c_int)]
+    def as_dict(self) -> dict:
+        return asdict(self)
 
 
-_core.lib.hx_controller_map.restype = None
-_core.lib.hx_controller_map.argtypes = [C.POINTER(_CController), C.c_int, _core.DP, C.c_double, _core.DP]
-_core.lib.hx_closed_loop.restype = C.c_int
-_core.lib.hx_closed_loop.argtypes = [C.c_void_p, C.POINTER(_CController), C.c_void_p, C.c_void_p,
-                                     C.c_void_p, _core.DP, _core.DP, _core.DP, C.c_int, C.c_double,
-                                     C.c_double, C.c_int, _core.DP, _core.DP]
+OPTIONS: dict[str, Option] = {o.name: o for o in options_of(MappingConfig, "mapping")}
+KEYS = tuple(OPTIONS)
+
+
+@dataclass(frozen=True)
+class JointLimits:
+    """hip_range [+-rad], foot_range [+-m], hip_rate [rad/s, 0 = unlimited]."""
+
+    hip_range: float
+    foot_range: float
+    hip_rate: float
 
 
 class Controller:
-    """The C controller for one circuit, mapping and robot (holds its state:
-    the rate limiter's last hip targets)."""
+    """The C controller for one circuit and mapping (an opaque handle that
+    holds its state: the rate limiter's last hip targets)."""
 
-    def __init__(self, circuit: Circuit, mapping: MappingConfig, robot: RobotConfig):
-        self.leg_idx = np.ascontiguousarray(circuit.leg_index, dtype=np.intc)
-        self.out_w = np.ascontiguousarray(circuit.output_matrix, dtype=float)
-        s = _CController()
-        s.n_legs, s.n_states = 6, circuit.n_states
-        s.leg_idx, s.out_w = _core.iptr(self.leg_idx), _core.dptr(self.out_w)
-        for i in range(6):
-            s.hip_scale[i], s.hip_offset[i] = mapping.hip_scale, mapping.hip_offset
-            s.foot_scale[i], s.foot_offset[i] = mapping.foot_scale, mapping.foot_offset
-        s.hip_lo, s.hip_hi = -robot.hip_range, robot.hip_range
-        s.foot_lo, s.foot_hi = -robot.foot_range, robot.foot_range
-        s.hip_rate = robot.hip_max_speed
-        self.struct = s
+    def __init__(self, circuit: Circuit, mapping: MappingConfig, limits: JointLimits):
+        leg_idx = np.ascontiguousarray(circuit.leg_index, dtype=np.intc)
+        out_w = np.ascontiguousarray(circuit.output_matrix, dtype=float)
+        lim = native.JointLimits(-limits.hip_range, limits.hip_range, -limits.foot_range, limits.foot_range,
+                                 limits.hip_rate)
+        self.n_legs, self.n_states = N_LEGS, circuit.n_states
+        self.ptr = native.controller_new(N_LEGS, circuit.n_states, native.iptr(leg_idx), native.dptr(out_w),
+                                         C.byref(lim))
+        if not self.ptr:
+            raise MemoryError("could not create the controller")
+        self.set_mapping(mapping.as_dict())
+
+    @property
+    def n_controls(self) -> int:
+        return 2 * self.n_legs
 
     def map(self, states: np.ndarray, dt: float) -> np.ndarray:
         """(n_steps, 12) controls for circuit states (n_steps, n_states) at ticks dt apart."""
         y = np.ascontiguousarray(states, dtype=float)
-        ctrl = np.zeros((y.shape[0], 12))
-        _core.lib.hx_controller_map(C.byref(self.struct), y.shape[0], _core.dptr(y), dt, _core.dptr(ctrl))
+        ctrl = np.zeros((y.shape[0], self.n_controls))
+        native.controller_map(self.ptr, y.shape[0], native.dptr(y), dt, native.dptr(ctrl))
         return ctrl
 
     def reset(self) -> None:
-        self.struct.has_prev = 0
+        native.controller_reset(self.ptr)
 
-    def set_mapping(self, mapping: dict, new_outputs=None) -> None:
-        """Change the mapping (and, optionally, the output weights) in place."""
-        for i in range(6):
-            self.struct.hip_scale[i] = mapping["hip_scale"]
-            self.struct.hip_offset[i] = mapping["hip_offset"]
-            self.struct.foot_scale[i] = mapping["foot_scale"]
-            self.struct.foot_offset[i] = mapping["foot_offset"]
+    def set_mapping(self, mapping: dict, new_outputs: np.ndarray | None = None) -> None:
+        """Change the mapping of every leg (and, optionally, the output weights)."""
+        m = native.LegMapping(*(float(mapping[k]) for k in KEYS))
+        for leg in range(len(LEGS)):
+            native.controller_set_mapping(self.ptr, leg, C.byref(m))
         if new_outputs is not None:
-            self.out_w[:] = new_outputs
+            native.controller_set_outputs(self.ptr, native.dptr(np.ascontiguousarray(new_outputs, dtype=float)))
+
+    def __del__(self):
+        if getattr(self, "ptr", None):
+            native.controller_free(self.ptr)
+            self.ptr = None

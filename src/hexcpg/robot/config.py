@@ -1,154 +1,95 @@
-"""The reference robot and its terrains as frozen, validated dataclasses."""
+"""The reference robot and its physics as frozen, validated dataclasses;
+every field is an option ([robot] and [physics] tables, flags of
+``hexcpg walk``).  Lengths in metres, angles in radians."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
-from ..errors import HexcpgError, finite_number, positive
+from ..core.errors import HexcpgError
+from ..core.options import Option, option, options_of, validate_fields
+
+
+def _length(default: float, help: str, low: float = 0.0, high: float = 2.0, affects: str = "model"):
+    return option(default, unit="m", help=help, low=low, low_open=True, high=high, affects=affects)
 
 
 @dataclass(frozen=True, kw_only=True)
 class RobotConfig:
-    """The classic 12-motor alternate-tripod hexapod (DESIGN.md section 3).
+    """The classic 12-motor alternate-tripod hexapod: a box body, six hips
+    (vertical-axis hinges carrying a sideways femur) and six feet (vertical
+    slides carrying a capsule tibia)."""
 
-    Lengths in metres, angles in radians, masses from density [kg/m^3].
-    """
-
-    body_length: float = 0.48
-    body_width: float = 0.10
-    body_height: float = 0.05
-    hip_x: tuple[float, float, float] = (0.20, 0.0, -0.20)  # front, middle, rear
-    hip_y: float = 0.05
-    femur_length: float = 0.10
-    femur_radius: float = 0.008
-    tibia_length: float = 0.06
-    tibia_radius: float = 0.01
-    hip_range: float = 0.7          # +- rad
-    hip_max_speed: float = 5.0      # rad/s (the target is rate-limited to it)
-    hip_kp: float = 20.0            # N m / rad
-    hip_kv: float = 1.0             # N m s / rad
-    hip_torque: float = 10.0        # +- N m
-    foot_range: float = 0.02        # +- m, +z lifts the foot
-    foot_kp: float = 5000.0         # N / m
-    foot_kv: float = 50.0           # N s / m
-    foot_force: float = 25.0        # +- N
-    foot_armature: float = 0.05     # kg
-    friction: float = 0.5
-    density: float = 1000.0
-    spawn_clearance: float = 0.005  # m the feet start above the ground
+    body_length: float = _length(0.48, "body box length")
+    body_width: float = _length(0.10, "body box width")
+    body_height: float = _length(0.05, "body box height")
+    hip_spacing: float = _length(0.20, "x distance from the middle hips to the front and rear hips")
+    hip_y: float = _length(0.05, "y distance of the hips from the body's midline")
+    femur_length: float = _length(0.10, "femur length (sideways from the hip)")
+    femur_radius: float = _length(0.008, "femur capsule radius", high=0.2)
+    tibia_length: float = _length(0.06, "tibia length (downwards from the foot slide)")
+    tibia_radius: float = _length(0.01, "tibia capsule radius (the foot's rounded tip)", high=0.2)
+    hip_range: float = option(0.7, unit="rad", help="hip joint range +-", low=0.0, low_open=True,
+                              high=math.pi / 2, high_open=True)
+    hip_max_speed: float = option(5.0, unit="rad/s", help="hip target rate limit", low=0.0, low_open=True,
+                                  high=1000.0, affects="controller")
+    hip_kp: float = option(20.0, unit="N m/rad", help="hip servo stiffness", low=0.0, low_open=True, high=1e5)
+    hip_kv: float = option(1.0, unit="N m s/rad", help="hip servo damping", low=0.0, high=1e4)
+    hip_torque: float = option(10.0, unit="N m", help="hip torque limit +-", low=0.0, low_open=True, high=1e4)
+    foot_range: float = _length(0.02, "foot slide range +- (+z lifts)", high=0.5)
+    foot_kp: float = option(5000.0, unit="N/m", help="foot servo stiffness", low=0.0, low_open=True, high=1e7)
+    foot_kv: float = option(50.0, unit="N s/m", help="foot servo damping", low=0.0, high=1e5)
+    foot_force: float = option(25.0, unit="N", help="foot force limit +-", low=0.0, low_open=True, high=1e5)
+    foot_armature: float = option(0.05, unit="kg", help="foot slide armature", low=0.0, high=100.0)
+    friction: float = option(0.5, unit="-", help="friction coefficient of the feet (a contact uses the "
+                             "geometric mean of the feet's and the ground's)", low=0.0, low_open=True, high=5.0)
+    density: float = option(1000.0, unit="kg/m^3", help="density of every part", low=1.0, high=1e5)
+    spawn_clearance: float = option(0.005, unit="m", help="height of the feet above the ground at the start",
+                                    low=0.0, high=0.5)
 
     def validated(self) -> "RobotConfig":
-        for f in fields(self):
-            v = getattr(self, f.name)
-            if f.name == "hip_x":
-                if len(v) != 3:
-                    raise HexcpgError("hip_x must list three x positions (front, middle, rear) [m]")
-                for x in v:
-                    finite_number("hip_x", x)
-                continue
-            if f.name == "spawn_clearance":
-                if finite_number(f.name, v) < 0:
-                    raise HexcpgError(f"spawn_clearance must be >= 0 m, got {v:g}")
-                continue
-            positive(f.name, v)
-        if self.hip_range >= math.pi / 2:
-            raise HexcpgError(f"hip_range must be < pi/2 rad, got {self.hip_range:g}")
+        validate_fields(self, "robot")
+        if self.hip_y + self.femur_length <= self.body_width / 2:
+            raise HexcpgError(f"hip_y + femur_length ({self.hip_y + self.femur_length:g} m) must reach past the "
+                              f"body's side ({self.body_width / 2:g} m)")
         return self
+
+    @property
+    def hip_x(self) -> tuple[float, float, float]:
+        """x of the front, middle and rear hips [m]."""
+        return (self.hip_spacing, 0.0, -self.hip_spacing)
 
     @property
     def stand_height(self) -> float:
         """Body-centre height with every foot fully extended on flat ground [m]."""
         return self.tibia_length + self.tibia_radius + self.foot_range
 
-
-TERRAINS = ("flat", "ramp", "steps")
-
-
-@dataclass(frozen=True, kw_only=True)
-class TerrainConfig:
-    """kind: flat, ramp or steps.  start: x where the obstacle begins [m];
-    slope: ramp incline [degrees]; ramp_length: along the slope [m];
-    step_height, step_depth [m] and steps (count) of the staircase;
-    landing: flat length after the obstacle's top [m]."""
-
-    kind: str = "flat"
-    start: float = 1.0
-    slope: float = 10.0
-    ramp_length: float = 1.5
-    step_height: float = 0.02
-    step_depth: float = 0.25
-    steps: int = 4
-    landing: float = 20.0
-    friction: float = 0.5
-
-    def validated(self) -> "TerrainConfig":
-        if self.kind not in TERRAINS:
-            raise HexcpgError(f"terrain must be one of {', '.join(TERRAINS)}, got {self.kind!r}")
-        if finite_number("terrain_start", self.start) < 0.3:
-            raise HexcpgError(f"terrain_start must be >= 0.3 m (room for the robot), got {self.start:g}")
-        s = finite_number("slope", self.slope)
-        if not 0.0 <= s < 45.0:
-            raise HexcpgError(f"slope must be in [0, 45) degrees, got {s:g}")
-        if finite_number("step_height", self.step_height) < 0:
-            raise HexcpgError(f"step_height must be >= 0 m, got {self.step_height:g}")
-        if self.step_height > 0.2:
-            raise HexcpgError(f"step_height must be <= 0.2 m, got {self.step_height:g}")
-        positive("step_depth", self.step_depth, "m")
-        positive("ramp_length", self.ramp_length, "m")
-        positive("landing", self.landing, "m")
-        positive("friction", self.friction)
-        if isinstance(self.steps, bool) or int(self.steps) != self.steps or not 1 <= self.steps <= 100:
-            raise HexcpgError(f"steps must be a whole number in [1, 100], got {self.steps!r}")
-        return self
-
     @property
-    def top_height(self) -> float:
-        """Height of the obstacle's top [m] (0 for flat)."""
-        if self.kind == "ramp":
-            return self.ramp_length * math.sin(math.radians(self.slope))
-        if self.kind == "steps":
-            return self.steps * self.step_height
-        return 0.0
+    def track_width(self) -> float:
+        """Lateral distance between the left and right feet [m]."""
+        return 2.0 * (self.hip_y + self.femur_length)
 
-    @property
-    def top_start(self) -> float:
-        """x where the obstacle's top begins [m]."""
-        if self.kind == "ramp":
-            return self.start + self.ramp_length * math.cos(math.radians(self.slope))
-        if self.kind == "steps":
-            return self.start + (self.steps - 1) * self.step_depth
-        return self.start
 
-    def height_at(self, x):
-        """Ground height under x [m] (vectorised), for side views and checks."""
-        import numpy as np
-
-        x = np.asarray(x, dtype=float)
-        if self.kind == "ramp":
-            t = math.tan(math.radians(self.slope))
-            return np.clip((x - self.start) * t, 0.0, self.top_height) * (x <= self.top_start + self.landing)
-        if self.kind == "steps":
-            k = np.floor((x - self.start) / self.step_depth) + 1
-            h = np.clip(k, 0, self.steps) * self.step_height
-            return np.where(x > self.top_start + self.step_depth + self.landing, 0.0, h)
-        return np.zeros_like(x)
+INTEGRATORS = ("implicitfast", "implicit", "euler", "rk4")
 
 
 @dataclass(frozen=True, kw_only=True)
 class PhysicsConfig:
-    """timestep [s]; solref (time constant [s], damping ratio) of contacts."""
+    """MuJoCo's timestep and integrator, and the contacts' solref."""
 
-    timestep: float = 0.002
-    solref_timeconst: float = 0.01
-    solref_dampratio: float = 1.0
-    integrator: str = "implicitfast"
+    timestep: float = option(0.002, unit="s", help="physics timestep", low=0.0, low_open=True, high=0.02)
+    solref: float = option(0.01, unit="s", help="contact stiffness time constant (at least 2 timesteps: "
+                           "MuJoCo clamps shorter ones)", low=0.0, low_open=True, high=1.0)
+    solref_damping: float = option(1.0, unit="-", help="contact damping ratio", low=0.0, low_open=True, high=100.0)
+    integrator: str = option("implicitfast", help="MuJoCo integrator", choices=INTEGRATORS)
 
     def validated(self) -> "PhysicsConfig":
-        dt = finite_number("timestep", self.timestep)
-        if not 0.0 < dt <= 0.02:
-            raise HexcpgError(f"timestep must be in (0, 0.02] s, got {dt:g}")
-        positive("solref_timeconst", self.solref_timeconst, "s")
-        positive("solref_dampratio", self.solref_dampratio)
-        if self.integrator not in ("implicitfast", "implicit", "euler", "rk4"):
-            raise HexcpgError(f"integrator must be implicitfast, implicit, euler or rk4, got {self.integrator!r}")
+        validate_fields(self, "physics")
+        if self.solref < 2 * self.timestep - 1e-15:
+            raise HexcpgError(f"solref must be >= 2 x timestep = {2 * self.timestep:g} s (MuJoCo would clamp "
+                              f"it), got {self.solref:g}")
         return self
+
+
+ROBOT_OPTIONS: dict[str, Option] = {o.name: o for o in options_of(RobotConfig, "robot")}
+PHYSICS_OPTIONS: dict[str, Option] = {o.name: o for o in options_of(PhysicsConfig, "physics")}

@@ -8,7 +8,7 @@ import os
 import mujoco
 import numpy as np
 
-from ..circuit.spec import LEGS
+from ..core.layout import LEGS
 
 _mj_lib = None
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .trajectory import Trajectory
+from ..core.trajectory import Trajectory
 
 #: A foot counts as on the ground when it carries more than this normal force
 #: [N] or its tip is within CONTACT_CLEARANCE of the ground [m]: in wave and
@@ -11,7 +11,7 @@ from .trajectory import Trajectory
 CONTACT_FORCE = 0.05
 CONTACT_CLEARANCE = 0.003
 #: Contact flags ignore on/off runs shorter than this [s]: in stance the
-#: touch force drops out for single physics steps (DESIGN.md section 6).
+#: touch force drops out for single physics steps (single-step force dropouts).
 CONTACT_DEBOUNCE = 0.02
 
 

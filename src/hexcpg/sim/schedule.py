@@ -20,13 +20,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..circuit import BUILT_IN, make_circuit
+from ..circuit.options import CircuitOptions
+from ..control.mapping import KEYS as MAPPING_KEYS
+from ..control.mapping import MappingConfig
+from ..core.errors import HexcpgError, finite_number
+from .presets import GAITS
 
-from ..circuit.params import GAITS
-from ..errors import HexcpgError, finite_number
-
-#: What a keyframe may set.
-KEYS = ("phase", "freq", "thresh", "turn", "hip_scale", "hip_offset", "foot_scale", "foot_offset")
-MAPPING_KEYS = ("hip_scale", "hip_offset", "foot_scale", "foot_offset")
+#: What a keyframe may set (each declared with schedule=True).
+KEYS = ("phase", "freq", "thresh", "turn", *MAPPING_KEYS)
 
 
 @dataclass(frozen=True)
@@ -43,12 +45,20 @@ def parse_schedule_string(text: str, default_transition: float) -> list[dict]:
         if ":" not in part:
             raise HexcpgError(f"schedule entries are TIME:key=value,... separated by ';', got {part!r}")
         t, rest = part.split(":", 1)
-        frame = {"time": t.strip(), "transition": default_transition}
+        try:
+            frame = {"time": float(t), "transition": default_transition}
+        except ValueError:
+            raise HexcpgError(f"schedule time {t.strip()!r} must be a number of seconds") from None
         for kv in [x for x in rest.split(",") if x.strip()]:
             if "=" not in kv:
                 raise HexcpgError(f"schedule values are key=value, got {kv!r}")
-            k, v = kv.split("=", 1)
-            frame[k.strip()] = v.strip()
+            k, v = (x.strip() for x in kv.split("=", 1))
+            if k != "gait":
+                try:
+                    v = float(v)
+                except ValueError:
+                    raise HexcpgError(f"schedule value {k}={v!r} must be a number") from None
+            frame[k] = v
         frames.append(frame)
     return frames
 
@@ -60,10 +70,8 @@ def resolve_schedule(raw, base_circuit: dict, base_mapping: dict, default_transi
         raw = parse_schedule_string(raw, default_transition)
     if not isinstance(raw, list) or not raw:
         raise HexcpgError("schedule must be a non-empty list of keyframes")
-    if base_circuit.get("circuit", "reference") not in ("reference", "quadrature"):
+    if base_circuit.get("circuit", "reference") not in BUILT_IN:
         raise HexcpgError("schedule works with the built-in circuits (reference, quadrature)")
-    from ..circuit.params import CpgOptions
-    from ..control.mapping import MappingConfig
 
     frames: list[Keyframe] = []
     current = None
@@ -92,8 +100,8 @@ def resolve_schedule(raw, base_circuit: dict, base_mapping: dict, default_transi
         if gait is not None and gait not in GAITS:
             raise HexcpgError(f"{where}.gait must be one of {', '.join(GAITS)}, got {gait!r}")
         if current is None:  # the walk's own start
-            opts = CpgOptions.from_kwargs(**{k: v for k, v in base_circuit.items()
-                                             if k in ("gait", "phase", "freq", "thresh", "turn")})
+            opts = CircuitOptions.from_kwargs(**{k: v for k, v in base_circuit.items()
+                                                 if k in ("phase", "freq", "omega", "thresh", "turn")})
             current = {"phase": opts.lag, "freq": opts.frequency, "thresh": opts.threshold,
                        "turn": opts.turn, **base_mapping}
         vals = dict(current)
@@ -104,7 +112,8 @@ def resolve_schedule(raw, base_circuit: dict, base_mapping: dict, default_transi
             if k in f:
                 vals[k] = finite_number(f"{where}.{k}", f[k])
         try:
-            CpgOptions.from_kwargs(phase=vals["phase"], freq=vals["freq"], thresh=vals["thresh"], turn=vals["turn"])
+            CircuitOptions.from_kwargs(phase=vals["phase"], freq=vals["freq"], thresh=vals["thresh"],
+                                       turn=vals["turn"])
             MappingConfig(**{k: vals[k] for k in MAPPING_KEYS}).validated()
         except HexcpgError as e:
             raise HexcpgError(f"{where}: {e}") from None
@@ -136,7 +145,6 @@ class ScheduleUpdater:
         self.last = None
 
     def circuit_for(self, vals: dict):
-        from ..circuit import make_circuit
         kw = dict(self.base, phase=vals["phase"], freq=vals["freq"], thresh=vals["thresh"], turn=vals["turn"])
         if not self.retune:
             kw["tuning_freq"] = self.tuning_freq
@@ -149,9 +157,7 @@ class ScheduleUpdater:
             return False
         self.last = key
         circuit = self.circuit_for(vals)
-        new = circuit.network()
-        for name in ("hopf_par", "shift_par", "thresh_par", "in_w"):
-            getattr(net, name)[:] = getattr(new, name)
+        net.copy_params_from(circuit.network())
         if controller is not None:
             controller.set_mapping({k: vals[k] for k in MAPPING_KEYS}, new_outputs=circuit.output_matrix)
         return True
@@ -170,9 +176,3 @@ class TurnUpdater:
         self.last = v
         net.set_turn(v, self.mode)
         return True
-
-
-def schedule_times(frames) -> list[float]:
-    return [f.time for f in frames[1:]]
-
-

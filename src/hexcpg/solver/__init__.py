@@ -12,8 +12,9 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .. import _core
-from ..errors import HexcpgError, positive
+from ..circuit.network import Circuit
+from ..core import native as _core
+from ..core.errors import HexcpgError, positive
 
 __all__ = ["OdeResult", "rkf45", "rk4", "tableau", "STATUS_MESSAGES"]
 
@@ -107,8 +108,6 @@ def rkf45(fun, t_span: Sequence[float], y0, *, t_eval=None, rtol: float = 1e-6,
         t_eval = np.array([t0, t1])
     tab = _core.tableau_rkf45()
     keep = []
-    from ..circuit.network import Circuit  # circular at import time only
-
     if isinstance(fun, Circuit):
         net = fun.network()
         keep.append(net)
@@ -123,25 +122,30 @@ def rkf45(fun, t_span: Sequence[float], y0, *, t_eval=None, rtol: float = 1e-6,
         f_ptr, g_ptr, ctx, n_switch = C.cast(cb, C.c_void_p).value, None, None, 0
     else:
         raise HexcpgError("fun must be a callable fun(t, y) or a hexcpg circuit")
-    wd = np.zeros(_core.solver_work_doubles(n, n_switch, tab))
-    wi = np.zeros(max(1, _core.solver_work_ints(n_switch)), dtype=np.intc)
-    s = _core.Solver()
-    rc = _core.solver_init(C.byref(s), tab, n, f_ptr, g_ptr, n_switch, ctx, t0,
-                           _core.dptr(y_init), rtol, atol, float(first_step or 0.0),
-                           _core.dptr(wd), _core.iptr(wi))
-    if rc != 0:
-        raise HexcpgError(STATUS_MESSAGES[rc])
-    if max_step is not None:
-        s.h_max = positive("max_step", max_step, "s")
-    y_out = np.zeros((t_eval.size, n))
-    rc = _core.solver_advance(C.byref(s), t1, _core.dptr(t_eval), t_eval.size, _core.dptr(y_out))
+    status = C.c_int(0)
+    s = _core.solver_new(tab, n, f_ptr, g_ptr, n_switch, ctx, t0, _core.dptr(y_init), rtol, atol,
+                         float(first_step or 0.0), C.byref(status))
+    if not s:
+        if status.value == _core.ERR_NO_MEMORY:
+            raise MemoryError(STATUS_MESSAGES[status.value])
+        raise HexcpgError(STATUS_MESSAGES[status.value])
+    try:
+        if max_step is not None:
+            _core.solver_set_max_step(s, positive("max_step", max_step, "s"))
+        y_out = np.zeros((t_eval.size, n))
+        rc = _core.solver_advance(s, t1, _core.dptr(t_eval), t_eval.size, _core.dptr(y_out))
+        st = _core.Stats()
+        _core.solver_get_stats(s, C.byref(st))
+        t_reached = _core.solver_time(s)
+    finally:
+        _core.solver_free(s)
     if "error" in box:
         raise box["error"]
-    n_done = t_eval.size if rc == 0 else int(np.searchsorted(t_eval, s.t, side="right"))
-    return OdeResult(t=t_eval[:n_done].copy(), y=y_out[:n_done].T.copy(), nfev=s.nfev,
-                     n_accepted=s.n_accepted, n_rejected=s.n_rejected,
-                     n_switches=s.n_switches, status=rc, message=STATUS_MESSAGES[rc],
-                     t_fail=None if rc == 0 else s.t_fail)
+    n_done = t_eval.size if rc == 0 else int(np.searchsorted(t_eval, t_reached, side="right"))
+    return OdeResult(t=t_eval[:n_done].copy(), y=y_out[:n_done].T.copy(), nfev=st.nfev,
+                     n_accepted=st.n_accepted, n_rejected=st.n_rejected,
+                     n_switches=st.n_switches, status=rc, message=STATUS_MESSAGES[rc],
+                     t_fail=None if rc == 0 else st.t_fail)
 
 
 def rk4(fun: Callable, t_span: Sequence[float], y0, *, n_steps: int,

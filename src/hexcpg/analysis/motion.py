@@ -1,0 +1,49 @@
+"""Body motion and falls: pure functions of a trajectory."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..core.trajectory import Trajectory
+
+#: The robot has fallen when its body touches anything or it rolls or
+#: pitches past this angle [degrees].
+FALL_TILT_DEG = 60.0
+
+
+def fall_state(traj: Trajectory) -> tuple[bool, float | None, str | None]:
+    tilt = np.degrees(np.maximum(np.abs(traj.euler[:, 0]), np.abs(traj.euler[:, 1])))
+    touched = traj.body_contact > 0.5
+    tipped = tilt > FALL_TILT_DEG
+    bad = touched | tipped
+    if not np.any(bad):
+        return False, None, None
+    k = int(np.argmax(bad))
+    reason = "body touched the ground" if touched[k] else f"tilted past {FALL_TILT_DEG:g} degrees"
+    return True, float(traj.t[k]), reason
+
+
+def motion_summary(traj: Trajectory, settle: float, body_length: float) -> dict:
+    t, p = traj.t, traj.pos
+    m = t >= settle - 1e-9
+    i0 = int(np.argmax(m))
+    span = t[-1] - t[i0]
+    dist = float(p[-1, 0] - p[0, 0])
+    speed = float((p[-1, 0] - p[i0, 0]) / span) if span > 0 else float("nan")
+    drift = float(p[-1, 1] - p[0, 1])
+    heading_change = math.degrees(traj.euler[-1, 2] - traj.euler[0, 2])
+    z = p[m, 2]
+    return {
+        "settle_time_s": settle,
+        "mean_forward_speed_m_s": round(speed, 5),
+        "mean_forward_speed_body_lengths_s": round(speed / body_length, 4),
+        "distance_m": round(dist, 5),
+        "lateral_drift_m": round(drift, 5),
+        "lateral_drift_fraction": round(abs(drift) / abs(dist), 4) if abs(dist) > 1e-6 else None,
+        "final_heading_deg": round(math.degrees(traj.euler[-1, 2]), 3),
+        "heading_change_deg": round(heading_change, 3),
+        "body_height_m": {"mean": round(float(z.mean()), 5), "min": round(float(z.min()), 5),
+                          "max": round(float(z.max()), 5)},
+        "mechanical_work_J": round(float(traj.work[-1]), 4),
+    }

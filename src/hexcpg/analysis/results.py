@@ -1,0 +1,77 @@
+"""The analysis of a walk, the same whether or not files are written:
+motion, falls, gait (when there is one), turning and climbing."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..core.errors import HexcpgError
+from ..core.trajectory import Trajectory
+from ..sim.config import WalkConfig
+from .gait import analyze, class_over_time, commanded_duty
+from .motion import FALL_TILT_DEG, fall_state, motion_summary
+from .turning import climb_metrics, turning_metrics
+
+
+@dataclass
+class WalkAnalysis:
+    """motion: speed, distance, drift, heading, body height, work; gait:
+    gait.json's content (None when the run has no gait to analyse, then
+    gait_error says why); climb: on a ramp or steps."""
+
+    motion: dict
+    fell: bool
+    fall_time_s: float | None
+    fall_reason: str | None
+    gait: dict | None
+    gait_error: str | None
+    climb: dict | None
+
+    @property
+    def gait_class(self) -> str | None:
+        return self.gait["class"] if self.gait else None
+
+    def short(self) -> dict:
+        """The summary's gait block (a few headline numbers)."""
+        if not self.gait:
+            return {"error": self.gait_error}
+        g, tr = self.gait, self.gait["turning"]
+        return {"class": g["class"], "class_distance_deg": round(g["class_distance_deg"], 2),
+                "slip_ratio": g["slip_ratio"], "cost_of_transport": g["cost_of_transport"],
+                "duty_factor_mean": g["duty_factor_mean"], "radius_m": tr["radius_m"],
+                "yaw_rate_deg_s": tr["yaw_rate_deg_s"], "circle": tr["circle"] if tr["radius_m"] else None}
+
+    def fall_block(self) -> dict:
+        return {"fell": self.fell, "fall_time_s": self.fall_time_s, "fall_reason": self.fall_reason,
+                "fall_criterion": f"body touches the ground or |roll| or |pitch| > {FALL_TILT_DEG:g} degrees"}
+
+
+def gait_analysis(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float) -> dict:
+    """gait.json's content: the metrics, turning, climbing, class over time
+    and target duty."""
+    settle = cfg.run.settle
+    ga = analyze(traj, settle=settle, mass=mass, body_length=cfg.robot.body_length, target_phases=targets)
+    res = ga.as_dict()
+    res["turning"] = turning_metrics(traj, settle, ga.body["stride_period_s"], ga.per_leg, cfg.robot.track_width)
+    climb = climb_metrics(traj, cfg.terrain, cfg.robot.body_length)
+    if climb:
+        res["climb"] = climb
+    res["class_over_time"] = class_over_time(traj, window=max(3.0, 3.0 * ga.body["stride_period_s"]), step=0.5)
+    mu = cfg.circuit.get("mu")
+    amp = math.sqrt(2.25 if mu is None else mu)
+    res["target_duty_factor"] = round(commanded_duty(cfg.mapping.foot_offset, cfg.mapping.foot_scale,
+                                                     cfg.robot.foot_range, amp), 4)
+    res["target_duty_rule"] = "fraction of the cycle the foot is commanded fully down"
+    return res
+
+
+def analyze_walk(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float) -> WalkAnalysis:
+    fell, when, why = fall_state(traj)
+    motion = motion_summary(traj, cfg.run.settle, cfg.robot.body_length)
+    gait, error = None, None
+    try:
+        gait = gait_analysis(traj, cfg, targets, mass)
+    except HexcpgError as e:  # a walk that fell or is too short still has its motion
+        error = str(e)
+    climb = climb_metrics(traj, cfg.terrain, cfg.robot.body_length)
+    return WalkAnalysis(motion, fell, when, why, gait, error, climb)

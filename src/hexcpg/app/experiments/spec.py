@@ -1,0 +1,171 @@
+"""Experiment files: a base walk, grids of values over it, extra points, seeds.
+
+    [experiment]
+    name = "gait-speeds"
+    seeds = [1, 2, 3]            # or repeats = 3 (seeds 1..3); default one run, seed 0
+    [base]                       # anything `hexcpg walk` accepts
+    duration = 20.0
+    [grid]                       # cartesian product over the base
+    gait = ["wave", "ripple", "tripod"]
+    freq = { start = 0.5, stop = 3.0, num = 11 }   # or { start, stop, step }
+    [[points]]                   # extra single points (over the base)
+    gait = "tripod"
+    phase = 150.0
+
+Several grids (``[[grid]]``) are run one after the other (a union of
+products), e.g. one scan per parameter.  Every point is validated before
+anything runs.
+"""
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ...core.errors import HexcpgError
+from ...core.files import read_toml
+from ...sim.config import OPTIONS, resolve
+
+#: Options a sweep point may not set (a sweep never writes video): those
+#: declared sweep=False.
+_FORBIDDEN = {name for name, o in OPTIONS.items() if not o.sweep and o.table == "video"}
+
+
+@dataclass(frozen=True)
+class Experiment:
+    name: str
+    description: str
+    points: tuple[dict, ...]        # full option dicts, in run order
+    varied: tuple[str, ...]         # parameter names that differ between points
+    source_hash: str
+
+    @property
+    def point_ids(self) -> list[str]:
+        return [point_id(p) for p in self.points]
+
+
+def point_id(options: dict) -> str:
+    """A stable id of a point: the hash of its canonical options."""
+    blob = json.dumps(options, sort_keys=True, separators=(",", ":"), default=float)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def _values(name: str, v) -> list:
+    where = f"grid.{name}"
+    if isinstance(v, dict):
+        unknown = set(v) - {"start", "stop", "num", "step"}
+        if unknown:
+            raise HexcpgError(f"{where}: unknown range field {sorted(unknown)[0]!r} (use start, stop, num or step)")
+        try:
+            start, stop = float(v["start"]), float(v["stop"])
+        except (KeyError, TypeError, ValueError):
+            raise HexcpgError(f"{where}: a range needs numeric start and stop") from None
+        if "num" in v:
+            num = v["num"]
+            if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+                raise HexcpgError(f"{where}.num must be a whole number >= 1, got {num!r}")
+            vals = np.linspace(start, stop, num)
+        elif "step" in v:
+            step = float(v["step"])
+            if not step > 0:
+                raise HexcpgError(f"{where}.step must be > 0, got {step:g}")
+            vals = np.arange(start, stop + 0.5 * step, step)
+            vals = vals[vals <= stop + 1e-9]
+        else:
+            raise HexcpgError(f"{where}: a range needs num or step")
+        vals = [round(float(x), 10) for x in vals]
+        if OPTIONS[name].type is int:
+            vals = [int(round(x)) for x in vals]
+        return vals
+    if not isinstance(v, list):
+        raise HexcpgError(f"{where} must be a list of values or a range table {{start, stop, num}}")
+    if not v:
+        raise HexcpgError(f"{where} is empty: give at least one value")
+    return list(v)
+
+
+def _check_name(name: str, where: str) -> None:
+    if name in _FORBIDDEN:
+        raise HexcpgError(f"{where}.{name}: sweeps do not render video")
+    if name not in OPTIONS:
+        raise HexcpgError(f"{where}: unknown parameter {name!r} (it must be an option of hexcpg walk)")
+
+
+def experiment_from_dict(data: dict, source: str = "experiment") -> Experiment:
+    unknown = set(data) - {"experiment", "base", "grid", "points"}
+    if unknown:
+        raise HexcpgError(f"{source}: unknown table {sorted(unknown)[0]!r} (use experiment, base, grid, points)")
+    meta = data.get("experiment", {})
+    bad = set(meta) - {"name", "description", "seeds", "repeats"}
+    if bad:
+        raise HexcpgError(f"experiment: unknown field {sorted(bad)[0]!r}")
+    base = {k.replace("-", "_"): v for k, v in data.get("base", {}).items()}
+    for k in base:
+        _check_name(k, "base")
+    grids = data.get("grid", [])
+    grids = [grids] if isinstance(grids, dict) else grids
+    if not isinstance(grids, list) or not all(isinstance(g, dict) for g in grids):
+        raise HexcpgError(f"{source}: grid must be a table or an array of tables")
+    extra = data.get("points", [])
+    if not isinstance(extra, list) or not all(isinstance(p, dict) for p in extra):
+        raise HexcpgError(f"{source}: points must be an array of tables ([[points]])")
+    if "seeds" in meta and "repeats" in meta:
+        raise HexcpgError("experiment: give seeds or repeats, not both")
+    if "repeats" in meta:
+        r = meta["repeats"]
+        if isinstance(r, bool) or not isinstance(r, int) or r < 1:
+            raise HexcpgError(f"experiment.repeats must be a whole number >= 1, got {r!r}")
+        seeds = list(range(1, r + 1))
+    else:
+        seeds = meta.get("seeds", [None])
+        if not isinstance(seeds, list) or not seeds:
+            raise HexcpgError("experiment.seeds must be a non-empty list of whole numbers")
+    combos: list[dict] = []
+    for gi, g in enumerate(grids):
+        names = [k.replace("-", "_") for k in g]
+        for n in names:
+            _check_name(n, "grid")
+        if "seed" in names and seeds != [None]:
+            raise HexcpgError("grid.seed: give seeds in [experiment], not in the grid")
+        lists = [_values(n, v) for n, v in zip(names, g.values())]
+        for vals in itertools.product(*lists):
+            combos.append(dict(zip(names, vals)))
+    for i, p in enumerate(extra):
+        for k in p:
+            _check_name(k.replace("-", "_"), f"points[{i}]")
+        combos.append({k.replace("-", "_"): v for k, v in p.items()})
+    if not combos:
+        combos = [{}]
+    points, seen = [], set()
+    for c in combos:
+        for s in seeds:
+            opts = {**base, **c, "video": False}
+            if s is not None:
+                opts["seed"] = s
+            pid = point_id(opts)
+            if pid in seen:
+                continue
+            seen.add(pid)
+            points.append(opts)
+    for i, p in enumerate(points):
+        try:
+            resolve(**p)
+        except HexcpgError as e:
+            shown = {k: v for k, v in p.items() if k != "video"}
+            raise HexcpgError(f"point {i + 1} {json.dumps(shown, default=str)}: {e}") from None
+    varied = tuple(k for k in dict.fromkeys(k for p in points for k in p)
+                   if k != "video" and len({json.dumps(p.get(k), default=str) for p in points}) > 1)
+    src = hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()[:16]
+    return Experiment(str(meta.get("name", source)), str(meta.get("description", "")), tuple(points), varied, src)
+
+
+def load_experiment(path: str | Path) -> Experiment:
+    p = Path(path)
+    data = read_toml(p, "experiment")
+    return experiment_from_dict(data, p.stem)
+
+

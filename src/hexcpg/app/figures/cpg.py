@@ -1,0 +1,128 @@
+"""The seed's circuit figures, reproduced from real integrations."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ...core.layout import LEGS
+from ...sim.presets import reference_circuit
+from ...circuit.network import CircuitSolution
+from ...circuit.neurons import chain_plan, phase_shift_constants
+from ...solver import rkf45
+
+LEG_COLOURS = dict(zip(LEGS, ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")))
+
+
+def oscillator_figure(mu: float, omega: float, alphas=(5.0, 1.0), duration: float = 6.0):
+    """Phase plane and y0(t) of the Hopf pair for two values of alpha."""
+    fig, axes = plt.subplots(2, len(alphas), figsize=(5 * len(alphas), 8))
+    r = math.sqrt(mu)
+    for col, alpha in enumerate(alphas):
+        def f(t, y, a=alpha):
+            rad = a * (mu - y[0] ** 2 - y[1] ** 2)
+            return [rad * y[0] - omega * y[1], omega * y[0] + rad * y[1]]
+        t = np.linspace(0, duration, 1500)
+        sol = rkf45(f, (0, duration), [0.1 * r, 0.0], t_eval=t, rtol=1e-8, atol=1e-10)
+        ax = axes[0, col]
+        ax.plot(sol.y[0], sol.y[1], lw=1)
+        th = np.linspace(0, 2 * np.pi, 200)
+        ax.plot(r * np.cos(th), r * np.sin(th), "k--", lw=0.8, label=f"limit cycle r = sqrt(mu) = {r:g}")
+        ax.set(xlabel="y0", ylabel="y1", title=f"Phase plane, alpha = {alpha:g}", aspect="equal")
+        ax.legend(loc="upper right", fontsize=8)
+        ax = axes[1, col]
+        ax.plot(sol.t, sol.y[0], lw=1, label="y0")
+        ax.axhline(r, color="k", ls="--", lw=0.8, label="+/- sqrt(mu)")
+        ax.axhline(-r, color="k", ls="--", lw=0.8)
+        ax.set(xlabel="time [s]", ylabel="y0", title=f"y0(t), alpha = {alpha:g}")
+        ax.legend(loc="lower right", fontsize=8)
+    fig.suptitle(f"Hopf oscillator (mu = {mu:g}, omega = {omega:.3g} rad/s)")
+    fig.tight_layout()
+    return fig
+
+
+def single_neuron_figure(omega: float, mu: float, phase: float = 60.0, periods: float = 3.0):
+    """One phase-shift neuron's input and output for a requested lag."""
+    tau, k = phase_shift_constants(phase, omega)
+    r = math.sqrt(mu)
+
+    def f(t, y):
+        rad = 5.0 * (mu - y[0] ** 2 - y[1] ** 2)
+        return [rad * y[0] - omega * y[1], omega * y[0] + rad * y[1], (-y[2] + k * y[0]) / tau]
+
+    settle, period = 10 * tau + 4.0, 2 * math.pi / omega
+    t = np.linspace(settle, settle + periods * period, 600)
+    sol = rkf45(f, (0, t[-1]), [r, 0.0, 0.0], t_eval=t, rtol=1e-9, atol=1e-11)
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ts = sol.t - settle
+    ax.plot(ts, sol.y[0], color="tab:red", label="input I = y0")
+    ax.plot(ts, sol.y[2], color="tab:green", label=f"output y (requested lag {phase:g} deg)")
+    ax.axvline(0.0, color="tab:red", ls=":", lw=0.8)
+    ax.axvline(math.radians(phase) / omega, color="tab:green", ls=":", lw=0.8,
+               label=f"lag = {phase:g}/360 of a period = {math.radians(phase) / omega * 1e3:.0f} ms")
+    ax.set(xlabel="time [s] (after settling)", ylabel="neuron state",
+           title=f"One phase-shift neuron: tau = {tau * 1e3:.1f} ms, k = {k:.3f}")
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def chain_figure(sol: CircuitSolution, periods: float = 3.0):
+    """The LF -> LM chain: y0 and the three neurons y2, y3, y4."""
+    names = sol.circuit.state_names
+    t_end = sol.t[-1]
+    period = 2 * math.pi / sol.circuit.omega
+    m = sol.t >= t_end - periods * period
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for nm, style in (("y0", "-"), ("y2", "--"), ("y3", "-."), ("y4", "-")):
+        if nm in names:
+            ax.plot(sol.t[m], sol.y[names.index(nm), m], style, label=nm)
+    phi = sol.circuit.options.get("phase", sol.circuit.spec.phase) or 180.0
+    ax.set(xlabel="time [s]", ylabel="neuron state",
+           title=f"A chain of 3 phase-shift neurons (LF -> LM, {phi:g} deg, {phi / 3:g} deg each)")
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def leg_outputs_figure(sol: CircuitSolution, periods: float = 4.0):
+    """Per leg: its chain output (drives the foot) and its leg neuron (the hip)."""
+    period = 2 * math.pi / sol.circuit.omega
+    m = sol.t >= sol.t[-1] - periods * period
+    thr = sol.circuit.options.get("thresh")
+    fig, axes = plt.subplots(len(LEGS), 1, figsize=(9, 9), sharex=True)
+    for i, (leg, ax) in enumerate(zip(LEGS, axes)):
+        ax.plot(sol.t[m], sol.outputs[i, m], color=LEG_COLOURS[leg], label=f"output {leg}")
+        ax.plot(sol.t[m], sol.legs[i, m], color="k", lw=1, ls="--", label=f"leg neuron {leg}'")
+        if thr is not None:
+            ax.axhline(thr, color="grey", ls=":", lw=0.8, label=f"thresh {thr:g}")
+        ax.set_ylabel(leg)
+        ax.legend(loc="upper right", ncol=3, fontsize=7)
+    phase = f", phase {sol.circuit.spec.phase:g} deg" if sol.circuit.spec.phase is not None else ""
+    axes[0].set_title(f"{sol.circuit.name} circuit{phase}: chain outputs (feet) and leg neurons (hips)")
+    axes[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    return fig
+
+
+def write_cpg_figures(sol: CircuitSolution, out_dir: Path) -> list[Path]:
+    out_dir = Path(out_dir)
+    o = sol.circuit.spec.oscillator
+    chain_source = sol if sol.circuit.name == "reference" else reference_circuit(
+        omega=o.omega, mu=o.mu, alpha=o.alpha, phase=sol.circuit.spec.phase or 180.0).integrate(
+        float(sol.t[-1] - sol.t[0]))
+    figs = {
+        "oscillator.png": oscillator_figure(o.mu, o.omega, alphas=(max(o.alpha, 1e-3), o.alpha / 5)),
+        "phase_shift_neuron.png": single_neuron_figure(o.omega, o.mu, 60.0),
+        "chain.png": chain_figure(chain_source),
+        "leg_outputs.png": leg_outputs_figure(sol),
+    }
+    paths = []
+    for name, fig in figs.items():
+        p = out_dir / name
+        fig.savefig(p, dpi=110)
+        plt.close(fig)
+        paths.append(p)
+    return paths

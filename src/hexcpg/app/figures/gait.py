@@ -1,0 +1,78 @@
+"""Footfall diagram and the seed's phase-difference picture."""
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ...circuit.phases import wrap180
+from ...core.layout import LEGS
+
+
+def _bars(ax, t, lifted, title):
+    for row, leg in enumerate(LEGS):
+        up = lifted[:, row]
+        d = np.diff(np.concatenate([[0], up.astype(int), [0]]))
+        starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
+        dt = t[1] - t[0] if len(t) > 1 else 0.01
+        for s, e in zip(starts, ends):
+            ax.broken_barh([(t[s], t[min(e, len(t)) - 1] - t[s] + dt)], (row - 0.4, 0.8), color="k")
+    ax.set_yticks(range(len(LEGS)), LEGS)
+    ax.set_ylim(len(LEGS) - 0.5, -0.5)
+    ax.set(xlabel="time [s]", title=title)
+
+
+def gait_figure(t, contact, target_phases: dict, target_duty: float, period: float, window: float = 4.0,
+                measured_label: str = "", schedule_marks=(), classes=None):
+    """Left: the measured footfall diagram (black = leg off the ground),
+    with a schedule's transitions shaded and the class over time above it;
+    right: the ideal one from the (first) target phases and duty factor."""
+    wide = window > 8
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(16 if wide else 12, 3.8),
+                                 gridspec_kw={"width_ratios": [5 if wide else 3, 2]})
+    m = t >= t[-1] - window
+    _bars(a1, t[m], contact[m] < 0.5, f"Measured footfall pattern {measured_label}".strip())
+    for x0, x1 in schedule_marks:
+        a1.axvspan(x0, max(x1, x0 + 0.05), color="tab:red", alpha=0.25, lw=0)
+    if classes:
+        for c in classes[::4]:
+            a1.text(c["t"], -0.75, c["class"][:3], fontsize=7, ha="center", color="tab:blue")
+        a1.set_ylim(len(LEGS) - 0.5, -1.0)
+    ti = np.arange(0, 3 * period, period / 200)
+    ideal = np.zeros((len(ti), 6), dtype=bool)
+    for i, leg in enumerate(LEGS):
+        ph = ((ti / period) - target_phases.get(leg, 0.0) / 360.0) % 1.0
+        ideal[:, i] = ph < (1 - target_duty)   # swing right after its phase point
+    _bars(a2, ti, ideal, f"Ideal: target phases, duty {target_duty:.2f}")
+    fig.tight_layout()
+    return fig
+
+
+_POS = {"LF": (-1, 1), "LM": (-1, 0), "LR": (-1, -1), "RF": (1, 1), "RM": (1, 0), "RR": (1, -1)}
+_NEIGHBOURS = [("LF", "LM"), ("LM", "LR"), ("RF", "RM"), ("RM", "RR"), ("LF", "RF"), ("LM", "RM"), ("LR", "RR")]
+
+
+def phases_figure(measured: dict, target: dict, title: str = ""):
+    """Legs placed as on the body: black = phase behind LF, red = phase
+    difference between neighbours; measured (target in brackets)."""
+    fig, ax = plt.subplots(figsize=(6.5, 6.5))
+    ax.add_patch(plt.Rectangle((-0.45, -1.35), 0.9, 2.7, color="0.85"))
+    ax.annotate("", xy=(0, 1.55), xytext=(0, 1.1), arrowprops=dict(arrowstyle="->"))
+    ax.text(0, 1.6, "forward", ha="center")
+    for leg, (x, y) in _POS.items():
+        ax.plot(x, y, "o", ms=28, color="white", mec="k")
+        ax.text(x, y + 0.02, leg, ha="center", va="center", fontsize=9, weight="bold")
+        tgt = target.get(leg)
+        lab = f"{measured[leg]:.0f}" + ("" if tgt is None else f" ({tgt:.0f})")
+        ax.text(x + 0.42 * np.sign(x), y, lab, ha="center", va="center", fontsize=10)
+    for a, b in _NEIGHBOURS:
+        (x1, y1), (x2, y2) = _POS[a], _POS[b]
+        d = wrap180(measured[b] - measured[a]) % 360
+        tg = "" if target.get(a) is None or target.get(b) is None else f" ({(target[b] - target[a]) % 360:.0f})"
+        ax.plot([x1, x2], [y1, y2], color="tab:red", lw=0.8, alpha=0.4)
+        ax.text((x1 + x2) / 2 + (0.12 if x1 == x2 else 0), (y1 + y2) / 2 + (0.1 if y1 == y2 else 0),
+                f"{d:.0f}{tg}", color="tab:red", ha="center", va="center", fontsize=9)
+    ax.set(xlim=(-2, 2), ylim=(-1.7, 1.9), aspect="equal",
+           title=title or "Phase of each leg behind LF [deg] (target)")
+    ax.axis("off")
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,38 @@
+"""The seed's pens: the body's path from above and each foot's ground marks."""
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ...core.layout import LEGS
+from ...core.trajectory import Trajectory
+from .cpg import LEG_COLOURS
+
+
+def path_figure(traj: Trajectory, terrain=None, title: str = "", circle=None):
+    side = terrain is not None and terrain.kind != "flat"
+    fig, axes = plt.subplots(2 if side else 1, 1, figsize=(9, 7.5 if side else 5), squeeze=False)
+    ax = axes[0, 0]
+    for i, leg in enumerate(LEGS):
+        on = traj.contact[:, i] > 0.5
+        ax.scatter(traj.foot_pos[on, i, 0], traj.foot_pos[on, i, 1], s=3, color=LEG_COLOURS[leg],
+                   label=f"foot {leg}", alpha=0.6, linewidths=0)
+    ax.plot(traj.pos[:, 0], traj.pos[:, 1], color="k", lw=1.5, label="body (pen)")
+    ax.plot(*traj.pos[0, :2], "o", color="tab:green", ms=8, label="start")
+    ax.plot(*traj.pos[-1, :2], "s", color="tab:red", ms=8, label="end")
+    if circle is not None:
+        th = np.linspace(0, 2 * np.pi, 300)
+        ax.plot(circle["cx"] + circle["radius"] * np.cos(th), circle["cy"] + circle["radius"] * np.sin(th),
+                "--", color="tab:purple", lw=1, label=f"fitted circle r = {circle['radius']:.2f} m")
+    ax.set(xlabel="x [m] (initial heading)", ylabel="y [m]", title=title or "Body path and foot marks, from above")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(loc="upper left", fontsize=7, ncol=5)
+    if side:
+        ax2 = axes[1, 0]
+        xs = np.linspace(min(traj.pos[:, 0].min(), 0) - 0.2, max(traj.pos[:, 0].max(), terrain.top_start) + 0.5, 800)
+        ax2.fill_between(xs, terrain.height_at(xs), -0.02, color="0.7", step="mid", label=f"{terrain.kind}")
+        ax2.plot(traj.pos[:, 0], traj.pos[:, 2], color="k", lw=1.2, label="body height")
+        ax2.set(xlabel="x [m]", ylabel="z [m]", title="Side view")
+        ax2.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    return fig

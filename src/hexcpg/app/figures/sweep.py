@@ -1,0 +1,143 @@
+"""Figures from a sweep: lines with spread over seeds, heat maps of two parameters."""
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ...core.errors import HexcpgError
+
+
+def _num(v):
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return np.nan
+
+
+def line_figure(rows: list[dict], x: str, y: str, hue: str | None = None, title: str = "", also: str | None = None,
+                logy: bool = False):
+    """Mean of y against x (one line per hue value), shaded +- one standard
+    deviation over the points that share x and hue (seeds)."""
+    rows = [r for r in rows if r.get(x) is not None]
+    fig, ax = plt.subplots(figsize=(8, 4.8))
+    hues = sorted({r.get(hue) for r in rows}, key=lambda v: (str(type(v)), v)) if hue else [None]
+    numeric_y = any(isinstance(r.get(y), (int, float)) and not isinstance(r.get(y), bool) for r in rows)
+    if not numeric_y:
+        return category_figure(rows, x, y, title)
+    for h in hues:
+        sel = [r for r in rows if hue is None or r.get(hue) == h]
+        xs = sorted({r.get(x) for r in sel}, key=lambda v: (_num(v), str(v)))
+        mean, sd, xv = [], [], []
+        for xx in xs:
+            vals = np.array([_num(r.get(y)) for r in sel if r.get(x) == xx])
+            vals = vals[np.isfinite(vals)]
+            if vals.size == 0:
+                continue
+            xv.append(xx)
+            mean.append(vals.mean())
+            sd.append(vals.std())
+        if not xv:
+            continue
+        xp = np.array([_num(v) for v in xv])
+        if np.any(np.isnan(xp)):
+            xp = np.arange(len(xv))
+            ax.set_xticks(xp, [str(v) for v in xv])
+        mean, sd = np.array(mean), np.array(sd)
+        label = None if hue is None else f"{hue} = {h}"
+        line, = ax.plot(xp, mean, "o-", ms=3, label=label if not also else f"{label or y}: {y}")
+        ax.fill_between(xp, mean - sd, mean + sd, alpha=0.2, color=line.get_color())
+        if also:
+            av = [np.nanmean([_num(r.get(also)) for r in sel if r.get(x) == xx]) for xx in xv]
+            ax.plot(xp, av, "--", color=line.get_color(), label=f"{label or also}: {also}")
+    ax.set(xlabel=x, ylabel=y, title=title or f"{y} against {x}" + (f" by {hue}" if hue else ""))
+    if logy:
+        ax.set_yscale("log")
+    if hue or also:
+        ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def category_figure(rows, x, y, title=""):
+    """A categorical metric (e.g. the gait class) against x: one marker row per category."""
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    cats = sorted({str(r.get(y)) for r in rows})
+    for r in rows:
+        ax.plot(_num(r.get(x)), cats.index(str(r.get(y))), "s", color="k", ms=4)
+    ax.set_yticks(range(len(cats)), cats)
+    ax.set(xlabel=x, ylabel=y, title=title or f"{y} against {x}")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def heatmap_figure(rows: list[dict], x: str, y: str, z: str, title: str = "", marks=(), min_over: str | None = None):
+    """Mean of metric z over a grid of parameters x and y; with ``min_over``,
+    the minimum over that parameter's values of the per-value means (e.g.
+    the slowest gait at each mapping: where every gait walks)."""
+    rows = [r for r in rows if r.get(x) is not None and r.get(y) is not None]
+    if min_over:
+        groups = sorted({str(r.get(min_over)) for r in rows})
+        merged = {}
+        for g in groups:
+            for r in rows:
+                if str(r.get(min_over)) != g:
+                    continue
+                key = (_num(r.get(x)), _num(r.get(y)))
+                merged.setdefault(key, {}).setdefault(g, []).append(_num(r.get(z)))
+        rows = [{x: k[0], y: k[1], z: (min(np.nanmean(v) for v in d.values()) if len(d) == len(groups) else np.nan)}
+                for k, d in merged.items()]
+    xs = sorted({_num(r.get(x)) for r in rows})
+    ys = sorted({_num(r.get(y)) for r in rows})
+    if len(xs) < 2 or len(ys) < 2:
+        raise HexcpgError(f"a heat map needs at least two values of {x} and of {y}")
+    grid = np.full((len(ys), len(xs)), np.nan)
+    for i, yy in enumerate(ys):
+        for j, xx in enumerate(xs):
+            v = [_num(r.get(z)) for r in rows if _num(r.get(x)) == xx and _num(r.get(y)) == yy]
+            v = [a for a in v if np.isfinite(a)]
+            if v:
+                grid[i, j] = np.mean(v)
+    fig, ax = plt.subplots(figsize=(7, 5.5))
+    im = ax.pcolormesh(_edges(xs), _edges(ys), grid, shading="flat", cmap="viridis")
+    fig.colorbar(im, ax=ax, label=z if not min_over else f"min of {z} over {min_over}")
+    for mx, my, label in marks:
+        ax.plot(mx, my, "r*", ms=14, label=label)
+    if marks:
+        ax.legend(loc="upper right", fontsize=8)
+    ax.set(xlabel=x, ylabel=y, title=title or f"{z} over {x} and {y}")
+    fig.tight_layout()
+    return fig
+
+
+def _edges(v):
+    v = np.asarray(v, dtype=float)
+    mid = (v[:-1] + v[1:]) / 2
+    return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
+
+
+def over_time_figure(params: dict, series: list[dict], title: str | None = None):
+    """Speed and gait class in sliding windows, with the schedule's keyframes shaded."""
+    t = np.array([r["t"] for r in series])
+    v = np.array([r["speed_m_s"] for r in series], dtype=float)
+    cls = [r["class"] for r in series]
+    names = ["wave", "ripple", "tetrapod", "tripod", "irregular", "unknown"]
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True, gridspec_kw={"height_ratios": [3, 2]})
+    a1.plot(t, v, "k-")
+    a2.plot(t, [names.index(c) for c in cls], "s", color="tab:blue", ms=4)
+    a2.set_yticks(range(len(names)), names)
+    for i, f in enumerate(params.get("schedule") or []):
+        if i == 0 or not isinstance(f, dict):
+            continue
+        t0 = float(f.get("time", 0))
+        tr = float(f.get("transition", params.get("transition", 1.0)))
+        for ax in (a1, a2):
+            ax.axvspan(t0, t0 + max(tr, 0.05), color="tab:red", alpha=0.2, lw=0)
+        a1.text(t0, np.nanmax(v), f" -> {f.get('gait', '')}", fontsize=8, va="top")
+    a1.set(ylabel="speed [m/s]", title=title or "Speed and gait class over time (sliding windows)")
+    a2.set(xlabel="time [s]", ylabel="class")
+    for ax in (a1, a2):
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig

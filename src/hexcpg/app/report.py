@@ -1,0 +1,85 @@
+"""`hexcpg analyze`: the gait analysis of a run folder, as files and a table."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+
+from ..analysis.results import WalkAnalysis, analyze_walk
+from ..core.errors import HexcpgError
+from ..core.files import write_json
+from ..core.layout import LEGS
+from ..core.trajectory import Trajectory
+from ..sim.config import load_config_file, resolve
+from .figures.gait import gait_figure, phases_figure
+
+
+def write_gait_files(traj: Trajectory, res: dict, out: Path, summary: dict) -> list[str]:
+    """gait.json, gait.png and phases.png for a walk's gait analysis ``res``."""
+    p = summary["parameters"]
+    targets = summary.get("target_phases_deg") or {}
+    freq = summary.get("circuit_resolved", {}).get("freq")
+    write_json(out / "gait.json", res)
+    period = 1.0 / freq if freq else res["stride_period_s"]
+    sched = p.get("schedule") or []
+    marks = [(f["time"], f["time"] + f["transition"]) for f in sched[1:]]
+    fig = gait_figure(traj.t, traj.contact, targets, res["target_duty_factor"], period,
+                      measured_label=f"(class: {res['class']})", schedule_marks=marks,
+                      window=traj.t[-1] - traj.t[0] if sched else 4.0,
+                      classes=res["class_over_time"] if sched else None)
+    fig.savefig(out / "gait.png", dpi=110)
+    plt.close(fig)
+    fig = phases_figure({leg: res["legs"][leg]["phase_deg"] for leg in LEGS}, targets,
+                        title=f"Measured phase behind LF [deg] (target); class {res['class']}")
+    fig.savefig(out / "phases.png", dpi=110)
+    plt.close(fig)
+    return ["gait.json", "gait.png", "phases.png"]
+
+
+def print_gait_table(res: dict) -> None:
+    print(f"{'leg':<4}{'freq [Hz]':>10}{'duty':>7}{'phase':>8}{'target':>8}{'error':>8}{'spread':>8}"
+          f"{'stroke [m]':>11}{'strides':>8}")
+    for leg in LEGS:
+        r = res["legs"][leg]
+        tgt = "-" if r["target_phase_deg"] is None else f"{r['target_phase_deg']:.0f}"
+        err = "-" if r["phase_error_deg"] is None else f"{r['phase_error_deg']:+.1f}"
+        print(f"{leg:<4}{r['stride_frequency_hz']:>10.3f}{r['duty_factor']:>7.3f}{r['phase_deg']:>8.1f}{tgt:>8}"
+              f"{err:>8}{r['phase_spread_deg']:>8.1f}{r['stance_stroke_m']:>11.4f}{r['strides']:>8d}")
+    print(f"speed {res['mean_forward_speed_m_s']:.4f} m/s ({res['mean_forward_speed_body_lengths_s']:.3f} BL/s), "
+          f"no-slip {res['kinematic_speed_m_s']:.4f} m/s, slip ratio {res['slip_ratio']}, "
+          f"cost of transport {res['cost_of_transport']}")
+    print(f"class {res['class']} (distance {res['class_distance_deg']:.1f} deg; "
+          + ", ".join(f"{k} {v:.0f}" for k, v in res["class_distances_deg"].items()) + ")")
+
+
+def analyze_folder(folder: Path) -> WalkAnalysis:
+    """Re-analyse a run folder from its trajectory.csv and config.toml;
+    rewrite its gait files and summary."""
+    folder = Path(folder)
+    if not (folder / "trajectory.csv").exists():
+        raise HexcpgError(f"{folder} has no trajectory.csv (run hexcpg walk --out {folder} first)")
+    if not (folder / "config.toml").exists():
+        raise HexcpgError(f"{folder} has no config.toml (written by hexcpg walk since version 0.2)")
+    try:
+        summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    except (FileNotFoundError, json.JSONDecodeError, UnicodeDecodeError):
+        raise HexcpgError(f"{folder}/summary.json is missing or not valid JSON") from None
+    if not isinstance(summary, dict) or "parameters" not in summary or "robot_mass_kg" not in summary:
+        raise HexcpgError(f"{folder}/summary.json is not a hexcpg walk summary")
+    cfg = resolve(**load_config_file(folder / "config.toml"))
+    try:
+        traj = Trajectory.from_csv(folder / "trajectory.csv")
+    except (ValueError, KeyError, IndexError) as e:
+        raise HexcpgError(f"{folder}/trajectory.csv is damaged: {e}") from None
+    a = analyze_walk(traj, cfg, summary.get("target_phases_deg") or {}, summary["robot_mass_kg"])
+    if not a.gait:
+        raise HexcpgError(a.gait_error)
+    files = write_gait_files(traj, a.gait, folder, summary)
+    summary["gait"] = a.short()
+    if a.climb:
+        summary["climb"] = a.climb
+    write_json(folder / "summary.json", summary)
+    print_gait_table(a.gait)
+    print(f"wrote {folder}/: {', '.join(files)}")
+    return a

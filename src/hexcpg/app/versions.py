@@ -1,0 +1,20 @@
+"""The software a run was made with (recorded in every run folder)."""
+from __future__ import annotations
+
+import platform
+from importlib import metadata
+
+import mujoco
+import numpy as np
+
+
+def hexcpg_version() -> str:
+    try:
+        return metadata.version("hexcpg")
+    except metadata.PackageNotFoundError:  # a source tree that was never installed
+        return "unknown"
+
+
+def software_versions() -> dict[str, str]:
+    return {"hexcpg": hexcpg_version(), "mujoco": mujoco.__version__, "numpy": np.__version__,
+            "python": platform.python_version()}

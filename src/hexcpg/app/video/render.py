@@ -1,0 +1,203 @@
+"""Render a recorded walk to MP4, after the physics, from its saved states.
+
+On a CPU (Mesa llvmpipe) shadows, reflections and multisampling dominate a
+frame's cost; the "fast" look turns them off, "high" keeps MuJoCo's defaults.
+"""
+from __future__ import annotations
+
+import os
+import queue
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from ...core.errors import HexcpgError
+from ...core.trajectory import Trajectory
+
+
+@dataclass(frozen=True)
+class RenderSettings:
+    width: int = 640
+    height: int = 480
+    quality: str = "fast"  # fast | high
+
+    def apply(self, model: mujoco.MjModel) -> None:
+        """Model-side settings, needed before a Renderer is made."""
+        model.vis.quality.offsamples = 0 if self.quality == "fast" else 4
+
+    def apply_scene(self, scene: mujoco.MjvScene) -> None:
+        fast = self.quality == "fast"
+        scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = not fast
+        scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = not fast
+        scene.flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = not fast
+
+
+def make_renderer(model: mujoco.MjModel, settings: RenderSettings) -> mujoco.Renderer:
+    settings.apply(model)
+    return mujoco.Renderer(model, height=settings.height, width=settings.width, max_geom=12000)
+
+
+def follow_camera(target: np.ndarray) -> mujoco.MjvCamera:
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    cam.lookat[:] = [target[0], target[1], 0.05]
+    cam.distance, cam.azimuth, cam.elevation = 1.3, 130.0, -28.0
+    return cam
+
+
+def frame_states(traj: Trajectory, n_frames: int, dt_frame: float) -> np.ndarray:
+    """qpos at each frame time, interpolated between samples (quaternion renormalised)."""
+    tf = np.minimum(np.arange(n_frames) * dt_frame, traj.t[-1])
+    q = np.column_stack([np.interp(tf, traj.t, traj.qpos[:, j]) for j in range(traj.qpos.shape[1])])
+    q[:, 3:7] /= np.linalg.norm(q[:, 3:7], axis=1, keepdims=True)
+    return q
+
+
+_RGBA = np.array((0.85, 0.1, 0.1, 1.0), dtype=np.float32)
+_Z3, _EYE = np.zeros(3), np.eye(3).ravel()
+
+
+def add_trail(scene: mujoco.MjvScene, points: np.ndarray, width: float = 4.0) -> None:
+    """The body's pen: line segments on the ground under its path so far
+    (lines, not capsules: they cost almost nothing to draw)."""
+    for a, b in zip(points[:-1], points[1:]):
+        if scene.ngeom >= scene.maxgeom:
+            return
+        g = scene.geoms[scene.ngeom]
+        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_LINE, _Z3, _Z3, _EYE, _RGBA)
+        mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_LINE, width, a, b)
+        scene.ngeom += 1
+
+
+def trail_points(traj: Trajectory, ground_height, spacing: float = 0.02) -> np.ndarray:
+    """Path points at least ``spacing`` apart, on the ground under the body."""
+    p = traj.pos[:, :2]
+    keep = [0]
+    for i in range(1, len(p)):
+        if np.hypot(*(p[i] - p[keep[-1]])) >= spacing:
+            keep.append(i)
+    k = np.array(keep)
+    z = ground_height(p[k, 0]) + 0.002
+    return np.column_stack([p[k], z]), traj.t[k]
+
+
+class Encoder:
+    """H.264 through imageio-ffmpeg's ffmpeg, fed raw RGB frames on a pipe.
+
+    ffmpeg runs at a lower scheduling priority: on a small CPU machine the
+    software renderer then keeps the cores and the encoder fills the gaps."""
+
+    def __init__(self, path: Path, width: int, height: int, fps: float):
+        import subprocess
+
+        import imageio_ffmpeg
+
+        cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24",
+               "-s", f"{width}x{height}", "-r", f"{fps:g}", "-i", "-", "-an", "-c:v", "libx264",
+               "-preset", "ultrafast", "-tune", "zerolatency", "-threads", "1", "-pix_fmt", "yuv420p", "-movflags", "+faststart",
+               str(Path(path).resolve())]  # absolute: a name starting with '-' is no ffmpeg option
+        self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE,
+                                     preexec_fn=(lambda: os.nice(10)) if hasattr(os, "nice") else None)
+
+    def append_data(self, frame: np.ndarray) -> None:
+        self.proc.stdin.write(np.ascontiguousarray(frame, dtype=np.uint8).tobytes())
+
+    def close(self) -> None:
+        """Finish the file; a failed ffmpeg is a HexcpgError with its message."""
+        try:
+            if self.proc.stdin and not self.proc.stdin.closed:
+                self.proc.stdin.close()
+        except OSError:  # ffmpeg already gone: its exit status says why
+            pass
+        err = self.proc.stderr.read().decode(errors="replace") if self.proc.stderr else ""
+        if self.proc.wait() != 0:
+            msg = " ".join(err.split())[:300] or f"exit status {self.proc.returncode}"
+            raise HexcpgError(f"ffmpeg failed to encode the video: {msg}")
+
+
+def render_video(model: mujoco.MjModel, traj: Trajectory, path: Path, *, fps: float = 30.0,
+                 playback_speed: float = 1.0, settings: RenderSettings = RenderSettings(),
+                 ground_height=lambda x: np.zeros_like(x), progress: bool = False, body_rgba=None) -> dict:
+    """Write ``path`` (H.264 MP4); returns frame count and ms per frame.
+    ``body_rgba(t)``, if given, colours the body over time (a schedule's gaits)."""
+    from tqdm import tqdm
+
+    t_setup = time.perf_counter()
+    duration = traj.t[-1] - traj.t[0]
+    dt_frame = playback_speed / fps
+    n_frames = int(round(duration / dt_frame)) + 1
+    qs = frame_states(traj, n_frames, dt_frame)
+    pts, pts_t = trail_points(traj, ground_height)
+    renderer = make_renderer(model, settings)
+    settings.apply_scene(renderer.scene)
+    data = mujoco.MjData(model)
+    torso = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "torso")
+    rgba0 = model.geom_rgba[torso].copy()
+    path = Path(path)
+    tmp = path.with_name(path.stem + ".tmp.mp4")
+    writer = Encoder(tmp, settings.width, settings.height, fps)
+    render_s = 0.0
+    # Encoding runs in its own thread (the pipe to ffmpeg releases the GIL),
+    # overlapping the next frame's rendering.
+    frames: queue.Queue = queue.Queue(maxsize=8)
+    failed: list[BaseException] = []
+
+    def encode():
+        # On a write error (ffmpeg died: disk full, bad output) keep draining
+        # the queue so the renderer never blocks on it; the error surfaces there.
+        while (f := frames.get()) is not None:
+            if not failed:
+                try:
+                    writer.append_data(f)
+                except BaseException as e:  # noqa: BLE001 - re-raised in the main thread
+                    failed.append(e)
+
+    encoder = threading.Thread(target=encode, daemon=True)
+    encoder.start()
+    try:
+        setup_s = time.perf_counter() - t_setup
+        t_loop = time.perf_counter()
+        for i in tqdm(range(n_frames), disable=not progress, leave=False, unit="frame", desc="video"):
+            data.qpos[:] = qs[i]
+            mujoco.mj_kinematics(model, data)
+            if body_rgba is not None:
+                model.geom_rgba[torso] = body_rgba(i * dt_frame)
+            t0 = time.perf_counter()
+            renderer.update_scene(data, camera=follow_camera(qs[i, :3]))
+            settings.apply_scene(renderer.scene)
+            add_trail(renderer.scene, pts[pts_t <= i * dt_frame + 1e-9])
+            frame = renderer.render()
+            render_s += time.perf_counter() - t0
+            if failed:
+                break
+            frames.put(frame)
+        frames.put(None)
+        encoder.join()
+        loop_s = time.perf_counter() - t_loop
+        t_close = time.perf_counter()
+        writer.close()  # raises if ffmpeg failed
+        if failed:
+            raise HexcpgError(f"writing the video failed: {failed[0]}")
+    except BaseException:
+        if encoder.is_alive():
+            frames.put(None)
+            encoder.join(timeout=10)
+        try:
+            writer.close()
+        except HexcpgError:
+            pass
+        tmp.unlink(missing_ok=True)
+        raise
+    finally:
+        renderer.close()
+        model.geom_rgba[torso] = rgba0
+    tmp.replace(path)
+    return {"frames": n_frames, "fps": fps, "width": settings.width, "height": settings.height,
+            "playback_speed": playback_speed, "quality": settings.quality,
+            "render_ms_per_frame": round(1e3 * render_s / n_frames, 3),
+            "frame_ms": round(1e3 * loop_s / n_frames, 3),
+            "setup_and_finish_s": round(setup_s + time.perf_counter() - t_close, 3)}

@@ -1,0 +1,6 @@
+"""``python -m hexcpg.cli``."""
+import sys
+
+from . import main
+
+sys.exit(main())

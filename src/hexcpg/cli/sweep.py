@@ -1,0 +1,152 @@
+"""`hexcpg sweep`, `hexcpg results`, `hexcpg plot`."""
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+
+from ..app.experiments.runner import run_sweep
+from ..app.experiments.spec import load_experiment
+from ..app.experiments.store import METRICS, open_existing
+from ..app.figures.sweep import heatmap_figure, line_figure, over_time_figure
+from ..core.errors import HexcpgError
+
+
+def _cmd_sweep(a) -> int:
+    exp = load_experiment(a.experiment)
+    if a.workers is not None and a.workers < 1:
+        raise HexcpgError(f"workers must be >= 1, got {a.workers}")
+    out = a.out or Path("runs") / exp.name
+    print(f"{exp.name}: {len(exp.points)} points, varying {', '.join(exp.varied) or 'nothing'} -> {out}")
+    r = run_sweep(exp, out, workers=a.workers, scheduler=a.scheduler, dask=a.dask,
+                  keep_trajectories=a.keep_trajectories)
+    print(f"ran {r['ran']} points ({r['already_done']} were already done) in {r['wall_s']:.1f} s; "
+          f"{r['recorded']}/{r['points']} recorded in {out}/results.sqlite")
+    return 0
+
+
+def _table(store):
+    names, rows = store.rows()
+    cols = names + ["status"] + METRICS + ["error"]
+    return cols, rows
+
+
+def _cmd_results(a) -> int:
+    store = open_existing(a.run)
+    cols, rows = _table(store)
+    if a.csv:
+        with open(a.csv, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=cols)
+            w.writeheader()
+            w.writerows(rows)
+        print(f"wrote {len(rows)} rows to {a.csv}")
+    if a.parquet:
+        try:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+        except ImportError:
+            raise HexcpgError("--parquet needs pyarrow: pip install 'hexcpg[parquet]'") from None
+        table = pa.Table.from_pylist([{c: r.get(c) for c in cols} for r in rows])
+        pq.write_table(table, a.parquet)
+        print(f"wrote {len(rows)} rows to {a.parquet}")
+    if not a.csv and not a.parquet:
+        show = [c for c in cols if c in (store.rows()[0]) or c in
+                ("status", "speed", "slip", "duty", "cot", "gait_class", "fell", "heading_change")]
+        print("  ".join(f"{c:>12}" for c in show))
+        for r in rows[: a.limit]:
+            print("  ".join(f"{_fmt(r.get(c)):>12}" for c in show))
+        if len(rows) > a.limit:
+            print(f"... {len(rows) - a.limit} more rows (--limit, --csv or --parquet for all)")
+    return 0
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return "-" if v is None else str(v)
+
+
+def _cmd_plot(a) -> int:
+    store = open_existing(a.run)
+    names, rows = store.rows()
+    meta = store.meta()
+    if a.over_time:
+        series = [(p, m["class_over_time"]) for p, m in store.full_metrics() if m.get("class_over_time")]
+        if not series:
+            raise HexcpgError(f"no point of {a.run} has a schedule (class over time is recorded for those)")
+        fig = over_time_figure(series[0][0], series[0][1], title=a.title)
+        out = a.out or Path(a.run) / "over_time.png"
+        fig.savefig(out, dpi=110)
+        plt.close(fig)
+        print(f"wrote {out}")
+        return 0
+    if not a.x or not a.y:
+        raise HexcpgError("plot needs --x and --y (or --over-time)")
+    for cond in a.where or []:
+        if "=" not in cond:
+            raise HexcpgError(f"--where takes PARAM=VALUE, got {cond!r}")
+        k, v = cond.split("=", 1)
+        if k not in names:
+            raise HexcpgError(f"--where: {k!r} is not a varied parameter ({', '.join(names)})")
+        rows = [r for r in rows if str(r.get(k)) == v]
+        if not rows:
+            raise HexcpgError(f"--where {cond}: no points match")
+    for col in (a.x, a.y, a.hue, a.z, a.min_over, a.also):
+        if col and col not in names and col not in METRICS:
+            raise HexcpgError(f"{col!r} is neither a varied parameter ({', '.join(names)}) nor a metric")
+    if a.y in names:
+        if not a.z:
+            raise HexcpgError(f"--y {a.y} is a parameter: give --z METRIC for a heat map")
+        marks = []
+        for m in a.mark or []:
+            try:
+                mx, my = (float(v) for v in m.split(","))
+            except ValueError:
+                raise HexcpgError(f"--mark takes X,Y numbers, got {m!r}") from None
+            marks.append((mx, my, f"({mx:g}, {my:g})"))
+        fig = heatmap_figure(rows, a.x, a.y, a.z, title=a.title or f"{meta.get('name', '')}: {a.z}", marks=marks,
+                             min_over=a.min_over)
+    else:
+        fig = line_figure(rows, a.x, a.y, a.hue, title=a.title or f"{meta.get('name', '')}: {a.y} against {a.x}",
+                          also=a.also, logy=a.logy)
+    out = a.out or Path(a.run) / f"{a.y if not a.z else a.z}_vs_{a.x}{'_by_' + a.hue if a.hue else ''}.png"
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    print(f"wrote {out}")
+    return 0
+
+
+def register(sub) -> None:
+    s = sub.add_parser("sweep", allow_abbrev=False, help="run an experiment file's points into a durable store",
+                       description="Run every point of EXPERIMENT.toml (a [base] walk, [grid] values, "
+                                   "[[points]], seeds) and record parameters and gait metrics in "
+                                   "OUT/results.sqlite. Rerunning resumes with only the missing points.")
+    s.add_argument("experiment", type=Path)
+    s.add_argument("--out", type=Path, help="output folder (default runs/NAME)")
+    s.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    s.add_argument("--scheduler", help="run on a Dask cluster at tcp://HOST:PORT")
+    s.add_argument("--dask", action="store_true", help="run on a local Dask cluster of --workers processes")
+    s.add_argument("--keep-trajectories", action="store_true", help="also keep each point's trajectory.csv")
+    s.set_defaults(func=_cmd_sweep)
+    r = sub.add_parser("results", allow_abbrev=False, help="print a sweep's table, or write it as CSV or Parquet")
+    r.add_argument("run", type=Path)
+    r.add_argument("--csv", type=Path)
+    r.add_argument("--parquet", type=Path)
+    r.add_argument("--limit", type=int, default=40, help="rows to print (default 40)")
+    r.set_defaults(func=_cmd_results)
+    p = sub.add_parser("plot", allow_abbrev=False, help="plot a sweep: --x PARAM --y METRIC [--hue PARAM], or --y PARAM --z METRIC")
+    p.add_argument("run", type=Path)
+    p.add_argument("--x", help="parameter (or metric) on the x axis")
+    p.add_argument("--y", help="metric (line plot) or second parameter (heat map with --z)")
+    p.add_argument("--over-time", action="store_true", help="speed and gait class over time of a scheduled point")
+    p.add_argument("--hue", help="parameter that splits the lines")
+    p.add_argument("--z", help="metric of a heat map")
+    p.add_argument("--where", action="append", help="keep only points with PARAM=VALUE (repeatable)")
+    p.add_argument("--also", help="a second metric drawn dashed on a line plot (e.g. a prediction)")
+    p.add_argument("--logy", action="store_true", help="logarithmic y axis")
+    p.add_argument("--min-over", help="heat map of the minimum over this parameter's values (e.g. gait)")
+    p.add_argument("--mark", action="append", help="mark X,Y on a heat map (repeatable)")
+    p.add_argument("--title", help="figure title")
+    p.add_argument("--out", type=Path, help="PNG to write (default in the run folder)")
+    p.set_defaults(func=_cmd_plot)

@@ -1,0 +1,85 @@
+"""`hexcpg walk`, `hexcpg model` and `hexcpg analyze`."""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..app.report import analyze_folder
+from ..app.walk import walk
+from ..core.files import write_text
+from ..robot.builder import build_spec
+from ..sim.config import resolve
+from .flags import add_option_flags, gather_options
+
+WALK_TABLES = ("circuit", "mapping", "robot", "terrain", "physics", "run", "video")
+
+
+def print_summary(s: dict, out: Path) -> None:
+    p = s["parameters"]
+    c = s["circuit_resolved"]
+    phase = f"phase {c['phase']:g} deg, " if c.get("phase") is not None else ""
+    print(f"hexcpg walk: {s['circuit_name']} circuit, gait {c.get('gait') or '-'}, "
+          f"{phase}{c.get('freq'):.3g} Hz, terrain {p['terrain']['terrain']}, "
+          f"{p['run']['duration']:g} s ({s['run']['mode']} loop, {s['run']['real_time_factor']}x real time)")
+    print(f"  mean forward speed  {s['mean_forward_speed_m_s']:.4f} m/s "
+          f"({s['mean_forward_speed_body_lengths_s']:.3f} body lengths/s, after {s['settle_time_s']:g} s)")
+    print(f"  distance            {s['distance_m']:.3f} m, lateral drift {s['lateral_drift_m']:+.3f} m, "
+          f"heading change {s['heading_change_deg']:+.2f} deg")
+    bh = s["body_height_m"]
+    print(f"  body height         {bh['mean']:.4f} m (min {bh['min']:.4f}, max {bh['max']:.4f})")
+    print(f"  fell                {'yes at %.2f s (%s)' % (s['fall_time_s'], s['fall_reason']) if s['fell'] else 'no'}")
+    g = s["gait"]
+    if "error" in g:
+        print(f"  gait analysis       none: {g['error']}")
+    else:
+        print(f"  gait class          {g.get('class')} (distance {g.get('class_distance_deg')} deg), "
+              f"slip ratio {g.get('slip_ratio')}, cost of transport {g.get('cost_of_transport')}")
+    if "video" in s:
+        v = s["video"]
+        print(f"  video               {v['frames']} frames {v['width']}x{v['height']}, "
+              f"{v['render_ms_per_frame']:.1f} ms/frame ({v['quality']})")
+    print(f"  wrote {out}/: {', '.join(s.get('files', []))}")
+
+
+def _cmd_walk(a: argparse.Namespace) -> int:
+    opts = gather_options(a)
+    out = a.out or Path("runs") / f"walk-{opts.get('gait') or 'tripod'}"
+    r = walk(out, progress=True, **opts)
+    print_summary(r.summary, out)
+    return 0
+
+
+def _cmd_model(a: argparse.Namespace) -> int:
+    cfg = resolve(**gather_options(a))
+    spec = build_spec(cfg.robot, cfg.terrain, cfg.physics)
+    spec.compile()
+    write_text(a.out, spec.to_xml())
+    print(f"wrote {a.out} (open it with: python -m mujoco.viewer --mjcf {a.out})")
+    return 0
+
+
+def _cmd_analyze(a: argparse.Namespace) -> int:
+    analyze_folder(a.run)
+    return 0
+
+
+def register(sub) -> None:
+    w = sub.add_parser("walk", help="simulate the robot walking; write trajectory, config, summary, path, gait "
+                       "and video", description="Simulate the reference robot driven by a CPG circuit in MuJoCo and "
+                       "write trajectory.csv, config.toml (reproduces the run), summary.json, path.png, the gait "
+                       "analysis and walk.mp4. Units: s, m, rad unless a flag says degrees or Hz.",
+                       allow_abbrev=False)
+    add_option_flags(w, WALK_TABLES)
+    w.add_argument("--out", type=Path, help="output folder (default runs/walk-GAIT)")
+    w.set_defaults(func=_cmd_walk)
+    m = sub.add_parser("model", help="save the compiled MuJoCo model as XML (for MuJoCo's viewer)",
+                       allow_abbrev=False)
+    add_option_flags(m, ("robot", "terrain", "physics"))
+    m.add_argument("--out", type=Path, required=True, help="FILE.xml to write")
+    m.set_defaults(func=_cmd_model)
+    an = sub.add_parser("analyze", help="gait analysis of a walk folder: gait.json, gait.png, phases.png",
+                        description="Read RUN/trajectory.csv, RUN/config.toml and RUN/summary.json; write the "
+                                    "footfall diagram (gait.png), the phase picture (phases.png) and gait.json, "
+                                    "and print the table.", allow_abbrev=False)
+    an.add_argument("run", type=Path, help="a folder written by hexcpg walk")
+    an.set_defaults(func=_cmd_analyze)

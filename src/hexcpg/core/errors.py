@@ -1,0 +1,40 @@
+"""The one exception type users see: a clear, one-line message."""
+from __future__ import annotations
+
+
+class HexcpgError(ValueError):
+    """Bad input or a failed run; the message names the field and the limit."""
+
+
+class DivergenceError(HexcpgError):
+    """A simulation left the finite numbers; the message says when and why."""
+
+    def __init__(self, message: str, time: float):
+        super().__init__(message)
+        self.time = time
+
+
+def require(condition: bool, message: str) -> None:
+    if not condition:
+        raise HexcpgError(message)
+
+
+def finite_number(name: str, value: object) -> float:
+    """``value`` as a float, or an error naming ``name`` (booleans and
+    strings are refused: a number must be written as a number)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        if type(value).__module__ == "numpy" and hasattr(value, "item"):
+            value = value.item()  # numpy scalars
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise HexcpgError(f"{name} must be a number, got {value!r}")
+    value = float(value)
+    if value != value or value in (float("inf"), float("-inf")):
+        raise HexcpgError(f"{name} must be finite, got {value}")
+    return value
+
+
+def positive(name: str, value: object, unit: str = "") -> float:
+    v = finite_number(name, value)
+    if v <= 0:
+        raise HexcpgError(f"{name} must be > 0{(' ' + unit) if unit else ''}, got {v:g}")
+    return v

@@ -1,0 +1,94 @@
+"""Writing and reading files: CSV tables, JSON, TOML, text (atomic: a file
+is either complete or absent, never half-written)."""
+from __future__ import annotations
+
+import json
+import math
+import os
+import tomllib
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .errors import HexcpgError
+
+
+def atomic_write(path: Path, write: Callable, mode: str = "w") -> None:
+    """Call ``write(fh)`` on a temporary file beside ``path``, then move it
+    into place; on any failure the temporary file is removed."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with open(tmp, mode, **({"newline": "", "encoding": "utf-8"} if "b" not in mode else {})) as fh:
+            write(fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def write_text(path: Path, text: str) -> None:
+    atomic_write(path, lambda fh: fh.write(text))
+
+
+def write_csv(path: Path, header: list[str], table: np.ndarray, comment: str | None = None) -> None:
+    """``table`` under ``header``; ``comment`` (one line) goes first, after '# '."""
+    if not np.all(np.isfinite(table)):
+        raise HexcpgError(f"refusing to write non-finite values to {path}")
+
+    def write(fh):
+        if comment:
+            fh.write(f"# {comment}\n")
+        np.savetxt(fh, table, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
+
+    atomic_write(path, write)
+
+
+def read_csv(path: Path) -> tuple[list[str], np.ndarray]:
+    """(header, rows) of a CSV written by :func:`write_csv` (comment lines skipped)."""
+    with open(path, encoding="utf-8") as fh:
+        line = fh.readline()
+        skip = 1
+        while line.startswith("#"):
+            line = fh.readline()
+            skip += 1
+        header = line.strip().split(",")
+    data = np.loadtxt(path, delimiter=",", skiprows=skip, ndmin=2)
+    return header, data
+
+
+def read_toml(path, what: str) -> dict:
+    """A TOML file as a dict, or a one-line error naming the file (``what``: its role)."""
+    p = Path(path)
+    try:
+        return tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise HexcpgError(f"{what} file {str(p)!r} does not exist") from None
+    except IsADirectoryError:
+        raise HexcpgError(f"{what} file {str(p)!r} is a folder, not a file") from None
+    except UnicodeDecodeError:
+        raise HexcpgError(f"{what} file {str(p)!r} is not UTF-8 text") from None
+    except tomllib.TOMLDecodeError as e:
+        raise HexcpgError(f"{what} file {str(p)!r} is not valid TOML: {e}") from None
+
+
+def _clean(obj):
+    if isinstance(obj, dict):
+        return {str(k): _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, Path):
+        return str(obj)
+    return obj
+
+
+def write_json(path: Path, data: dict) -> None:
+    atomic_write(path, lambda fh: json.dump(_clean(data), fh, indent=2))

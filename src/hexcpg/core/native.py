@@ -1,0 +1,196 @@
+"""ctypes face of the compiled C core (csrc/), built into the package.
+
+Every struct mirrored here is checked against the library's own ``sizeof``
+when it loads (``hx_sizeof``), and the ABI version must match: a library
+built from other headers is refused instead of corrupting memory.  Parameter
+arrays are numpy structured arrays whose dtypes mirror the C structs.
+"""
+from __future__ import annotations
+
+import ctypes as C
+import glob
+import os
+
+import numpy as np
+
+_here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+#: Must equal HX_ABI_VERSION in csrc/hx_abi.h.
+ABI_VERSION = 2
+
+
+def _load() -> C.CDLL:
+    candidates = sorted(glob.glob(os.path.join(_here, "libhexcpg*.so")) +
+                        glob.glob(os.path.join(_here, "libhexcpg*.pyd")) +
+                        glob.glob(os.path.join(_here, "libhexcpg*.dylib")))
+    if not candidates:
+        raise ImportError(
+            "hexcpg's compiled core is missing: install the package with "
+            "'pip install .' (it needs a C compiler), or run scripts/setup.sh")
+    return C.CDLL(candidates[0])
+
+
+lib = _load()
+
+DP = C.POINTER(C.c_double)
+IP = C.POINTER(C.c_int)
+
+RHS_FN = C.CFUNCTYPE(None, C.c_double, DP, DP, IP, C.c_void_p)
+
+OK, ERR_STEP_TOO_SMALL, ERR_NONFINITE, ERR_MAX_STEPS, ERR_BAD_ARGUMENT, ERR_NO_MEMORY = 0, -1, -2, -3, -4, -5
+STATUS_MESSAGES = {
+    OK: "The solver successfully reached the end of the integration interval.",
+    ERR_STEP_TOO_SMALL: "Required step size is less than the spacing between numbers (stiff or singular problem).",
+    ERR_NONFINITE: "The solution became non-finite (NaN or Inf).",
+    ERR_MAX_STEPS: "The step budget was exhausted before the end of the interval (a stiff or chattering problem).",
+    ERR_BAD_ARGUMENT: "Invalid arguments were passed to the solver.",
+    ERR_NO_MEMORY: "The solver could not allocate its workspace (out of memory).",
+}
+
+
+class Tableau(C.Structure):
+    _fields_ = [("name", C.c_char_p), ("stages", C.c_int), ("order", C.c_int),
+                ("error_order", C.c_int), ("c", DP), ("a", DP), ("b", DP), ("e", DP)]
+
+
+class Stats(C.Structure):
+    _fields_ = [("nfev", C.c_long), ("n_accepted", C.c_long), ("n_rejected", C.c_long),
+                ("n_switches", C.c_long), ("t_fail", C.c_double)]
+
+
+class JointLimits(C.Structure):
+    _fields_ = [("hip_lo", C.c_double), ("hip_hi", C.c_double), ("foot_lo", C.c_double),
+                ("foot_hi", C.c_double), ("hip_rate", C.c_double)]
+
+
+class LegMapping(C.Structure):
+    _fields_ = [("hip_scale", C.c_double), ("hip_offset", C.c_double), ("foot_scale", C.c_double),
+                ("foot_offset", C.c_double)]
+
+
+#: numpy mirrors of the neuron parameter structs (hx_network.h).
+HOPF_PAR = np.dtype([("alpha", "f8"), ("mu", "f8"), ("omega", "f8")])
+SHIFT_PAR = np.dtype([("tau", "f8"), ("k", "f8")])
+THRESH_PAR = np.dtype([("tau", "f8"), ("gain", "f8"), ("thresh", "f8"), ("bias", "f8")])
+
+
+class Network(C.Structure):
+    _fields_ = [
+        ("n_states", C.c_int),
+        ("n_hopf", C.c_int), ("hopf_idx", IP), ("hopf_par", C.c_void_p),
+        ("n_shift", C.c_int), ("shift_idx", IP), ("shift_par", C.c_void_p),
+        ("n_thresh", C.c_int), ("thresh_idx", IP), ("thresh_par", C.c_void_p),
+        ("in_ptr", IP), ("in_src", IP), ("in_w", DP),
+    ]
+
+
+def _sig(name, restype, *argtypes):
+    fn = getattr(lib, name)
+    fn.restype = restype
+    fn.argtypes = list(argtypes)
+    return fn
+
+
+def _check_layout() -> None:
+    version = _sig("hx_abi_version", C.c_int)()
+    if version != ABI_VERSION:
+        raise ImportError(f"hexcpg's compiled core has ABI {version}, this Python code expects {ABI_VERSION}: "
+                          "reinstall the package (scripts/setup.sh)")
+    sizeof = _sig("hx_sizeof", C.c_size_t, C.c_int)
+    mirrors = [Tableau, Stats, Network, HOPF_PAR, SHIFT_PAR, THRESH_PAR, LegMapping, JointLimits]
+    for which, mirror in enumerate(mirrors):
+        ours = mirror.itemsize if isinstance(mirror, np.dtype) else C.sizeof(mirror)
+        theirs = sizeof(which)
+        if ours != theirs:
+            raise ImportError(f"hexcpg's compiled core disagrees on the layout of struct #{which} "
+                              f"({theirs} bytes in C, {ours} here): reinstall the package")
+
+
+_check_layout()
+
+tableau_rkf45 = _sig("hx_tableau_rkf45", C.POINTER(Tableau))
+tableau_rk4 = _sig("hx_tableau_rk4", C.POINTER(Tableau))
+solver_new = _sig("hx_solver_new", C.c_void_p, C.POINTER(Tableau), C.c_int, C.c_void_p, C.c_void_p,
+                  C.c_int, C.c_void_p, C.c_double, DP, C.c_double, C.c_double, C.c_double, IP)
+solver_free = _sig("hx_solver_free", None, C.c_void_p)
+solver_set_max_step = _sig("hx_solver_set_max_step", None, C.c_void_p, C.c_double)
+solver_set_step_budget = _sig("hx_solver_set_step_budget", None, C.c_void_p, C.c_long)
+solver_get_stats = _sig("hx_solver_get_stats", None, C.c_void_p, C.POINTER(Stats))
+solver_time = _sig("hx_solver_time", C.c_double, C.c_void_p)
+solver_advance = _sig("hx_solver_advance", C.c_int, C.c_void_p, C.c_double, DP, C.c_int, DP)
+fixed_integrate = _sig("hx_fixed_integrate", C.c_int, C.POINTER(Tableau), C.c_int, C.c_void_p,
+                       C.c_void_p, C.c_int, C.c_void_p, C.c_double, DP, C.c_double, C.c_long,
+                       C.c_int, DP, DP, IP, C.POINTER(C.c_long))
+network_rhs_ptr = C.cast(lib.hx_network_rhs, C.c_void_p).value
+network_switch_ptr = C.cast(lib.hx_network_switch, C.c_void_p).value
+network_integrate = _sig("hx_network_integrate", C.c_int, C.POINTER(Network), DP, C.c_double,
+                         C.c_double, DP, C.c_int, C.c_double, C.c_double, DP, C.POINTER(Stats))
+network_integrate_batch = _sig("hx_network_integrate_batch", C.c_int, C.POINTER(Network), C.c_int,
+                               C.c_void_p, C.c_void_p, C.c_void_p, DP, DP, C.c_double, C.c_double, DP,
+                               C.c_int, C.c_double, C.c_double, DP, C.c_void_p, IP)
+stepper_new = _sig("hx_stepper_new", C.c_void_p, C.POINTER(Network), DP, C.c_double, C.c_double,
+                   C.c_double, IP)
+stepper_advance = _sig("hx_stepper_advance", C.c_int, C.c_void_p, C.c_double, DP, C.c_int, DP)
+stepper_state = _sig("hx_stepper_state", DP, C.c_void_p)
+stepper_time = _sig("hx_stepper_time", C.c_double, C.c_void_p)
+stepper_stats = _sig("hx_stepper_stats", None, C.c_void_p, C.POINTER(Stats))
+stepper_params_changed = _sig("hx_stepper_params_changed", None, C.c_void_p)
+stepper_free = _sig("hx_stepper_free", None, C.c_void_p)
+controller_new = _sig("hx_controller_new", C.c_void_p, C.c_int, C.c_int, IP, DP, C.POINTER(JointLimits))
+controller_free = _sig("hx_controller_free", None, C.c_void_p)
+controller_set_mapping = _sig("hx_controller_set_mapping", None, C.c_void_p, C.c_int, C.POINTER(LegMapping))
+controller_set_outputs = _sig("hx_controller_set_outputs", None, C.c_void_p, DP)
+controller_reset = _sig("hx_controller_reset", None, C.c_void_p)
+controller_targets = _sig("hx_controller_targets", None, C.c_void_p, DP, C.c_double, DP)
+controller_map = _sig("hx_controller_map", None, C.c_void_p, C.c_int, DP, C.c_double, DP)
+closed_loop = _sig("hx_closed_loop", C.c_int, C.c_void_p, C.c_void_p, C.c_void_p, C.c_void_p, C.c_void_p,
+                   DP, DP, DP, C.c_int, DP, C.c_int, C.c_double, C.c_double, C.c_int, DP, DP)
+
+
+def dptr(a: np.ndarray):
+    return a.ctypes.data_as(DP)
+
+
+def iptr(a: np.ndarray):
+    return a.ctypes.data_as(IP)
+
+
+def vptr(a: np.ndarray) -> C.c_void_p:
+    return C.c_void_p(a.ctypes.data)
+
+
+def tableau_arrays(tab) -> dict:
+    """The tableau the C core steps with, as numpy arrays (for tests and docs)."""
+    t = tab.contents
+    s = t.stages
+    return {
+        "name": t.name.decode(), "stages": s, "order": t.order, "error_order": t.error_order,
+        "c": np.ctypeslib.as_array(t.c, (s,)).copy(),
+        "a": np.ctypeslib.as_array(t.a, (s * s,)).reshape(s, s).copy(),
+        "b": np.ctypeslib.as_array(t.b, (s,)).copy(),
+        "e": np.ctypeslib.as_array(t.e, (s,)).copy(),
+    }
+
+
+class Stepper:
+    """A network stepper (an opaque C handle) advanced tick by tick."""
+
+    def __init__(self, network: Network, keep: object, y0: np.ndarray, rtol: float, atol: float):
+        self._keep = keep  # the arrays the network points at must outlive the handle
+        status = C.c_int(0)
+        self.ptr = stepper_new(C.byref(network), dptr(np.ascontiguousarray(y0, dtype=float)), 0.0, rtol, atol,
+                               C.byref(status))
+        if not self.ptr:
+            if status.value == ERR_NO_MEMORY:
+                raise MemoryError(STATUS_MESSAGES[ERR_NO_MEMORY])
+            raise ValueError(STATUS_MESSAGES.get(status.value, "bad arguments for the circuit stepper"))
+
+    def stats(self) -> Stats:
+        s = Stats()
+        stepper_stats(self.ptr, C.byref(s))
+        return s
+
+    def __del__(self):
+        if getattr(self, "ptr", None):
+            stepper_free(self.ptr)
+            self.ptr = None

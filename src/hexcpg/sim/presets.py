@@ -1,0 +1,109 @@
+"""Gait presets: the one place a gait name becomes circuit values (phase,
+threshold, frequency) and a mapping.  Above the circuit and control
+layers, which know no gaits.
+
+Each preset walked the reference robot fastest under constraints (a random
+search of 300 settings per gait, see the README): the foot-lift window
+brackets the swing window, straight (heading < 2 deg in 14 s), classified as
+that gait with every leg within 10 deg of its target phase, slip ratio
+0.6-1.1 (no dragged feet), at least three feet down.  Without a gait, a
+given phase runs on the seed study's common set (CircuitOptions' and
+MappingConfig's defaults).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..circuit import BUILT_IN, Circuit, make_circuit
+from ..control.mapping import MappingConfig
+from ..core.errors import HexcpgError
+from ..core.options import Option
+
+
+@dataclass(frozen=True)
+class GaitPreset:
+    """phase: lag between neighbouring left legs [degrees]; thresh: the leg
+    neurons' threshold [state units] (sets the swing fraction); freq:
+    stepping frequency [Hz]; mapping: hip_scale, hip_offset, foot_scale,
+    foot_offset for this gait."""
+
+    phase: float
+    thresh: float
+    freq: float
+    mapping: dict
+    description: str
+
+
+GAITS: dict[str, GaitPreset] = {
+    "wave": GaitPreset(60.0, 1.227, 1.919, {"hip_scale": 0.326, "hip_offset": 0.683, "foot_scale": 0.0366,
+                                            "foot_offset": -0.0549}, "metachronal wave: left legs 60 degrees apart"),
+    "ripple": GaitPreset(90.0, 1.208, 1.41, {"hip_scale": 0.287, "hip_offset": 0.953, "foot_scale": 0.0423,
+                                             "foot_offset": -0.0594}, "ripple: left legs 90 degrees apart"),
+    "tripod": GaitPreset(180.0, 0.548, 1.873, {"hip_scale": 0.477, "hip_offset": 1.690, "foot_scale": 0.0226,
+                                               "foot_offset": -0.0197},
+                         "alternating tripod {LF, LR, RM} / {LM, RR, RF}"),
+}
+DEFAULT_GAIT = "tripod"
+#: The seed study's one mapping for all gaits.
+COMMON_MAPPING = MappingConfig().as_dict()
+
+GAIT = Option("gait", "circuit", str, None, help="gait preset: " + ", ".join(
+    f"{n} ({p.phase:g} deg)" for n, p in GAITS.items()) + "; brings its phase, thresh, freq and mapping",
+    choices=tuple(GAITS), affects="circuit", schedule=True,
+    default_text=f"{DEFAULT_GAIT} for the built-in circuits unless a phase is given")
+
+
+def preset_circuit_values(options: dict) -> dict:
+    """Circuit options with a gait's values filled in: the gait is
+    ``options['gait']``, or tripod for a built-in circuit given neither gait
+    nor phase.  Explicit values win; a phase other than the gait's drops
+    the gait's label (the circuit is then that phase, not the named gait)."""
+    out = {k: v for k, v in options.items() if v is not None}
+    kind = out.get("circuit", "reference")
+    gait = out.get("gait")
+    if gait is None and "phase" not in out and kind in BUILT_IN:
+        gait = DEFAULT_GAIT
+    if gait is None:
+        return out
+    if gait not in GAITS:
+        raise HexcpgError(f"gait must be one of {', '.join(GAITS)}, got {gait!r}")
+    if kind not in BUILT_IN:
+        raise HexcpgError("gait applies to the built-in circuits; a circuit file sets its own wiring")
+    p = GAITS[gait]
+    label = gait if out.get("phase", p.phase) == p.phase else None
+    out.update(gait=label, phase=out.get("phase", p.phase), thresh=out.get("thresh", p.thresh))
+    if "freq" not in out and "omega" not in out:
+        out["freq"] = p.freq
+    return out
+
+
+def preset_mapping(options: dict, gait: str | None) -> MappingConfig:
+    """The mapping: the gait's preset (else the common set) with explicit values winning."""
+    base = dict(GAITS[gait].mapping) if gait in GAITS else dict(COMMON_MAPPING)
+    given = {k: v for k, v in options.items() if k in COMMON_MAPPING and v is not None}
+    return MappingConfig(**{**base, **given}).validated()
+
+
+def gait_of(options: dict) -> str | None:
+    """The gait whose preset a walk uses (tripod by default for built-in circuits)."""
+    if options.get("gait") is not None:
+        return options["gait"]
+    if options.get("phase") is None and options.get("circuit", "reference") in BUILT_IN:
+        return DEFAULT_GAIT
+    return None
+
+
+def circuit_with_preset(circuit: str = "reference", **options) -> Circuit:
+    """A circuit with its gait preset applied (``gait="wave"``, or tripod by default)."""
+    return make_circuit(**preset_circuit_values({"circuit": circuit, **options}))
+
+
+def reference_circuit(**options) -> Circuit:
+    """The seed's circuit; options as :class:`hexcpg.circuit.CircuitOptions`
+    plus ``gait`` (wave, ripple, tripod; tripod when neither gait nor phase is given)."""
+    return circuit_with_preset("reference", **options)
+
+
+def quadrature_circuit(**options) -> Circuit:
+    """The quadrature circuit (investigation 6); options as :func:`reference_circuit`."""
+    return circuit_with_preset("quadrature", **options)

@@ -1,0 +1,207 @@
+"""One Simulation: a robot on an arena, driven by a controller, recorded.
+
+    Simulation(robot, arena, controller, physics, sample_rate=100).run(10.0) -> Trajectory
+
+Two backends run it and record the same samples, so their trajectories
+agree to within the circuit solver's tolerance (amplified by contacts):
+
+closed: the controller advances with the physics, tick by tick, in the C
+        co-simulation loop (no Python per physics step);
+open:   for a controller that reads no sensors, its targets for every
+        physics step are computed first, then mujoco.rollout runs the
+        physics in bulk.
+"""
+from __future__ import annotations
+
+import ctypes as C
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Protocol
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+from ..core import native
+from ..core.errors import DivergenceError, HexcpgError
+from ..core.trajectory import Trajectory
+from ..robot.arenas import Arena
+from ..robot.builder import build_model
+from ..robot.config import PhysicsConfig, RobotConfig
+from ..control.cpg import circuit_failed
+from .physics import initial_data, mj_step_pointer, sensor_slices
+from .record import make_trajectory
+
+
+def _bar(total: float, enabled: bool):
+    from tqdm import tqdm
+    return tqdm(total=round(total, 3), unit="sim s", disable=not enabled, leave=False,
+                bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}]")
+
+
+def _diverged(when: float, dt: float) -> DivergenceError:
+    return DivergenceError(f"the physics diverged at t = {when:.3f} s (MuJoCo's accelerations became unstable and "
+                           f"it reset the state); lower timestep (now {dt:g} s)", when)
+
+
+@lru_cache(maxsize=16)
+def cached_model(robot: RobotConfig, arena: Arena, physics: PhysicsConfig) -> mujoco.MjModel:
+    """Sweeps walk many points on one model; MuJoCo only reads it while stepping."""
+    return build_model(robot, arena, physics)
+
+
+class Backend(Protocol):
+    name: str
+
+    def run(self, sim: "Simulation", duration: float, schedule, progress: bool) -> Trajectory: ...
+
+
+@dataclass
+class Simulation:
+    """A robot on an arena, driven by a controller (see hexcpg.control.cpg
+    for the interface).  ``warmup`` [s] and ``seed`` set the controller's
+    start; ``sample_rate`` [Hz] the recording."""
+
+    robot: RobotConfig
+    arena: Arena
+    controller: object
+    physics: PhysicsConfig
+    sample_rate: float = 100.0
+    warmup: float = 5.0
+    seed: int = 0
+
+    def __post_init__(self):
+        self.model = cached_model(self.robot, self.arena, self.physics)
+
+    @property
+    def dt(self) -> float:
+        return self.model.opt.timestep
+
+    def run(self, duration: float, schedule=None, *, mode: str = "auto", progress: bool = False) -> Trajectory:
+        """Simulate ``duration`` seconds; ``schedule`` (a callable t, network,
+        targets -> changed) changes the controller while walking."""
+        backend = self.backend(mode)
+        traj = backend.run(self, duration, schedule, progress)
+        traj.meta["mode"] = backend.name
+        return traj
+
+    def backend(self, mode: str = "auto") -> Backend:
+        if mode not in ("auto", "open", "closed"):
+            raise HexcpgError(f"mode must be auto, open or closed, got {mode!r}")
+        if mode == "auto":
+            mode = "closed" if getattr(self.controller, "reads_sensors", True) else "open"
+        if mode == "open" and getattr(self.controller, "reads_sensors", True):
+            raise HexcpgError("mode open needs a controller that reads no sensors; use mode closed")
+        return OpenLoop() if mode == "open" else ClosedLoop()
+
+    def record(self, t, qpos, qvel, sens, work, ctrl) -> Trajectory:
+        return make_trajectory(t, qpos, qvel, sens, work, ctrl, sensor_slices(self.model), self.sample_rate,
+                               self.arena.height_at, self.robot.tibia_radius)
+
+    def samples(self, duration: float) -> tuple[int, int]:
+        """(physics steps, steps per sample)."""
+        return int(round(duration / self.dt)), int(round(1.0 / (self.sample_rate * self.dt)))
+
+
+def _work_from(sensordata, sl, dt):
+    power = np.abs(sensordata[:, sl["frc"]] * sensordata[:, sl["vel"]]).sum(axis=1)
+    return np.cumsum(power) * dt
+
+
+class OpenLoop:
+    """Targets first, then mujoco.rollout, one simulated second per call."""
+
+    name = "open"
+
+    def run(self, sim: Simulation, duration: float, schedule, progress: bool) -> Trajectory:
+        model, dt = sim.model, sim.dt
+        n_steps, every = sim.samples(duration)
+        y0 = sim.controller.warm_start(sim.warmup, sim.seed)
+        ctrl = sim.controller.open_loop_controls(y0, n_steps, dt, every, schedule)
+        d = initial_data(model, ctrl[0])
+        spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        state0 = np.zeros(mujoco.mj_stateSize(model, spec))
+        mujoco.mj_getState(model, d, state0, spec)
+        sl = sensor_slices(model)
+        states, sens = [], []
+        chunk = max(every, int(round(1.0 / dt)))
+        bar = _bar(n_steps * dt, progress)
+        data = [mujoco.MjData(model)]
+        warm = d.qacc_warmstart.copy()
+        k = 0
+        while k < n_steps:
+            m = min(chunk, n_steps - k)
+            # chunks continue exactly: full state plus the constraint solver's warm start
+            st, sd = rollout.rollout(model, data, state0 if k == 0 else states[-1][-1], ctrl[k:k + m][None],
+                                     nstep=m, initial_warmstart=warm[None])
+            warm = data[0].qacc_warmstart.copy()
+            states.append(st[0])
+            sens.append(sd[0])
+            k += m
+            bar.update(round(m * dt, 3))
+        bar.close()
+        st, sd = np.concatenate(states), np.concatenate(sens)
+        nq, nv = model.nq, model.nv
+        time_col, qpos, qvel = st[:, 0], st[:, 1:1 + nq], st[:, 1 + nq:1 + nq + nv]
+        t_expected = dt * np.arange(1, n_steps + 1)
+        bad = ~np.all(np.isfinite(qpos), axis=1) | (np.abs(time_col - t_expected) > 0.5 * dt)
+        if np.any(bad):
+            raise _diverged(float(t_expected[max(int(np.argmax(bad)) - 1, 0)]), dt)
+        work = _work_from(sd, sl, dt)
+        idx = np.arange(every - 1, n_steps, every)   # samples after steps every-1, 2*every-1, ...
+        mujoco.mj_forward(model, d)
+        t = np.concatenate([[0.0], (idx + 1) * dt])
+        return sim.record(t, np.vstack([d.qpos, qpos[idx]]), np.vstack([d.qvel, qvel[idx]]),
+                          np.vstack([d.sensordata.copy(), sd[idx]]), np.concatenate([[0.0], work[idx]]),
+                          np.vstack([ctrl[0], ctrl[idx]]))
+
+
+class ClosedLoop:
+    """The C co-simulation loop, in chunks of one sample; a schedule acts
+    between chunks."""
+
+    name = "closed"
+
+    def run(self, sim: Simulation, duration: float, schedule, progress: bool) -> Trajectory:
+        model, dt = sim.model, sim.dt
+        n_steps, every = sim.samples(duration)
+        ctl = sim.controller
+        y0 = ctl.warm_start(sim.warmup, sim.seed)
+        ctrl0 = ctl.first_targets(y0, dt)
+        net, stepper, handle = ctl.closed_loop(y0)
+        d = initial_data(model, ctrl0)
+        n_samples = n_steps // every + 1
+        qpos = np.zeros((n_samples, model.nq))
+        qvel = np.zeros((n_samples, model.nv))
+        sens = np.zeros((n_samples, model.nsensordata))
+        ctrl = np.zeros((n_samples, ctl.n_controls))
+        work_s = np.zeros(n_samples)
+        qpos[0], qvel[0], sens[0], ctrl[0] = d.qpos, d.qvel, d.sensordata, ctrl0
+        work, t_fail = C.c_double(0.0), C.c_double(0.0)
+        args = (C.c_void_p(stepper.ptr), C.c_void_p(handle), C.c_void_p(mj_step_pointer()),
+                C.c_void_p(model._address), C.c_void_p(d._address), native.dptr(d.ctrl),
+                native.dptr(d.actuator_force), native.dptr(d.actuator_velocity), model.nu,
+                native.dptr(d.qpos), model.nq)
+        bar = _bar(n_steps * dt, progress)
+        per_update = max(1, int(round(1.0 / (dt * every))))
+        for j in range(1, n_samples):
+            k0 = (j - 1) * every
+            ctl.apply(schedule, k0 * dt, stepper, net)
+            rc = native.closed_loop(*args, k0 * dt, dt, every, C.byref(work), C.byref(t_fail))
+            if rc == native.ERR_NONFINITE and not np.all(np.isfinite(d.qpos)):
+                raise _diverged(t_fail.value, dt)
+            if rc != 0:
+                raise circuit_failed(rc, t_fail.value)
+            if abs(d.time - (k0 + every) * dt) >= 0.5 * dt:
+                raise _diverged(k0 * dt, dt)  # MuJoCo reset the state within this chunk
+            qpos[j], qvel[j], sens[j], ctrl[j], work_s[j] = d.qpos, d.qvel, d.sensordata, d.ctrl, work.value
+            if j % per_update == 0:
+                bar.update(round(per_update * every * dt, 3))
+        bar.close()
+        # controls are recorded as applied during the step that ends at each sample
+        t = np.arange(n_samples) * every * dt
+        traj = sim.record(t, qpos, qvel, sens, work_s, ctrl)
+        s = stepper.stats()
+        traj.meta["circuit_solver"] = {"rhs_evaluations": int(s.nfev), "steps_accepted": int(s.n_accepted),
+                                       "steps_rejected": int(s.n_rejected), "threshold_switches": int(s.n_switches)}
+        return traj
