@@ -21,11 +21,8 @@ import hexcpg  # first: it selects MuJoCo's headless OpenGL backend before mujoc
 
 import mujoco
 import numpy as np
-from hexcpg.circuit import make_circuit
-from hexcpg.control import Controller
 from hexcpg.sim.config import resolve
-from hexcpg.sim.run import run_closed_loop, run_open_loop
-from hexcpg.sim.walk import circuit_start
+from hexcpg.sim.walk import make_simulation
 from hexcpg.app.video.render import RenderSettings, follow_camera, make_renderer, render_video
 
 
@@ -41,11 +38,13 @@ def best_of(fn, n=3):
 def main() -> None:
     duration = 10.0
     cfg = resolve(gait="tripod", duration=duration, video=False)
-    model = hexcpg.build_model(gait="tripod")
+    sim, _circuit = make_simulation(cfg)  # the walk's own Simulation, as hexcpg walk builds it
+    # the circuit's warm-up (5 s before the physics starts) is computed once, as the
+    # bare loop has none: what is timed is the walk itself
+    y_start = sim.controller.warm_start(sim.warmup, sim.seed)
+    sim.controller.warm_start = lambda warmup, seed: y_start.copy()
+    model = sim.model
     n_steps = int(round(duration / model.opt.timestep))
-    circuit = make_circuit(**cfg.circuit)
-    ctl = Controller(circuit, cfg.mapping, cfg.robot)
-    y0 = circuit_start(circuit, cfg)
 
     def bare():
         d = mujoco.MjData(model)
@@ -54,10 +53,10 @@ def main() -> None:
             mujoco.mj_step(model, d)
 
     def closed():
-        run_closed_loop(model, circuit, ctl, y0, duration, 100.0, 1e-6, 1e-9)
+        sim.run(duration, mode="closed")
 
     def opened():
-        run_open_loop(model, circuit, ctl, y0, duration, 100.0, 1e-6, 1e-9)
+        sim.run(duration, mode="open")
 
     bare(); closed(); opened()  # warm caches
     t_bare, t_closed, t_open = best_of(bare), best_of(closed), best_of(opened)
@@ -68,7 +67,7 @@ def main() -> None:
     print(f"  open-loop walk (mujoco.rollout)      : {t_open * 1e3:8.1f} ms  real-time x{duration / t_open:6.1f}"
           f"  ratio {t_open / t_bare:.3f}")
 
-    traj = run_open_loop(model, circuit, ctl, y0, duration, 100.0, 1e-6, 1e-9)
+    traj = sim.run(duration, mode="open")
     w, h, fps, secs = 640, 480, 30.0, 5.0
     short = traj.__class__(**{k: (v[traj.t <= secs] if isinstance(v, np.ndarray) and v.shape[:1] == traj.t.shape else v)
                               for k, v in traj.__dict__.items()})

@@ -13,7 +13,7 @@ from .figures.path import path_figure
 from .report import write_gait_files
 from .versions import software_versions
 from .video import RenderSettings, render_video
-from .walk import WalkResult
+from .runs import WalkResult
 
 #: Body colour of each gait in a scheduled walk's video (blended through transitions).
 GAIT_COLOURS = {"wave": (0.2, 0.45, 0.85, 1.0), "ripple": (0.2, 0.7, 0.35, 1.0), "tripod": (0.9, 0.5, 0.1, 1.0),

@@ -1,59 +1,13 @@
 """``hexcpg.walk``: simulate, analyse and (with ``out``) write a run folder."""
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
-import mujoco
+from ..sim.config import resolve
+from .run_folder import write_run
+from .runs import WalkResult, run_walk
 
-from ..analysis.results import WalkAnalysis, analyze_walk
-from ..circuit import Circuit
-from ..core.trajectory import Trajectory
-from ..sim.config import WalkConfig, resolve
-from ..sim.walk import SimResult, simulate
-from .versions import software_versions
-
-
-@dataclass
-class WalkResult:
-    """A finished walk: its trajectory, analysis, summary, configuration and model."""
-
-    trajectory: Trajectory
-    analysis: WalkAnalysis
-    summary: dict
-    config: WalkConfig
-    model: mujoco.MjModel
-    circuit: Circuit
-
-    def __repr__(self) -> str:
-        s = self.summary
-        return (f"WalkResult({s['parameters']['circuit']['circuit']}, gait {self.config.gait}, "
-                f"{self.config.run.duration:g} s, {s['mean_forward_speed_m_s']:.4f} m/s, "
-                f"class {self.analysis.gait_class})")
-
-
-def build_summary(r: SimResult, a: WalkAnalysis) -> dict:
-    """summary.json's content: the configuration, the software, the motion,
-    falls, the gait's headline numbers, climbing and how the run went."""
-    cfg = r.config
-    s = {"parameters": cfg.tables(), "circuit_resolved": r.circuit.options, "circuit_name": r.circuit.name,
-         "versions": software_versions(), **a.motion, **a.fall_block(),
-         "target_phases_deg": r.circuit.targets, "robot_mass_kg": float(r.model.body_mass.sum()),
-         "gait": a.short()}
-    if a.climb:
-        s["climb"] = a.climb
-    if "circuit_solver" in r.trajectory.meta:
-        s["circuit_solver"] = r.trajectory.meta["circuit_solver"]
-    wall = r.wall_time_s
-    s["run"] = {"mode": r.mode, "wall_time_s": round(wall, 4),
-                "real_time_factor": round(cfg.run.duration / wall, 2) if wall > 0 else None}
-    return s
-
-
-def run_walk(cfg: WalkConfig, progress: bool = False) -> WalkResult:
-    r = simulate(cfg, progress=progress)
-    a = analyze_walk(r.trajectory, cfg, r.circuit.targets, float(r.model.body_mass.sum()))
-    return WalkResult(r.trajectory, a, build_summary(r, a), cfg, r.model, r.circuit)
+__all__ = ["WalkResult", "walk"]
 
 
 def walk(out: str | Path | None = None, *, progress: bool = False, **options) -> WalkResult:
@@ -61,7 +15,6 @@ def walk(out: str | Path | None = None, *, progress: bool = False, **options) ->
     the run folder (trajectory.csv, config.toml, summary.json, path.png, the
     gait analysis and, unless video=False, walk.mp4).  Options are those of
     ``hexcpg walk`` (see :data:`hexcpg.sim.config.OPTIONS`)."""
-    from .run_folder import write_run  # the writer needs matplotlib and the renderer: only when writing
     result = run_walk(resolve(**options), progress=progress)
     if out is not None:
         write_run(result, Path(out), progress=progress)

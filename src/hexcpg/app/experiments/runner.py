@@ -15,7 +15,7 @@ from pathlib import Path
 from ...analysis.metrics import metric_values
 from ...core.errors import HexcpgError
 from ...sim.config import resolve
-from ..walk import run_walk
+from ..runs import run_walk
 from .spec import Experiment, point_id
 from .store import ResultStore
 

@@ -1,0 +1,1 @@
+"""The robot (RobotConfig, PhysicsConfig, the MjSpec builder) and the arenas it walks on."""
