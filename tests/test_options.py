@@ -5,7 +5,6 @@ it is purely about output) changing the walk."""
 from __future__ import annotations
 
 import io
-import re
 from contextlib import redirect_stdout
 
 import numpy as np

@@ -73,5 +73,6 @@ def analyze_walk(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float) 
         gait = gait_analysis(traj, cfg, targets, mass)
     except HexcpgError as e:  # a walk that fell or is too short still has its motion
         error = str(e)
-    climb = climb_metrics(traj, cfg.terrain, cfg.robot.body_length)
+    # climbing needs no gait: computed once, inside the gait analysis when there is one
+    climb = gait.get("climb") if gait else climb_metrics(traj, cfg.terrain, cfg.robot.body_length)
     return WalkAnalysis(motion, fell, when, why, gait, error, climb)

@@ -7,7 +7,7 @@ import mujoco
 from ..analysis.results import WalkAnalysis, analyze_walk
 from ..circuit import Circuit
 from ..core.trajectory import Trajectory
-from ..sim.config import WalkConfig, resolve
+from ..sim.config import WalkConfig
 from ..sim.walk import SimResult, simulate
 from .versions import software_versions
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import MISSING, dataclass, field, fields
+from functools import cache
 from typing import Any, get_type_hints
 
 from .errors import HexcpgError
@@ -143,11 +144,8 @@ def option(default: Any = None, *, unit: str = "", help: str = "", low: float | 
     return field(default=default, metadata=meta)
 
 
-def options_of(cls, table: str, rename: dict[str, str] | None = None) -> list[Option]:
-    """The options declared by the fields of dataclass ``cls``; ``rename``
-    maps a field to its option name where they differ (e.g. a terrain's
-    ``friction`` is the option ``ground_friction``)."""
-    rename = rename or {}
+@cache
+def _declared(cls, table: str) -> tuple[Option, ...]:
     hints = get_type_hints(cls)
     out = []
     for f in fields(cls):
@@ -160,14 +158,19 @@ def options_of(cls, table: str, rename: dict[str, str] | None = None) -> list[Op
             base = list
         default = f.default if f.default is not MISSING else (f.default_factory() if f.default_factory
                                                                is not MISSING else None)
-        out.append(Option(rename.get(f.name, f.name), table, base, default, **f.metadata[_META]))
-    return out
+        out.append(Option(f.name, table, base, default, **f.metadata[_META]))
+    return tuple(out)
 
 
-def validate_fields(obj, table: str, rename: dict[str, str] | None = None) -> None:
+def options_of(cls, table: str) -> list[Option]:
+    """The options declared by the fields of dataclass ``cls`` (an option is
+    named as its field)."""
+    return list(_declared(cls, table))
+
+
+def validate_fields(obj, table: str) -> None:
     """Check every declared field of ``obj`` against its declaration."""
-    for o in options_of(type(obj), table, rename):
-        field_name = next((k for k, v in (rename or {}).items() if v == o.name), o.name)
-        v = getattr(obj, field_name)
+    for o in _declared(type(obj), table):
+        v = getattr(obj, o.name)
         if v is not None and o.type in (float, int, bool, str):
             o.coerce(v)

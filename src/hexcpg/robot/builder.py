@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 
 import mujoco
-import numpy as np
 
 from ..core.layout import LEGS, position_index, side_sign
 from .arenas import Arena

@@ -22,7 +22,7 @@ from ..control.mapping import MappingConfig
 from ..core.errors import HexcpgError, finite_number
 from ..core.files import read_toml
 from ..core.options import TABLES, Option, option, options_of, validate_fields
-from ..robot.arenas import OWNER, TERRAIN_OPTIONS, Arena, make_arena
+from ..robot.arenas import TERRAIN_OPTIONS, Arena, make_arena
 from ..robot.config import PHYSICS_OPTIONS, ROBOT_OPTIONS, PhysicsConfig, RobotConfig
 from .presets import GAIT, gait_of, preset_circuit_values, preset_mapping
 from .schedule import Keyframe, resolve_schedule
@@ -151,9 +151,6 @@ class WalkConfig:
             out["schedule"] = [{"time": f.time, "transition": f.transition,
                                 **({"gait": f.gait} if f.gait else {}), **f.values} for f in self.schedule]
         return out
-
-    def as_dict(self) -> dict:
-        return self.tables()
 
 
 def parse_turn_schedule(name: str, value) -> tuple[tuple[float, float], ...]:

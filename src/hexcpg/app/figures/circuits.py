@@ -5,6 +5,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 
+def _finish(fig, ax):
+    ax.legend(fontsize=7, ncol=2)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
 def lock_figure(curves: dict):
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for (name, gait), (ends, errs, _m) in curves.items():
@@ -13,10 +20,7 @@ def lock_figure(curves: dict):
     ax.axhline(2.0, color="k", lw=0.8, ls=":", label="2 degrees")
     ax.set(xlabel="time from rest [s]", ylabel="max phase error over legs [deg]",
            title="Locking to the target phases from rest (one-period windows)")
-    ax.legend(fontsize=7, ncol=2)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax)
 
 
 def mismatch_figure(curves: dict):
@@ -28,7 +32,4 @@ def mismatch_figure(curves: dict):
     ax.set_yscale("log")
     ax.set(xlabel="frequency / frequency the chains were tuned for", ylabel="steady max phase error [deg]",
            title="Phase error when the frequency changes (no re-tuning)")
-    ax.legend(fontsize=7, ncol=2)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax)

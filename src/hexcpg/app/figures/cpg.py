@@ -10,7 +10,7 @@ import numpy as np
 from ...core.layout import LEGS
 from ...sim.presets import reference_circuit
 from ...circuit.network import CircuitSolution
-from ...circuit.neurons import chain_plan, phase_shift_constants
+from ...circuit.neurons import phase_shift_constants
 from ...solver import rkf45
 
 LEG_COLOURS = dict(zip(LEGS, ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")))
