@@ -148,3 +148,10 @@ def test_unknown_option_suggests_the_near_one():
 def test_abbreviated_flags_are_refused(hexcpg_cli):
     rc, so, se = hexcpg_cli("walk", "--dur", "1", "--no-video")
     assert rc == 2 and "unrecognized arguments: --dur" in se
+
+
+def test_plot_axis_labels_carry_units_from_the_declarations():
+    from hexcpg.app.figures.sweep import axis_label
+    assert axis_label("speed") == "speed: mean forward speed [m/s]"
+    assert axis_label("freq") == "freq [Hz]" and axis_label("step_height") == "step_height [m]"
+    assert axis_label("gait") == "gait"

@@ -54,3 +54,11 @@ def test_video_encoder_failure_surfaces_and_leaves_no_file(tmp_path):
     with pytest.raises(hexcpg.HexcpgError, match="ffmpeg|video"):
         render_video(r.model, r.trajectory, target, fps=10)
     assert not target.exists() and not list(tmp_path.rglob("*.mp4"))
+
+
+def test_mujoco_warnings_go_to_logging_not_to_the_working_folder(tmp_path, monkeypatch, caplog):
+    monkeypatch.chdir(tmp_path)
+    with caplog.at_level("WARNING", logger="hexcpg.mujoco"), pytest.raises(hexcpg.DivergenceError):
+        hexcpg.walk(integrator="euler", timestep=0.02, solref=0.04, duration=3, video=False, mode="closed")
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+    assert any("Time =" in r.getMessage() for r in caplog.records)  # MuJoCo's message, with simulated time

@@ -188,9 +188,11 @@ def test_results_and_plots(hexcpg_cli, tmp_path):
     assert len(rows) == 10 and {"gait", "freq", "seed", "speed", "slip", "gait_class", "fell", "cot"} <= set(rows[0])
     assert pq.read_table(tmp_path / "t.parquet").num_rows == 10
     rc, so, se = hexcpg_cli("plot", out, "--x", "freq", "--y", "speed", "--hue", "gait", "--out", tmp_path / "p.png")
-    assert rc == 0, se and (tmp_path / "p.png").read_bytes()[:4] == b"\x89PNG"
+    assert rc == 0, se
+    assert (tmp_path / "p.png").read_bytes()[:4] == b"\x89PNG"
     rc, so, se = hexcpg_cli("plot", out, "--x", "freq", "--y", "gait", "--z", "speed")
-    assert rc == 2 and "heat map needs at least two values" in se or rc == 0
+    # gait is categorical: no numeric y axis for a heat map, refused in one line
+    assert rc == 2 and "heat map needs at least two values of freq and of gait" in se and "Traceback" not in se
     rc, so, se = hexcpg_cli("plot", out, "--x", "nope", "--y", "speed")
     assert rc == 2 and "neither a varied parameter" in se
 

@@ -40,6 +40,7 @@ def build_summary(r: SimResult, a: WalkAnalysis) -> dict:
          "gait": a.short()}
     if a.climb:
         s["climb"] = a.climb
+    s["mujoco_warnings"] = r.trajectory.meta.get("mujoco_warnings", [])
     if "circuit_solver" in r.trajectory.meta:
         s["circuit_solver"] = r.trajectory.meta["circuit_solver"]
     wall = r.wall_time_s

@@ -1,8 +1,11 @@
-"""MuJoCo plumbing shared by the run modes: sensor layout, initial state, mj_step pointer."""
+"""MuJoCo plumbing shared by the run modes: sensor layout, initial state,
+mj_step pointer, and MuJoCo's warnings (to Python logging, never to a
+MUJOCO_LOG.TXT in the working folder)."""
 from __future__ import annotations
 
 import ctypes as C
 import glob
+import logging
 import os
 
 import mujoco
@@ -11,6 +14,34 @@ import numpy as np
 from ..core.layout import LEGS
 
 _mj_lib = None
+log = logging.getLogger("hexcpg.mujoco")
+#: MuJoCo's warning kinds, in the order of mjData.warning.
+WARNINGS = [name[len("mjWARN_"):].lower() for name in sorted(
+    (n for n in dir(mujoco.mjtWarning) if n.startswith("mjWARN_")), key=lambda n: int(getattr(mujoco.mjtWarning, n)))]
+
+
+def _to_logging(message: str) -> None:
+    log.warning("MuJoCo: %s", message.strip())
+
+
+# Without a handler MuJoCo appends its warnings to MUJOCO_LOG.TXT in the current folder.
+mujoco.set_mju_user_warning(_to_logging)
+
+
+def warning_counts(data: mujoco.MjData) -> dict[str, int]:
+    """MuJoCo's warning counters of ``data`` that are not zero, by kind."""
+    return {name: int(data.warning[i].number) for i, name in enumerate(WARNINGS) if data.warning[i].number}
+
+
+def report_warnings(data: mujoco.MjData, seen: dict[str, int], t: float, out: list[dict]) -> None:
+    """Log and record the warnings that appeared since ``seen`` (updated), at simulated time ``t``."""
+    for name, n in warning_counts(data).items():
+        before = seen.get(name, 0)
+        new = n - before if n >= before else n  # a reset state restarts the counters
+        if new > 0:
+            out.append({"warning": name, "count": new, "by_time_s": round(t, 6)})
+            log.warning("MuJoCo warning %s (%d) by t = %.3f s", name, new, t)
+        seen[name] = n
 
 
 def mj_step_pointer() -> int:

@@ -29,7 +29,7 @@ from ..robot.arenas import Arena
 from ..robot.builder import build_model
 from ..robot.config import PhysicsConfig, RobotConfig
 from ..control.cpg import circuit_failed
-from .physics import initial_data, mj_step_pointer, sensor_slices
+from .physics import initial_data, mj_step_pointer, report_warnings, sensor_slices
 from .record import make_trajectory
 
 
@@ -128,6 +128,8 @@ class OpenLoop:
         bar = _bar(n_steps * dt, progress)
         data = [mujoco.MjData(model)]
         warm = d.qacc_warmstart.copy()
+        seen: dict[str, int] = {}
+        warnings: list[dict] = []
         k = 0
         while k < n_steps:
             m = min(chunk, n_steps - k)
@@ -138,6 +140,7 @@ class OpenLoop:
             states.append(st[0])
             sens.append(sd[0])
             k += m
+            report_warnings(data[0], seen, k * dt, warnings)
             bar.update(round(m * dt, 3))
         bar.close()
         st, sd = np.concatenate(states), np.concatenate(sens)
@@ -151,9 +154,11 @@ class OpenLoop:
         idx = np.arange(every - 1, n_steps, every)   # samples after steps every-1, 2*every-1, ...
         mujoco.mj_forward(model, d)
         t = np.concatenate([[0.0], (idx + 1) * dt])
-        return sim.record(t, np.vstack([d.qpos, qpos[idx]]), np.vstack([d.qvel, qvel[idx]]),
+        traj = sim.record(t, np.vstack([d.qpos, qpos[idx]]), np.vstack([d.qvel, qvel[idx]]),
                           np.vstack([d.sensordata.copy(), sd[idx]]), np.concatenate([[0.0], work[idx]]),
                           np.vstack([ctrl[0], ctrl[idx]]))
+        traj.meta["mujoco_warnings"] = warnings
+        return traj
 
 
 class ClosedLoop:
@@ -184,6 +189,8 @@ class ClosedLoop:
                 native.dptr(d.qpos), model.nq)
         bar = _bar(n_steps * dt, progress)
         per_update = max(1, int(round(1.0 / (dt * every))))
+        seen: dict[str, int] = {}
+        warnings: list[dict] = []
         for j in range(1, n_samples):
             k0 = (j - 1) * every
             ctl.apply(schedule, k0 * dt, stepper, net)
@@ -195,12 +202,14 @@ class ClosedLoop:
             if abs(d.time - (k0 + every) * dt) >= 0.5 * dt:
                 raise _diverged(k0 * dt, dt)  # MuJoCo reset the state within this chunk
             qpos[j], qvel[j], sens[j], ctrl[j], work_s[j] = d.qpos, d.qvel, d.sensordata, d.ctrl, work.value
-            if j % per_update == 0:
+            if j % per_update == 0 or j == n_samples - 1:  # once per simulated second: cheap
+                report_warnings(d, seen, (k0 + every) * dt, warnings)
                 bar.update(round(per_update * every * dt, 3))
         bar.close()
         # controls are recorded as applied during the step that ends at each sample
         t = np.arange(n_samples) * every * dt
         traj = sim.record(t, qpos, qvel, sens, work_s, ctrl)
+        traj.meta["mujoco_warnings"] = warnings
         s = stepper.stats()
         traj.meta["circuit_solver"] = {"rhs_evaluations": int(s.nfev), "steps_accepted": int(s.n_accepted),
                                        "steps_rejected": int(s.n_rejected), "threshold_switches": int(s.n_switches)}

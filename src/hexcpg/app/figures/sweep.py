@@ -4,7 +4,17 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ...analysis.metrics import BY_NAME as METRICS
 from ...core.errors import HexcpgError
+from ...sim.config import OPTIONS
+
+
+def axis_label(name: str) -> str:
+    """A parameter's or a metric's name with its unit, from their declarations."""
+    if name in METRICS:
+        return f"{name}: {METRICS[name].axis_label()}"
+    o = OPTIONS.get(name)
+    return f"{name} [{o.unit}]" if o is not None and o.unit and o.unit != "-" else name
 
 
 def _num(v):
@@ -49,7 +59,7 @@ def line_figure(rows: list[dict], x: str, y: str, hue: str | None = None, title:
         if also:
             av = [np.nanmean([_num(r.get(also)) for r in sel if r.get(x) == xx]) for xx in xv]
             ax.plot(xp, av, "--", color=line.get_color(), label=f"{label or also}: {also}")
-    ax.set(xlabel=x, ylabel=y, title=title or f"{y} against {x}" + (f" by {hue}" if hue else ""))
+    ax.set(xlabel=axis_label(x), ylabel=axis_label(y), title=title or f"{y} against {x}" + (f" by {hue}" if hue else ""))
     if logy:
         ax.set_yscale("log")
     if hue or also:
@@ -66,7 +76,7 @@ def category_figure(rows, x, y, title=""):
     for r in rows:
         ax.plot(_num(r.get(x)), cats.index(str(r.get(y))), "s", color="k", ms=4)
     ax.set_yticks(range(len(cats)), cats)
-    ax.set(xlabel=x, ylabel=y, title=title or f"{y} against {x}")
+    ax.set(xlabel=axis_label(x), ylabel=axis_label(y), title=title or f"{y} against {x}")
     ax.grid(alpha=0.3)
     fig.tight_layout()
     return fig
@@ -101,12 +111,12 @@ def heatmap_figure(rows: list[dict], x: str, y: str, z: str, title: str = "", ma
                 grid[i, j] = np.mean(v)
     fig, ax = plt.subplots(figsize=(7, 5.5))
     im = ax.pcolormesh(_edges(xs), _edges(ys), grid, shading="flat", cmap="viridis")
-    fig.colorbar(im, ax=ax, label=z if not min_over else f"min of {z} over {min_over}")
+    fig.colorbar(im, ax=ax, label=axis_label(z) if not min_over else f"min of {axis_label(z)} over {min_over}")
     for mx, my, label in marks:
         ax.plot(mx, my, "r*", ms=14, label=label)
     if marks:
         ax.legend(loc="upper right", fontsize=8)
-    ax.set(xlabel=x, ylabel=y, title=title or f"{z} over {x} and {y}")
+    ax.set(xlabel=axis_label(x), ylabel=axis_label(y), title=title or f"{z} over {x} and {y}")
     fig.tight_layout()
     return fig
 
