@@ -12,15 +12,20 @@ from ..core.trajectory import Trajectory
 FALL_TILT_DEG = 60.0
 
 
-def fall_state(traj: Trajectory) -> tuple[bool, float | None, str | None]:
+def fall_state(traj: Trajectory, ground_height=None) -> tuple[bool, float | None, str | None]:
+    """(fell, when [s], why): the body touched anything, tipped past
+    FALL_TILT_DEG, or (with ``ground_height(x)``) its centre went below the
+    ground's surface, as a body falling through the floor does."""
     tilt = np.degrees(np.maximum(np.abs(traj.euler[:, 0]), np.abs(traj.euler[:, 1])))
     touched = traj.body_contact > 0.5
     tipped = tilt > FALL_TILT_DEG
-    bad = touched | tipped
+    below = traj.pos[:, 2] < ground_height(traj.pos[:, 0]) if ground_height is not None else np.zeros_like(tipped)
+    bad = touched | tipped | below
     if not np.any(bad):
         return False, None, None
     k = int(np.argmax(bad))
-    reason = "body touched the ground" if touched[k] else f"tilted past {FALL_TILT_DEG:g} degrees"
+    reason = ("body went below the ground's surface" if below[k] else
+              "body touched the ground" if touched[k] else f"tilted past {FALL_TILT_DEG:g} degrees")
     return True, float(traj.t[k]), reason
 
 

@@ -43,7 +43,8 @@ class WalkAnalysis:
 
     def fall_block(self) -> dict:
         return {"fell": self.fell, "fall_time_s": self.fall_time_s, "fall_reason": self.fall_reason,
-                "fall_criterion": f"body touches the ground or |roll| or |pitch| > {FALL_TILT_DEG:g} degrees"}
+                "fall_criterion": f"body touches the ground, |roll| or |pitch| > {FALL_TILT_DEG:g} degrees, "
+                                  "or the body's centre below the ground's surface"}
 
 
 def gait_analysis(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float) -> dict:
@@ -66,7 +67,7 @@ def gait_analysis(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float)
 
 
 def analyze_walk(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float) -> WalkAnalysis:
-    fell, when, why = fall_state(traj)
+    fell, when, why = fall_state(traj, cfg.terrain.height_at)
     motion = motion_summary(traj, cfg.run.settle, cfg.robot.body_length)
     gait, error = None, None
     try:

@@ -96,7 +96,7 @@ def climb_metrics(traj, terrain, body_length: float) -> dict | None:
     the front touching the obstacle to that moment (or to the end)."""
     if not terrain.has_goal or terrain.top_height <= 0:
         return None
-    fell, fall_t, _ = fall_state(traj)
+    fell, fall_t, _ = fall_state(traj, terrain.height_at)
     goal_x = terrain.top_start + 0.5 * body_length
     front = traj.pos[:, 0] + 0.5 * body_length
     # standing height on the flat, once the robot has settled from its spawn

@@ -8,7 +8,7 @@ import matplotlib.pyplot as plt
 
 from ..analysis.results import WalkAnalysis, analyze_walk
 from ..core.errors import HexcpgError
-from ..core.files import write_json
+from ..core.files import save_figure, write_json
 from ..core.layout import LEGS
 from ..core.trajectory import Trajectory
 from ..sim.config import load_config_file, resolve
@@ -28,11 +28,11 @@ def write_gait_files(traj: Trajectory, res: dict, out: Path, summary: dict) -> l
                       measured_label=f"(class: {res['class']})", schedule_marks=marks,
                       window=traj.t[-1] - traj.t[0] if sched else 4.0,
                       classes=res["class_over_time"] if sched else None)
-    fig.savefig(out / "gait.png", dpi=110)
+    save_figure(fig, out / "gait.png")
     plt.close(fig)
     fig = phases_figure({leg: res["legs"][leg]["phase_deg"] for leg in LEGS}, targets,
                         title=f"Measured phase behind LF [deg] (target); class {res['class']}")
-    fig.savefig(out / "phases.png", dpi=110)
+    save_figure(fig, out / "phases.png")
     plt.close(fig)
     return ["gait.json", "gait.png", "phases.png"]
 

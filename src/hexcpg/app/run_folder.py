@@ -7,7 +7,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..core.files import write_json, write_text
+from ..core.files import save_figure, write_json, write_text
 from .config_file import config_toml
 from .figures.path import path_figure
 from .report import write_gait_files
@@ -62,7 +62,7 @@ def write_run(result: WalkResult, out: Path, progress: bool = False) -> dict:
     circle = summary["gait"].get("circle") if turning else None
     fig = path_figure(result.trajectory, cfg.terrain, circle=circle,
                       title=f"{gait}: body path (pen) and foot marks, {summary['mean_forward_speed_m_s']:.3f} m/s")
-    fig.savefig(out / "path.png", dpi=110)
+    save_figure(fig, out / "path.png")
     plt.close(fig)
     write_json(out / "summary.json", summary)
     summary["files"] = files

@@ -13,7 +13,7 @@ from ..app.figures.circuits import lock_figure, mismatch_figure
 from ..app.figures.cpg import write_cpg_figures
 from ..app.studies.compare_circuits import compare_circuits
 from ..circuit import BUILT_IN
-from ..core.files import write_csv, write_json, write_text
+from ..core.files import safe_name, save_figure, write_csv, write_json, write_text
 from ..sim.config import OPTIONS
 from ..sim.presets import GAITS, circuit_with_preset
 from .flags import add_flag
@@ -38,7 +38,7 @@ def circuit_kwargs(a: argparse.Namespace) -> dict:
 def run_cpg(a: argparse.Namespace) -> int:
     kw = circuit_kwargs(a)
     circuit = circuit_with_preset(**kw)
-    out = a.out or Path("runs") / f"cpg-{circuit.options.get('gait') or circuit.name}"
+    out = a.out or Path("runs") / safe_name(f"cpg-{circuit.options.get('gait') or circuit.name}")
     t0 = time.perf_counter()
     sol = circuit.integrate(a.duration, rtol=a.rtol, atol=a.atol, sample_rate=a.sample_rate)
     wall = time.perf_counter() - t0
@@ -89,7 +89,7 @@ def run_compare(a: argparse.Namespace) -> int:
                                                     "fitted in one-period windows, stays below 2 degrees"})
     for name, fig in (("lock_in.png", lock_figure(res["curves"])), ("frequency_mismatch.png",
                                                                       mismatch_figure(res["curves"]))):
-        fig.savefig(out / name, dpi=110)
+        save_figure(fig, out / name)
         plt.close(fig)
     print(f"wrote {out}/circuits.csv, circuits.json, lock_in.png, frequency_mismatch.png")
     return 0

@@ -2,6 +2,9 @@
 from __future__ import annotations
 
 import csv
+import io
+import os
+import sys
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -11,12 +14,18 @@ from ..app.experiments.spec import load_experiment
 from ..app.experiments.store import METRICS, open_existing
 from ..app.figures.sweep import heatmap_figure, line_figure, over_time_figure
 from ..core.errors import HexcpgError
+from ..core.files import save_figure, write_text
 
 
 def _cmd_sweep(a) -> int:
     exp = load_experiment(a.experiment)
     if a.workers is not None and a.workers < 1:
         raise HexcpgError(f"workers must be >= 1, got {a.workers}")
+    if a.workers is not None and a.workers > (os.cpu_count() or 1):
+        print(f"hexcpg: warning: {a.workers} workers on {os.cpu_count()} cores: they will slow each other down",
+              file=sys.stderr)
+    if a.out is not None and not str(a.out).strip():
+        raise HexcpgError("--out must name a folder, got ''")
     out = a.out or Path("runs") / exp.name
     print(f"{exp.name}: {len(exp.points)} points, varying {', '.join(exp.varied) or 'nothing'} -> {out}")
     r = run_sweep(exp, out, workers=a.workers, scheduler=a.scheduler, dask=a.dask,
@@ -35,11 +44,14 @@ def _table(store):
 def _cmd_results(a) -> int:
     store = open_existing(a.run)
     cols, rows = _table(store)
+    if a.limit < 0:
+        raise HexcpgError(f"--limit must be >= 0, got {a.limit}")
     if a.csv:
-        with open(a.csv, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=cols)
-            w.writeheader()
-            w.writerows(rows)
+        buf = io.StringIO()
+        w = csv.DictWriter(buf, fieldnames=cols)
+        w.writeheader()
+        w.writerows(rows)
+        write_text(a.csv, buf.getvalue())
         print(f"wrote {len(rows)} rows to {a.csv}")
     if a.parquet:
         try:
@@ -67,6 +79,14 @@ def _fmt(v) -> str:
     return "-" if v is None else str(v)
 
 
+def _same(value, text: str) -> bool:
+    """A stored parameter equals a --where value: as numbers when both are (1.5 == 1.50)."""
+    try:
+        return float(value) == float(text)
+    except (TypeError, ValueError):
+        return str(value) == text
+
+
 def _cmd_plot(a) -> int:
     store = open_existing(a.run)
     names, rows = store.rows()
@@ -77,7 +97,7 @@ def _cmd_plot(a) -> int:
             raise HexcpgError(f"no point of {a.run} has a schedule (class over time is recorded for those)")
         fig = over_time_figure(series[0][0], series[0][1], title=a.title)
         out = a.out or Path(a.run) / "over_time.png"
-        fig.savefig(out, dpi=110)
+        save_figure(fig, out)
         plt.close(fig)
         print(f"wrote {out}")
         return 0
@@ -89,7 +109,7 @@ def _cmd_plot(a) -> int:
         k, v = cond.split("=", 1)
         if k not in names:
             raise HexcpgError(f"--where: {k!r} is not a varied parameter ({', '.join(names)})")
-        rows = [r for r in rows if str(r.get(k)) == v]
+        rows = [r for r in rows if _same(r.get(k), v)]
         if not rows:
             raise HexcpgError(f"--where {cond}: no points match")
     for col in (a.x, a.y, a.hue, a.z, a.min_over, a.also):
@@ -111,7 +131,7 @@ def _cmd_plot(a) -> int:
         fig = line_figure(rows, a.x, a.y, a.hue, title=a.title or f"{meta.get('name', '')}: {a.y} against {a.x}",
                           also=a.also, logy=a.logy)
     out = a.out or Path(a.run) / f"{a.y if not a.z else a.z}_vs_{a.x}{'_by_' + a.hue if a.hue else ''}.png"
-    fig.savefig(out, dpi=110)
+    save_figure(fig, out)
     plt.close(fig)
     print(f"wrote {out}")
     return 0

@@ -6,6 +6,7 @@ from pathlib import Path
 
 from ..app.report import analyze_folder
 from ..app.walk import walk
+from ..core.errors import HexcpgError
 from ..core.files import write_text
 from ..robot.builder import build_spec
 from ..sim.config import resolve
@@ -43,6 +44,8 @@ def print_summary(s: dict, out: Path) -> None:
 
 def _cmd_walk(a: argparse.Namespace) -> int:
     opts = gather_options(a)
+    if a.out is not None and not str(a.out).strip():
+        raise HexcpgError("--out must name a folder, got ''")
     out = a.out or Path("runs") / f"walk-{opts.get('gait') or 'tripod'}"
     r = walk(out, progress=True, **opts)
     print_summary(r.summary, out)

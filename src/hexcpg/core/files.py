@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import tomllib
 from pathlib import Path
 from typing import Callable
@@ -92,3 +93,17 @@ def _clean(obj):
 
 def write_json(path: Path, data: dict) -> None:
     atomic_write(path, lambda fh: json.dump(_clean(data), fh, indent=2))
+
+
+def save_figure(fig, path: Path, dpi: int = 110) -> None:
+    """A matplotlib figure written atomically; the format follows the suffix."""
+    path = Path(path)
+    fmt = path.suffix.lstrip(".").lower() or "png"
+    atomic_write(path, lambda fh: fig.savefig(fh, format=fmt, dpi=dpi), mode="wb")
+
+
+def safe_name(name: str, fallback: str = "run") -> str:
+    """``name`` as one safe folder name: letters, digits, '.', '_' and '-'
+    only, never '..' or a path."""
+    cleaned = re.sub(r"[^A-Za-z0-9._-]+", "-", str(name)).strip(".-")
+    return cleaned[:100] or fallback

@@ -123,7 +123,7 @@ class Option:
         hi_bad = self.high is not None and (value > self.high or (self.high_open and value == self.high))
         if lo_bad or hi_bad:
             unit = f" {self.unit}" if self.unit and self.unit not in ("-",) else ""
-            rng = self.range_text().replace(self.name, name)
+            rng = self.range_text()
             raise HexcpgError(f"{name} must satisfy {rng}{unit}, got {value:g}")
 
 

@@ -6,7 +6,9 @@ every finished point and a rerun computes only the missing ones.
 """
 from __future__ import annotations
 
+import ctypes
 import multiprocessing as mp
+import signal
 import os
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -27,6 +29,8 @@ def evaluate_point(options: dict, keep_dir: str | None = None) -> dict:
         r = run_walk(resolve(**options))
     except HexcpgError as e:
         return {"status": "failed", "error": str(e), "metrics": {"wall_s": time.perf_counter() - t0}}
+    except Exception as e:  # noqa: BLE001 - any failure of one point is that point's result
+        return {"status": "failed", "error": f"{type(e).__name__}: {e}", "metrics": {"wall_s": time.perf_counter() - t0}}
     a = r.analysis
     error = None if a.gait else f"gait analysis: {a.gait_error}"
     if keep_dir:
@@ -36,6 +40,15 @@ def evaluate_point(options: dict, keep_dir: str | None = None) -> dict:
         m["class_over_time"] = a.gait["class_over_time"]
     m["wall_s"] = time.perf_counter() - t0
     return {"status": "ok", "error": error, "metrics": m}
+
+
+def _die_with_parent() -> None:
+    """A pool worker ends when the sweep's process dies (Linux), instead of
+    living on as an orphan."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM))  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # not Linux: the pool's own shutdown still applies
+        pass
 
 
 def _bar(total: int, done: int, enabled: bool):
@@ -73,7 +86,8 @@ def run_sweep(exp: Experiment, out: Path, *, workers: int | None = None, schedul
                 bar.update(1)
         elif pending:
             ctx = mp.get_context("spawn")  # workers start clean (no inherited threads or GL state)
-            with ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=ctx) as ex:
+            with ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=ctx,
+                                     initializer=_die_with_parent) as ex:
                 futs = {ex.submit(evaluate_point, p, keep): pid for pid, p in pending}
                 try:
                     for f in as_completed(futs):

@@ -21,13 +21,14 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ...core.errors import HexcpgError
-from ...core.files import read_toml
+from ...core.files import read_toml, safe_name
 from ...sim.config import OPTIONS, resolve
 
 #: Options a sweep point may not set (a sweep never writes video): those
@@ -48,6 +49,21 @@ class Experiment:
         return [point_id(p) for p in self.points]
 
 
+#: Most points one experiment may have (checked before any point is built).
+MAX_POINTS = 100_000
+
+
+def _normalised(table: dict, where: str) -> dict:
+    """Keys with dashes as underscores; the same key twice is refused."""
+    out: dict = {}
+    for k, v in table.items():
+        name = k.replace("-", "_")
+        if name in out:
+            raise HexcpgError(f"{where}: {name!r} is given twice")
+        out[name] = v
+    return out
+
+
 def point_id(options: dict) -> str:
     """A stable id of a point: the hash of its canonical options."""
     blob = json.dumps(options, sort_keys=True, separators=(",", ":"), default=float)
@@ -64,15 +80,19 @@ def _values(name: str, v) -> list:
             start, stop = float(v["start"]), float(v["stop"])
         except (KeyError, TypeError, ValueError):
             raise HexcpgError(f"{where}: a range needs numeric start and stop") from None
+        if "num" in v and "step" in v:
+            raise HexcpgError(f"{where}: give num or step, not both")
         if "num" in v:
             num = v["num"]
-            if isinstance(num, bool) or not isinstance(num, int) or num < 1:
-                raise HexcpgError(f"{where}.num must be a whole number >= 1, got {num!r}")
+            if isinstance(num, bool) or not isinstance(num, int) or not 1 <= num <= MAX_POINTS:
+                raise HexcpgError(f"{where}.num must be a whole number in [1, {MAX_POINTS}], got {num!r}")
             vals = np.linspace(start, stop, num)
         elif "step" in v:
             step = float(v["step"])
             if not step > 0:
                 raise HexcpgError(f"{where}.step must be > 0, got {step:g}")
+            if (stop - start) / step + 1 > MAX_POINTS:
+                raise HexcpgError(f"{where}: {(stop - start) / step + 1:.3g} values; at most {MAX_POINTS}")
             vals = np.arange(start, stop + 0.5 * step, step)
             vals = vals[vals <= stop + 1e-9]
         else:
@@ -85,7 +105,13 @@ def _values(name: str, v) -> list:
         raise HexcpgError(f"{where} must be a list of values or a range table {{start, stop, num}}")
     if not v:
         raise HexcpgError(f"{where} is empty: give at least one value")
-    return list(v)
+    vals = [OPTIONS[name].coerce(x, where) for x in v]  # 2 and 2.0 are one value
+    seen: list = []
+    for x in vals:
+        if x in seen and not isinstance(x, (list, dict)):
+            raise HexcpgError(f"{where} lists {x!r} twice")
+        seen.append(x)
+    return vals
 
 
 def _check_name(name: str, where: str) -> None:
@@ -103,7 +129,7 @@ def experiment_from_dict(data: dict, source: str = "experiment") -> Experiment:
     bad = set(meta) - {"name", "description", "seeds", "repeats"}
     if bad:
         raise HexcpgError(f"experiment: unknown field {sorted(bad)[0]!r}")
-    base = {k.replace("-", "_"): v for k, v in data.get("base", {}).items()}
+    base = _normalised(data.get("base", {}), "base")
     for k in base:
         _check_name(k, "base")
     grids = data.get("grid", [])
@@ -117,16 +143,26 @@ def experiment_from_dict(data: dict, source: str = "experiment") -> Experiment:
         raise HexcpgError("experiment: give seeds or repeats, not both")
     if "repeats" in meta:
         r = meta["repeats"]
-        if isinstance(r, bool) or not isinstance(r, int) or r < 1:
-            raise HexcpgError(f"experiment.repeats must be a whole number >= 1, got {r!r}")
+        if isinstance(r, bool) or not isinstance(r, int) or not 1 <= r <= MAX_POINTS:
+            raise HexcpgError(f"experiment.repeats must be a whole number in [1, {MAX_POINTS}], got {r!r}")
         seeds = list(range(1, r + 1))
     else:
         seeds = meta.get("seeds", [None])
         if not isinstance(seeds, list) or not seeds:
             raise HexcpgError("experiment.seeds must be a non-empty list of whole numbers")
+        if seeds != [None]:
+            seeds = [OPTIONS["seed"].coerce(x, "experiment.seeds") for x in seeds]
+            if len(set(seeds)) != len(seeds):
+                raise HexcpgError("experiment.seeds lists a seed twice")
+    if not grids and not extra and not base:
+        raise HexcpgError(f"{source}: the experiment is empty: give [base], [grid] or [[points]]")
     combos: list[dict] = []
     for gi, g in enumerate(grids):
-        names = [k.replace("-", "_") for k in g]
+        g = _normalised(g, "grid")
+        n_combos = math.prod(len(v) if isinstance(v, list) else 1 for v in g.values()) * len(seeds)
+        if n_combos > MAX_POINTS:
+            raise HexcpgError(f"grid: {n_combos:.3g} points; at most {MAX_POINTS}")
+        names = list(g)
         for n in names:
             _check_name(n, "grid")
         if "seed" in names and seeds != [None]:
@@ -137,7 +173,7 @@ def experiment_from_dict(data: dict, source: str = "experiment") -> Experiment:
     for i, p in enumerate(extra):
         for k in p:
             _check_name(k.replace("-", "_"), f"points[{i}]")
-        combos.append({k.replace("-", "_"): v for k, v in p.items()})
+        combos.append(_normalised(p, f"points[{i}]"))
     if not combos:
         combos = [{}]
     points, seen = [], set()
@@ -160,7 +196,7 @@ def experiment_from_dict(data: dict, source: str = "experiment") -> Experiment:
     varied = tuple(k for k in dict.fromkeys(k for p in points for k in p)
                    if k != "video" and len({json.dumps(p.get(k), default=str) for p in points}) > 1)
     src = hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()[:16]
-    return Experiment(str(meta.get("name", source)), str(meta.get("description", "")), tuple(points), varied, src)
+    return Experiment(safe_name(meta.get("name", source)), str(meta.get("description", "")), tuple(points), varied, src)
 
 
 def load_experiment(path: str | Path) -> Experiment:

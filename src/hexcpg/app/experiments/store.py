@@ -28,10 +28,21 @@ METRICS = [c for c, _ in METRIC_COLUMNS]
 class ResultStore:
     FILE = "results.sqlite"
 
-    def __init__(self, folder: Path):
+    def __init__(self, folder: Path, readonly: bool = False):
         self.folder = Path(folder)
-        self.folder.mkdir(parents=True, exist_ok=True)
         self.path = self.folder / self.FILE
+        try:
+            if readonly:  # reading a store never changes it
+                self.db = sqlite3.connect(f"{self.path.resolve().as_uri()}?mode=ro", uri=True, timeout=60)
+                self.db.execute("SELECT COUNT(*) FROM results").fetchone()
+                self.columns = {r[1] for r in self.db.execute("PRAGMA table_info(results)")}
+                return
+            self.folder.mkdir(parents=True, exist_ok=True)
+            self._open()
+        except sqlite3.DatabaseError as e:
+            raise HexcpgError(f"{self.path} is not a readable hexcpg results store: {e}") from None
+
+    def _open(self) -> None:
         self.db = sqlite3.connect(self.path, timeout=60)
         self.db.execute("PRAGMA journal_mode=WAL")
         self.db.execute("PRAGMA synchronous=FULL")
@@ -46,6 +57,7 @@ class ResultStore:
             for c, t in METRIC_COLUMNS:
                 if c not in have:
                     self.db.execute(f"ALTER TABLE results ADD COLUMN {c} {t}")
+        self.columns = {c for c, _t in METRIC_COLUMNS}
 
     # -- the experiment ------------------------------------------------------
     def meta(self) -> dict:
@@ -95,7 +107,8 @@ class ResultStore:
         """(parameter names, one dict per recorded point: parameters then metrics), in point order."""
         varied = json.loads(self.meta().get("varied", "[]"))
         out = []
-        q = (f"SELECT p.idx, p.params, r.status, r.error, {', '.join('r.' + c for c in METRICS)} FROM points p "
+        cols = ", ".join(f"r.{c}" if c in self.columns else f"NULL AS {c}" for c in METRICS)
+        q = (f"SELECT p.idx, p.params, r.status, r.error, {cols} FROM points p "
              f"JOIN results r USING (point_id) ORDER BY p.idx")
         for row in self.db.execute(q):
             params = json.loads(row[1])
@@ -120,4 +133,4 @@ class ResultStore:
 def open_existing(folder: Path) -> ResultStore:
     if not (Path(folder) / ResultStore.FILE).exists():
         raise HexcpgError(f"{folder} has no {ResultStore.FILE} (run hexcpg sweep ... --out {folder} first)")
-    return ResultStore(folder)
+    return ResultStore(folder, readonly=True)

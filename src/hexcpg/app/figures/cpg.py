@@ -7,10 +7,11 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ...circuit.network import CircuitSolution
+from ...circuit.neurons import chain_plan, phase_shift_constants
+from ...core.files import save_figure
 from ...core.layout import LEGS
 from ...sim.presets import reference_circuit
-from ...circuit.network import CircuitSolution
-from ...circuit.neurons import phase_shift_constants
 from ...solver import rkf45
 
 LEG_COLOURS = dict(zip(LEGS, ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")))
@@ -80,8 +81,10 @@ def chain_figure(sol: CircuitSolution, periods: float = 3.0):
         if nm in names:
             ax.plot(sol.t[m], sol.y[names.index(nm), m], style, label=nm)
     phi = sol.circuit.options.get("phase", sol.circuit.spec.phase) or 180.0
+    weight, per = chain_plan(phi)
+    split = f"inverting input (180) + 3 x {per:g} deg" if weight < 0 else f"3 x {per:g} deg"
     ax.set(xlabel="time [s]", ylabel="neuron state",
-           title=f"A chain of 3 phase-shift neurons (LF -> LM, {phi:g} deg, {phi / 3:g} deg each)")
+           title=f"A chain of 3 phase-shift neurons (LF -> LM, {phi:g} deg = {split})")
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
     return fig
@@ -122,7 +125,7 @@ def write_cpg_figures(sol: CircuitSolution, out_dir: Path) -> list[Path]:
     paths = []
     for name, fig in figs.items():
         p = out_dir / name
-        fig.savefig(p, dpi=110)
+        save_figure(fig, p)
         plt.close(fig)
         paths.append(p)
     return paths

@@ -11,6 +11,7 @@ import numpy as np
 from ...circuit import BUILT_IN, Circuit, load_circuit
 from ...circuit.phases import fundamental, wrap180
 from ...core import native
+from ...core.errors import HexcpgError
 from ...core.layout import LEGS
 from ...sim.presets import quadrature_circuit, reference_circuit
 from ..walk import walk
@@ -122,6 +123,10 @@ def compare_circuits(kinds, gaits=("wave", "ripple", "tripod"), walk_duration: f
         for gait in (gaits if kind in ("reference", "quadrature") else (None,)):
             make = circuit_maker(kind, gait)
             c = make()
+            missing = [leg for leg in LEGS if leg not in c.targets]
+            if missing:
+                raise HexcpgError(f"{kind}: compare-circuits measures phase errors against [targets], which "
+                                  f"lacks {', '.join(missing)} (give each leg's intended lag behind LF in degrees)")
             f0 = c.omega / (2 * math.pi)
             sol = c.integrate(20.0, sample_rate=100)
             ends, errs = windowed_errors(sol, c.targets)
