@@ -8,7 +8,7 @@ import matplotlib.pyplot as plt
 
 from ..analysis.results import WalkAnalysis, analyze_walk
 from ..core.errors import HexcpgError
-from ..core.files import save_figure, write_json
+from ..core.files import file_digest, save_figure, write_json
 from ..core.layout import LEGS
 from ..core.trajectory import Trajectory
 from ..sim.config import load_config_file, resolve
@@ -67,6 +67,10 @@ def analyze_folder(folder: Path) -> WalkAnalysis:
         raise HexcpgError(f"{folder}/summary.json is missing or not valid JSON") from None
     if not isinstance(summary, dict) or "parameters" not in summary or "robot_mass_kg" not in summary:
         raise HexcpgError(f"{folder}/summary.json is not a hexcpg walk summary")
+    for name, digest in (summary.get("files_sha256") or {}).items():
+        if not (folder / name).exists() or file_digest(folder / name) != digest:
+            raise HexcpgError(f"{folder}/{name} does not belong to {folder}/summary.json (another run wrote it); "
+                              "rerun the walk")
     cfg = resolve(**load_config_file(folder / "config.toml"))
     try:
         traj = Trajectory.from_csv(folder / "trajectory.csv")
@@ -79,7 +83,7 @@ def analyze_folder(folder: Path) -> WalkAnalysis:
     summary["gait"] = a.short()
     if a.climb:
         summary["climb"] = a.climb
-    write_json(folder / "summary.json", summary)
+    write_json(folder / "summary.json", summary)  # the checked files are unchanged
     print_gait_table(a.gait)
     print(f"wrote {folder}/: {', '.join(files)}")
     return a

@@ -2,12 +2,18 @@
 path.png, gait.json, gait.png, phases.png and walk.mp4."""
 from __future__ import annotations
 
+import contextlib
+import fcntl
+import os
+import shutil
+import tempfile
 from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..core.files import save_figure, write_json, write_text
+from ..core.errors import HexcpgError
+from ..core.files import file_digest, save_figure, write_json, write_text
 from .config_file import config_toml
 from .figures.path import path_figure
 from .report import write_gait_files
@@ -37,10 +43,82 @@ def schedule_colours(frames):
     return at
 
 
+#: Every file a walk may write; a new run removes those it did not write itself.
+RUN_FILES = ("trajectory.csv", CONFIG_FILE, "summary.json", "path.png", "walk.mp4", "gait.json", "gait.png",
+             "phases.png")
+#: Files whose SHA-256 summary.json records, so that a folder mixing runs is detected.
+CHECKED_FILES = ("trajectory.csv", CONFIG_FILE)
+LOCK_FILE = ".hexcpg.lock"
+TMP_PREFIX = ".hexcpg-tmp-"
+
+
+def _alive(pid: str) -> bool:
+    try:
+        os.kill(int(pid), 0)
+    except (ValueError, ProcessLookupError):
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+@contextlib.contextmanager
+def locked(out: Path):
+    """Hold ``out``'s write lock (one writer at a time), or a one-line error."""
+    fh = open(out / LOCK_FILE, "a")
+    try:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise HexcpgError(f"another hexcpg is writing into {out}; wait for it or choose another --out") from None
+        yield
+    finally:
+        fh.close()
+
+
+def check_out(out: Path) -> Path:
+    """``out`` if a run folder can be written there, else a one-line error."""
+    out = Path(out)
+    if not str(out).strip():
+        raise HexcpgError("--out must name a folder, got ''")
+    if out.exists() and not out.is_dir():
+        raise HexcpgError(f"--out {out} is a file, not a folder")
+    return out
+
+
 def write_run(result: WalkResult, out: Path, progress: bool = False) -> dict:
-    """Write every file of the run into ``out``; returns the summary (with
-    the list of files written)."""
+    """Write every file of the run into ``out`` as one unit: all files go to
+    a temporary folder inside it first, then, under the folder's lock, the
+    previous run's files are removed and the new ones moved in, summary.json
+    last.  A walk killed before that leaves the old run as it was.  Returns
+    the summary (with the list of files written)."""
+    out = check_out(out)
     out.mkdir(parents=True, exist_ok=True)
+    with locked(out):
+        for stale in out.glob(TMP_PREFIX + "*"):  # left by a killed walk (its process is gone)
+            if not _alive(stale.name[len(TMP_PREFIX):].split("-")[0]):
+                shutil.rmtree(stale, ignore_errors=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f"{TMP_PREFIX}{os.getpid()}-", dir=out))
+    try:
+        summary, files = _write_files(result, tmp, progress)
+        summary["files_sha256"] = {name: file_digest(tmp / name) for name in CHECKED_FILES}
+        write_json(tmp / "summary.json", summary)
+        with locked(out):
+            for name in RUN_FILES:
+                if name not in files:
+                    (out / name).unlink(missing_ok=True)
+            (out / "summary.json").unlink(missing_ok=True)  # the old run is no longer complete
+            for name in files:
+                if name != "summary.json":
+                    os.replace(tmp / name, out / name)
+            os.replace(tmp / "summary.json", out / "summary.json")
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    summary["files"] = files
+    return summary
+
+
+def _write_files(result: WalkResult, out: Path, progress: bool) -> tuple[dict, list[str]]:
     cfg, summary = result.config, result.summary
     result.trajectory.to_csv(out / "trajectory.csv")
     write_text(out / CONFIG_FILE, config_toml(cfg, {"written by": "hexcpg walk; hexcpg walk --config "
@@ -64,6 +142,4 @@ def write_run(result: WalkResult, out: Path, progress: bool = False) -> dict:
                       title=f"{gait}: body path (pen) and foot marks, {summary['mean_forward_speed_m_s']:.3f} m/s")
     save_figure(fig, out / "path.png")
     plt.close(fig)
-    write_json(out / "summary.json", summary)
-    summary["files"] = files
-    return summary
+    return summary, files

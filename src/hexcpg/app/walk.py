@@ -4,7 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..sim.config import resolve
-from .run_folder import write_run
+from .run_folder import check_out, write_run
 from .runs import WalkResult, run_walk
 
 __all__ = ["WalkResult", "walk"]
@@ -15,7 +15,10 @@ def walk(out: str | Path | None = None, *, progress: bool = False, **options) ->
     the run folder (trajectory.csv, config.toml, summary.json, path.png, the
     gait analysis and, unless video=False, walk.mp4).  Options are those of
     ``hexcpg walk`` (see :data:`hexcpg.sim.config.OPTIONS`)."""
-    result = run_walk(resolve(**options), progress=progress)
+    cfg = resolve(**options)
+    if out is not None:
+        out = check_out(out)  # before the walk, not after it
+    result = run_walk(cfg, progress=progress)
     if out is not None:
         write_run(result, Path(out), progress=progress)
     return result

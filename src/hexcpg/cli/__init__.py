@@ -14,8 +14,15 @@ from . import cpg, sweep, walk
 COMMANDS = (cpg, walk, sweep)
 
 
+class Parser(argparse.ArgumentParser):
+    """Bad flags get one line (and a pointer to --help), not the usage block."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = Parser(
         prog="hexcpg", allow_abbrev=False,
         description="Hexapod robots driven by a Central Pattern Generator (CPG). "
                     "Units are SI: seconds, metres, radians unless a flag says degrees or Hz.")

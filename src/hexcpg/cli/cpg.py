@@ -16,7 +16,7 @@ from ..circuit import BUILT_IN
 from ..core.files import safe_name, save_figure, write_csv, write_json, write_text
 from ..sim.config import OPTIONS
 from ..sim.presets import GAITS, circuit_with_preset
-from .flags import add_flag
+from .flags import add_flag, out_folder
 
 #: The options of `hexcpg cpg`: the circuit's, and the run's that apply to it.
 CPG_RUN = ("duration", "rtol", "atol")
@@ -111,7 +111,7 @@ def register(sub) -> None:
         o = OPTIONS[name]
         r.add_argument(o.flag, type=float, default=o.default, help=o.help_line())
     r.add_argument("--sample-rate", type=float, default=200.0, help="output samples per second [Hz] (default 200)")
-    r.add_argument("--out", type=Path, default=None, help="output folder (default runs/cpg-GAIT)")
+    r.add_argument("--out", type=out_folder, default=None, help="output folder (default runs/cpg-GAIT)")
     r.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     c.set_defaults(func=run_cpg)
     c = sub.add_parser("compare-circuits", help="reference vs quadrature (and your files): lock-in, phase "
@@ -120,5 +120,5 @@ def register(sub) -> None:
     c.add_argument("--gaits", nargs="+", default=list(GAITS), choices=tuple(GAITS),
                    help="gaits of the built-in circuits (default all)")
     c.add_argument("--walk-duration", type=float, default=20.0, help="length of each walk [s] (default 20)")
-    c.add_argument("--out", type=Path, default=Path("runs/circuits"), help="output folder (default runs/circuits)")
+    c.add_argument("--out", type=out_folder, default=Path("runs/circuits"), help="output folder (default runs/circuits)")
     c.set_defaults(func=run_compare)

@@ -46,3 +46,10 @@ def gather_options(a: argparse.Namespace) -> dict:
         if v is not None:
             opts[name] = v
     return opts
+
+
+def out_folder(text: str) -> Path:
+    """An --out value: a folder name, never empty (Path('') would be the working folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("must name a folder, got ''")
+    return Path(text)

@@ -15,6 +15,7 @@ from ..app.experiments.store import METRICS, open_existing
 from ..app.figures.sweep import heatmap_figure, line_figure, over_time_figure
 from ..core.errors import HexcpgError
 from ..core.files import save_figure, write_text
+from .flags import out_folder
 
 
 def _cmd_sweep(a) -> int:
@@ -24,8 +25,6 @@ def _cmd_sweep(a) -> int:
     if a.workers is not None and a.workers > (os.cpu_count() or 1):
         print(f"hexcpg: warning: {a.workers} workers on {os.cpu_count()} cores: they will slow each other down",
               file=sys.stderr)
-    if a.out is not None and not str(a.out).strip():
-        raise HexcpgError("--out must name a folder, got ''")
     out = a.out or Path("runs") / exp.name
     print(f"{exp.name}: {len(exp.points)} points, varying {', '.join(exp.varied) or 'nothing'} -> {out}")
     r = run_sweep(exp, out, workers=a.workers, scheduler=a.scheduler, dask=a.dask,
@@ -143,7 +142,7 @@ def register(sub) -> None:
                                    "[[points]], seeds) and record parameters and gait metrics in "
                                    "OUT/results.sqlite. Rerunning resumes with only the missing points.")
     s.add_argument("experiment", type=Path)
-    s.add_argument("--out", type=Path, help="output folder (default runs/NAME)")
+    s.add_argument("--out", type=out_folder, help="output folder (default runs/NAME)")
     s.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
     s.add_argument("--scheduler", help="run on a Dask cluster at tcp://HOST:PORT")
     s.add_argument("--dask", action="store_true", help="run on a local Dask cluster of --workers processes")

@@ -6,11 +6,10 @@ from pathlib import Path
 
 from ..app.report import analyze_folder
 from ..app.walk import walk
-from ..core.errors import HexcpgError
 from ..core.files import write_text
 from ..robot.builder import build_spec
 from ..sim.config import resolve
-from .flags import add_option_flags, gather_options
+from .flags import add_option_flags, gather_options, out_folder
 
 WALK_TABLES = ("circuit", "mapping", "robot", "terrain", "physics", "run", "video")
 
@@ -44,8 +43,6 @@ def print_summary(s: dict, out: Path) -> None:
 
 def _cmd_walk(a: argparse.Namespace) -> int:
     opts = gather_options(a)
-    if a.out is not None and not str(a.out).strip():
-        raise HexcpgError("--out must name a folder, got ''")
     out = a.out or Path("runs") / f"walk-{opts.get('gait') or 'tripod'}"
     r = walk(out, progress=True, **opts)
     print_summary(r.summary, out)
@@ -73,7 +70,7 @@ def register(sub) -> None:
                        "analysis and walk.mp4. Units: s, m, rad unless a flag says degrees or Hz.",
                        allow_abbrev=False)
     add_option_flags(w, WALK_TABLES)
-    w.add_argument("--out", type=Path, help="output folder (default runs/walk-GAIT)")
+    w.add_argument("--out", type=out_folder, help="output folder (default runs/walk-GAIT)")
     w.set_defaults(func=_cmd_walk)
     m = sub.add_parser("model", help="save the compiled MuJoCo model as XML (for MuJoCo's viewer)",
                        allow_abbrev=False)

@@ -2,6 +2,7 @@
 is either complete or absent, never half-written)."""
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -107,3 +108,8 @@ def safe_name(name: str, fallback: str = "run") -> str:
     only, never '..' or a path."""
     cleaned = re.sub(r"[^A-Za-z0-9._-]+", "-", str(name)).strip(".-")
     return cleaned[:100] or fallback
+
+
+def file_digest(path: Path) -> str:
+    """SHA-256 of a file's bytes (hex)."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()

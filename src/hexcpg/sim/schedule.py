@@ -53,6 +53,8 @@ def parse_schedule_string(text: str, default_transition: float) -> list[dict]:
             if "=" not in kv:
                 raise HexcpgError(f"schedule values are key=value, got {kv!r}")
             k, v = (x.strip() for x in kv.split("=", 1))
+            if k in frame and k != "transition":
+                raise HexcpgError(f"schedule entry {part.strip()!r}: {k} is given twice")
             if k != "gait":
                 try:
                     v = float(v)

@@ -23,6 +23,7 @@ import numpy as np
 from mujoco import rollout
 
 from ..core import native
+from ..core.progress import bar_disabled
 from ..core.errors import DivergenceError, HexcpgError
 from ..core.trajectory import Trajectory
 from ..robot.arenas import Arena
@@ -35,7 +36,7 @@ from .record import make_trajectory
 
 def _bar(total: float, enabled: bool):
     from tqdm import tqdm
-    return tqdm(total=round(total, 3), unit="sim s", disable=not enabled, leave=False,
+    return tqdm(total=round(total, 3), unit="sim s", disable=bar_disabled(enabled), leave=False,
                 bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}]")
 
 

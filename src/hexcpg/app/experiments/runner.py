@@ -16,6 +16,7 @@ from pathlib import Path
 
 from ...analysis.metrics import metric_values
 from ...core.errors import HexcpgError
+from ...core.progress import bar_disabled
 from ...sim.config import resolve
 from ..runs import run_walk
 from .spec import Experiment, point_id
@@ -53,7 +54,7 @@ def _die_with_parent() -> None:
 
 def _bar(total: int, done: int, enabled: bool):
     from tqdm import tqdm
-    return tqdm(total=total, initial=done, unit="pt", disable=not enabled, smoothing=0.1,
+    return tqdm(total=total, initial=done, unit="pt", disable=bar_disabled(enabled), smoothing=0.1,
                 bar_format="{l_bar}{bar}| {n}/{total} points [{elapsed}<{remaining}, {rate_fmt}]")
 
 

@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 
 from ...core.errors import HexcpgError
+from ...core.progress import bar_disabled
 from ...core.trajectory import Trajectory
 
 
@@ -161,7 +162,7 @@ def render_video(model: mujoco.MjModel, traj: Trajectory, path: Path, *, fps: fl
     try:
         setup_s = time.perf_counter() - t_setup
         t_loop = time.perf_counter()
-        for i in tqdm(range(n_frames), disable=not progress, leave=False, unit="frame", desc="video"):
+        for i in tqdm(range(n_frames), disable=bar_disabled(progress), leave=False, unit="frame", desc="video"):
             data.qpos[:] = qs[i]
             mujoco.mj_kinematics(model, data)
             if body_rgba is not None:
