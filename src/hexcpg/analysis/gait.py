@@ -126,8 +126,8 @@ class GaitAnalysis:
         return {"steady_window_s": list(self.window),
                 "steady_window_rule": "from the walk's settle time to the end of the run",
                 "legs": self.per_leg, **self.body, "class": self.gait_class,
-                "class_distance_deg": round(self.class_distance, 3),
-                "class_distances_deg": {k: round(v, 3) for k, v in self.class_distances.items()},
+                "class_distance_deg": self.class_distance,
+                "class_distances_deg": {k: v for k, v in self.class_distances.items()},
                 "class_tables_deg": {k: list(v) for k, v in GAIT_TABLES.items()}}
 
 
@@ -170,29 +170,29 @@ def analyze(traj, *, settle: float, mass: float, body_length: float,
             vkin.append(stroke * f / duty)
         tgt = None if not target_phases else target_phases.get(leg)
         per_leg[leg] = {
-            "stride_frequency_hz": round(f, 4), "duty_factor": round(duty, 4),
-            "phase_deg": round(float(ph[i]), 3), "phase_spread_deg": round(float(spread[i]), 3),
+            "stride_frequency_hz": f, "duty_factor": duty,
+            "phase_deg": float(ph[i]), "phase_spread_deg": float(spread[i]),
             "target_phase_deg": tgt,
-            "phase_error_deg": None if tgt is None else round(float(wrap180(ph[i] - tgt)), 3),
-            "stride_length_m": round(speed / f, 5), "stance_stroke_m": round(stroke, 5),
+            "phase_error_deg": None if tgt is None else float(wrap180(ph[i] - tgt)),
+            "stride_length_m": speed / f, "stance_stroke_m": stroke,
             "strides": int(len(td) - 1)}
     v_kin = float(np.mean(vkin)) if vkin else float("nan")
     work = float(traj.work[m][-1] - traj.work[m][0])
     dist = float(traj.pos[m][-1, 0] - traj.pos[m][0, 0])
     cot = work / (mass * G * dist) if dist > 1e-6 else float("inf")
     cls, d, dists = classify(ph, spread)
-    body = {"mean_forward_speed_m_s": round(speed, 5),
-            "mean_forward_speed_body_lengths_s": round(speed / body_length, 4),
-            "kinematic_speed_m_s": round(v_kin, 5),
-            "slip_ratio": round(speed / v_kin, 4) if v_kin > 0 else None,
+    body = {"mean_forward_speed_m_s": speed,
+            "mean_forward_speed_body_lengths_s": speed / body_length,
+            "kinematic_speed_m_s": v_kin,
+            "slip_ratio": speed / v_kin if v_kin > 0 else None,
             "slip_ratio_definition": "measured speed / no-slip speed (stance stroke x stride frequency / duty factor)",
-            "cost_of_transport": round(cot, 4) if math.isfinite(cot) else None,
+            "cost_of_transport": cot if math.isfinite(cot) else None,
             "cost_of_transport_definition": "sum |actuator force x velocity| dt / (mass g distance)",
-            "mechanical_work_J": round(work, 4), "distance_m": round(dist, 5),
-            "lateral_drift_m": round(float(traj.pos[m][-1, 1] - traj.pos[m][0, 1]), 5),
-            "heading_change_deg": round(math.degrees(traj.euler[m][-1, 2] - traj.euler[m][0, 2]), 3),
-            "stride_period_s": round(period, 5), "duty_factor_mean": round(float(np.mean(
-                [per_leg[l]["duty_factor"] for l in LEGS])), 4)}
+            "mechanical_work_J": work, "distance_m": dist,
+            "lateral_drift_m": float(traj.pos[m][-1, 1] - traj.pos[m][0, 1]),
+            "heading_change_deg": math.degrees(traj.euler[m][-1, 2] - traj.euler[m][0, 2]),
+            "stride_period_s": period, "duty_factor_mean": float(np.mean(
+                [per_leg[l]["duty_factor"] for l in LEGS]))}
     return GaitAnalysis(per_leg, body, cls, d, dists, (float(tt[0]), float(tt[-1])))
 
 
@@ -217,17 +217,17 @@ def class_over_time(traj, *, window: float = 3.0, step: float = 0.5, settle: flo
         m = (t >= start) & (t <= start + window)
         tt = t[m]
         tds, _ = events(traj.contact[m], tt)
-        mid = round(start + window / 2, 3)
+        mid = start + window / 2
         speed = float((traj.pos[m][-1, 0] - traj.pos[m][0, 0]) / (tt[-1] - tt[0])) if tt.size > 1 else float("nan")
-        rec = {"t": mid, "class": "unknown", "distance_deg": None, "speed_m_s": round(speed, 5)}
+        rec = {"t": mid, "class": "unknown", "distance_deg": None, "speed_m_s": speed}
         if all(len(td) >= 2 for td in tds):
             period = float(np.median(np.diff(tds[0])))
             ph = leg_phases(tds, period)
             phases = np.array([p[0] for p in ph])
             spreads = np.array([p[1] for p in ph])
             cls, d, _ = classify(phases, spreads)
-            rec.update({"class": cls, "distance_deg": round(d, 2),
-                        "phases_deg": [round(float(x), 1) for x in phases]})
+            rec.update({"class": cls, "distance_deg": d,
+                        "phases_deg": [float(x) for x in phases]})
         out.append(rec)
         start += step
     return out

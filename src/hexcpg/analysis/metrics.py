@@ -53,10 +53,10 @@ METRICS: list[Metric] = [
     Metric("fall_time", "s", "REAL", "fall time", lambda a: a.fall_time_s),
     Metric("body_height_min", "m", "REAL", "lowest body height", lambda a: a.motion["body_height_m"]["min"]),
     Metric("gait_class", "", "TEXT", "gait class", _g("class"), "s"),
-    Metric("class_distance", "deg", "REAL", "distance to the class's table", _g("class_distance_deg")),
-    Metric("slip", "-", "REAL", "slip ratio", _g("slip_ratio")),
-    Metric("duty", "-", "REAL", "mean duty factor", _g("duty_factor_mean")),
-    Metric("cot", "-", "REAL", "cost of transport", _g("cost_of_transport")),
+    Metric("class_distance", "deg", "REAL", "distance to the class's table", _g("class_distance_deg"), ".1f"),
+    Metric("slip", "-", "REAL", "slip ratio", _g("slip_ratio"), ".3f"),
+    Metric("duty", "-", "REAL", "mean duty factor", _g("duty_factor_mean"), ".3f"),
+    Metric("cot", "-", "REAL", "cost of transport", _g("cost_of_transport"), ".3f"),
     *[Metric(f"phase_{leg}", "deg", "REAL", f"phase of {leg} behind LF", _g("legs", leg, "phase_deg")) for leg in LEGS],
     *[Metric(f"duty_{leg}", "-", "REAL", f"duty factor of {leg}", _g("legs", leg, "duty_factor")) for leg in LEGS],
     Metric("radius", "m", "REAL", "turning radius", _g("turning", "radius_m")),
@@ -75,6 +75,15 @@ BY_NAME: dict[str, Metric] = {m.name: m for m in [*METRICS, WALL]}
 def metric_values(a: WalkAnalysis) -> dict:
     """Every registered metric of one walk."""
     return {m.name: m.get(a) for m in METRICS}
+
+
+def formatted(name: str, value) -> str:
+    """A metric's value as printed: its format and unit ('-' when missing)."""
+    m = BY_NAME[name]
+    if value is None or (isinstance(value, float) and value != value):
+        return "-"
+    text = f"{value:{m.fmt}}" if m.fmt != "s" else str(value)
+    return f"{text} {m.unit}" if m.unit and m.unit != "-" else text
 
 
 def axis_label(name: str) -> str:

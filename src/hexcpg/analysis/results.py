@@ -36,7 +36,7 @@ class WalkAnalysis:
         if not self.gait:
             return {"error": self.gait_error}
         g, tr = self.gait, self.gait["turning"]
-        return {"class": g["class"], "class_distance_deg": round(g["class_distance_deg"], 2),
+        return {"class": g["class"], "class_distance_deg": g["class_distance_deg"],
                 "slip_ratio": g["slip_ratio"], "cost_of_transport": g["cost_of_transport"],
                 "duty_factor_mean": g["duty_factor_mean"], "radius_m": tr["radius_m"],
                 "yaw_rate_deg_s": tr["yaw_rate_deg_s"], "circle": tr["circle"] if tr["radius_m"] else None}
@@ -60,8 +60,8 @@ def gait_analysis(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float)
     res["class_over_time"] = class_over_time(traj, window=max(3.0, 3.0 * ga.body["stride_period_s"]), step=0.5)
     mu = cfg.circuit.get("mu")
     amp = math.sqrt(2.25 if mu is None else mu)
-    res["target_duty_factor"] = round(commanded_duty(cfg.mapping.foot_offset, cfg.mapping.foot_scale,
-                                                     cfg.robot.foot_range, amp), 4)
+    res["target_duty_factor"] = commanded_duty(cfg.mapping.foot_offset, cfg.mapping.foot_scale,
+                                                     cfg.robot.foot_range, amp)
     res["target_duty_rule"] = "fraction of the cycle the foot is commanded fully down"
     return res
 

@@ -72,20 +72,20 @@ def turning_metrics(traj, settle: float, stride_period: float, per_leg: dict | N
     straight = fit["radius"] > STRAIGHT_RADIUS
     k = curvature(t, x, y, stride_period)
     every = max(1, int(round(0.2 / float(np.median(np.diff(t))))))
-    out = {"yaw_rate_deg_s": round(yaw_rate, 4), "direction": "straight" if straight else
+    out = {"yaw_rate_deg_s": yaw_rate, "direction": "straight" if straight else
            ("left" if yaw_rate > 0 else "right"),
-           "circle": {k2: round(v, 5) for k2, v in fit.items()}, "radius_m": None if straight else round(fit["radius"], 4),
-           "laps": round(abs(float(yaw[-1] - yaw[0])) / (2 * math.pi), 3),
+           "circle": {k2: v for k2, v in fit.items()}, "radius_m": None if straight else fit["radius"],
+           "laps": abs(float(yaw[-1] - yaw[0])) / (2 * math.pi),
            "fit_window_s": [float(t[0]), float(t[-1])],
-           "curvature_t_s": [round(float(v), 3) for v in t[::every]],
-           "curvature_1_per_m": [round(float(v), 4) for v in k[::every]]}
+           "curvature_t_s": [float(v) for v in t[::every]],
+           "curvature_1_per_m": [float(v) for v in k[::every]]}
     if per_leg:
         left = np.mean([per_leg[l]["stance_stroke_m"] for l in ("LF", "LM", "LR")])
         right = np.mean([per_leg[l]["stance_stroke_m"] for l in ("RF", "RM", "RR")])
         outer, inner = (right, left) if yaw_rate > 0 else (left, right)
         pred = None if abs(outer - inner) < 1e-6 else track_width / 2 * (outer + inner) / (outer - inner)
-        out["stroke_left_m"], out["stroke_right_m"] = round(float(left), 5), round(float(right), 5)
-        out["predicted_radius_m"] = None if pred is None or not math.isfinite(pred) else round(float(pred), 4)
+        out["stroke_left_m"], out["stroke_right_m"] = float(left), float(right)
+        out["predicted_radius_m"] = None if pred is None or not math.isfinite(pred) else float(pred)
     return out
 
 
@@ -114,6 +114,6 @@ def climb_metrics(traj, terrain, body_length: float) -> dict | None:
         i1 = int(np.searchsorted(traj.t, t_top)) if t_top is not None else len(traj.t) - 1
         if i1 > i0:
             speed = float((traj.pos[i1, 0] - traj.pos[i0, 0]) / (traj.t[i1] - traj.t[i0]))
-    return {"reached_top": reached, "time_to_top_s": t_top, "incline_speed_m_s": None if speed is None else round(speed, 5),
-            "top_height_m": round(terrain.top_height, 4), "criterion": "body centre at least half a body length onto the "
+    return {"reached_top": reached, "time_to_top_s": t_top, "incline_speed_m_s": None if speed is None else speed,
+            "top_height_m": terrain.top_height, "criterion": "body centre at least half a body length onto the "
             "top and 80 % of its height up, before any fall", "fell": fell, "fall_time_s": fall_t}

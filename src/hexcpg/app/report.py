@@ -6,6 +6,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
+from ..analysis.metrics import formatted
 from ..analysis.results import WalkAnalysis, analyze_walk
 from ..core.errors import HexcpgError
 from ..core.files import file_digest, save_figure, write_json
@@ -47,8 +48,8 @@ def print_gait_table(res: dict) -> None:
         print(f"{leg:<4}{r['stride_frequency_hz']:>10.3f}{r['duty_factor']:>7.3f}{r['phase_deg']:>8.1f}{tgt:>8}"
               f"{err:>8}{r['phase_spread_deg']:>8.1f}{r['stance_stroke_m']:>11.4f}{r['strides']:>8d}")
     print(f"speed {res['mean_forward_speed_m_s']:.4f} m/s ({res['mean_forward_speed_body_lengths_s']:.3f} BL/s), "
-          f"no-slip {res['kinematic_speed_m_s']:.4f} m/s, slip ratio {res['slip_ratio']}, "
-          f"cost of transport {res['cost_of_transport']}")
+          f"no-slip {res['kinematic_speed_m_s']:.4f} m/s, slip ratio {formatted('slip', res['slip_ratio'])}, "
+          f"cost of transport {formatted('cot', res['cost_of_transport'])}")
     print(f"class {res['class']} (distance {res['class_distance_deg']:.1f} deg; "
           + ", ".join(f"{k} {v:.0f}" for k, v in res["class_distances_deg"].items()) + ")")
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..analysis.metrics import formatted
 from ..app.report import analyze_folder
 from ..app.walk import walk
 from ..core.files import write_text
@@ -32,8 +33,9 @@ def print_summary(s: dict, out: Path) -> None:
     if "error" in g:
         print(f"  gait analysis       none: {g['error']}")
     else:
-        print(f"  gait class          {g.get('class')} (distance {g.get('class_distance_deg')} deg), "
-              f"slip ratio {g.get('slip_ratio')}, cost of transport {g.get('cost_of_transport')}")
+        print(f"  gait class          {g.get('class')} (distance {formatted('class_distance', g.get('class_distance_deg'))}), "
+              f"slip ratio {formatted('slip', g.get('slip_ratio'))}, "
+              f"cost of transport {formatted('cot', g.get('cost_of_transport'))}")
     if "video" in s:
         v = s["video"]
         print(f"  video               {v['frames']} frames {v['width']}x{v['height']}, "
