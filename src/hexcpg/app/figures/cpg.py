@@ -63,8 +63,13 @@ def single_neuron_figure(omega: float, mu: float, phase: float = 60.0, periods: 
     ax.axvline(0.0, color="tab:red", ls=":", lw=0.8)
     ax.axvline(math.radians(phase) / omega, color="tab:green", ls=":", lw=0.8,
                label=f"lag = {phase:g}/360 of a period = {math.radians(phase) / omega * 1e3:.0f} ms")
-    ax.set(xlabel="time [s] (after settling)", ylabel="neuron state",
-           title=f"One phase-shift neuron: tau = {tau * 1e3:.1f} ms, k = {k:.3f}")
+    return _neuron_axes(fig, ax, "time [s] (after settling)",
+                        f"One phase-shift neuron: tau = {tau * 1e3:.1f} ms, k = {k:.3f}")
+
+
+def _neuron_axes(fig, ax, xlabel: str, title: str):
+    """Labels, legend and layout shared by the neuron-state figures."""
+    ax.set(xlabel=xlabel, ylabel="neuron state", title=title)
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
     return fig
@@ -83,11 +88,7 @@ def chain_figure(sol: CircuitSolution, periods: float = 3.0):
     phi = sol.circuit.options.get("phase", sol.circuit.spec.phase) or 180.0
     weight, per = chain_plan(phi)
     split = f"inverting input (180) + 3 x {per:g} deg" if weight < 0 else f"3 x {per:g} deg"
-    ax.set(xlabel="time [s]", ylabel="neuron state",
-           title=f"A chain of 3 phase-shift neurons (LF -> LM, {phi:g} deg = {split})")
-    ax.legend(loc="lower right", fontsize=8)
-    fig.tight_layout()
-    return fig
+    return _neuron_axes(fig, ax, "time [s]", f"A chain of 3 phase-shift neurons (LF -> LM, {phi:g} deg = {split})")
 
 
 def leg_outputs_figure(sol: CircuitSolution, periods: float = 4.0):
