@@ -83,7 +83,7 @@ def walks(tmp_path_factory):
 @pytest.mark.parametrize("gait", ["wave", "ripple", "tripod"])
 def test_real_walks_are_classified_and_phased(walks, gait):
     g = json.loads((walks[gait] / "gait.json").read_text())
-    assert g["class"] == gait, g["class_distances_deg"]
+    assert g["metrics"]["gait_class"] == gait, g["class_distances_deg"]
     for leg in LEGS:
         assert abs(g["legs"][leg]["phase_error_deg"]) < 15.0, (leg, g["legs"][leg])
     for f in ("gait.png", "phases.png"):
@@ -96,8 +96,28 @@ def test_speed_agrees_with_displacement(walks):
     t, x = d[:, header.index("t")], d[:, header.index("x")]
     t0, t1 = g["steady_window_s"]
     i0, i1 = np.searchsorted(t, t0), np.searchsorted(t, t1)
-    assert g["mean_forward_speed_m_s"] == pytest.approx((x[i1] - x[i0]) / (t[i1] - t[i0]), rel=1e-3)
-    assert 0.3 < g["slip_ratio"] < 1.3 and g["cost_of_transport"] > 0
+    assert g["metrics"]["speed"] == pytest.approx((x[i1] - x[i0]) / (t[i1] - t[i0]), rel=1e-3)
+    assert 0.3 < g["metrics"]["slip"] < 1.3 and g["metrics"]["cot"] > 0
+
+
+def test_gait_json_and_printed_table_come_from_the_metric_registry(walks, hexcpg_cli):
+    from hexcpg.analysis.metrics import LEG_METRICS, METRICS
+    g = json.loads((walks["tripod"] / "gait.json").read_text())
+    assert list(g["metrics"]) == [m.name for m in METRICS]
+    assert g["units"] == {m.name: m.unit for m in METRICS}
+    for leg in LEGS:
+        assert list(g["legs"][leg]) == [lm.key for lm in LEG_METRICS]
+        # the store's per-leg columns and the table agree
+        assert g["metrics"][f"phase_{leg}"] == g["legs"][leg]["phase_deg"]
+    # one definition of each quantity: no second heading change or distance outside the registry's
+    flat = json.dumps({k: v for k, v in g.items() if k not in ("metrics", "units", "definitions")})
+    assert "heading_change" not in flat and "slip_ratio" not in flat
+    rc, so, se = hexcpg_cli("analyze", walks["tripod"])
+    assert rc == 0, se
+    header = so.splitlines()[0]
+    for lm in LEG_METRICS:
+        assert lm.header in header
+    assert f"slip ratio {g['metrics']['slip']:.3f}" in so
 
 
 def test_analyze_cli_rewrites_the_analysis(walks, hexcpg_cli):

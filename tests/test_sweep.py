@@ -88,7 +88,7 @@ def test_sweep_metrics_equal_single_walks(hexcpg_cli, tmp_path):
         if (tmp_path / "one" / "gait.json").exists():
             g = json.loads((tmp_path / "one" / "gait.json").read_text())
             (tmp_path / "one" / "gait.json").unlink()
-            assert slip == g["slip_ratio"] and cls == g["class"]
+            assert slip == g["metrics"]["slip"] and cls == g["metrics"]["gait_class"]
         else:  # too short to analyse: the sweep says so too
             assert cls is None and "error" in s["gait"]
 

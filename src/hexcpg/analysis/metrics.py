@@ -1,7 +1,7 @@
 """The registry of a walk's metrics: each declared once with its unit, its
 store column and how it reads from a :class:`WalkAnalysis`.  Sweep rows,
-the results store's columns, printed tables and plot axis labels all come
-from here.
+the results store's columns, gait.json, printed tables and plot axis labels
+all come from here; LEG_METRICS does the same for the per-leg table.
 
 Adding a metric: one Metric line below (and, if it needs new maths, a pure
 function in this package that WalkAnalysis calls).
@@ -23,6 +23,7 @@ class Metric:
     label: str
     get: Callable[[WalkAnalysis], Any]
     fmt: str = ".4g"
+    definition: str = ""   # how it is measured, where the label does not say it
 
     def axis_label(self) -> str:
         return f"{self.label} [{self.unit}]" if self.unit and self.unit != "-" else self.label
@@ -44,19 +45,32 @@ def _c(key):
 
 
 METRICS: list[Metric] = [
-    Metric("speed", "m/s", "REAL", "mean forward speed", lambda a: a.motion["mean_forward_speed_m_s"]),
-    Metric("speed_bl", "BL/s", "REAL", "mean forward speed", lambda a: a.motion["mean_forward_speed_body_lengths_s"]),
-    Metric("distance", "m", "REAL", "distance", lambda a: a.motion["distance_m"]),
-    Metric("drift", "m", "REAL", "lateral drift", lambda a: a.motion["lateral_drift_m"]),
-    Metric("heading_change", "deg", "REAL", "heading change", lambda a: a.motion["heading_change_deg"]),
+    Metric("speed", "m/s", "REAL", "mean forward speed", lambda a: a.motion["mean_forward_speed_m_s"], ".4f",
+           definition="world x displacement / time, from the settle time to the end"),
+    Metric("speed_bl", "BL/s", "REAL", "mean forward speed", lambda a: a.motion["mean_forward_speed_body_lengths_s"], ".3f"),
+    Metric("distance", "m", "REAL", "distance", lambda a: a.motion["distance_m"], ".3f",
+           definition="world x displacement from the start to the end"),
+    Metric("drift", "m", "REAL", "lateral drift", lambda a: a.motion["lateral_drift_m"], "+.3f",
+           definition="world y displacement from the start to the end"),
+    Metric("heading_change", "deg", "REAL", "heading change", lambda a: a.motion["heading_change_deg"], "+.2f",
+           definition="yaw at the end minus yaw at the start"),
     Metric("fell", "-", "INTEGER", "fell", lambda a: int(bool(a.fell)), "d"),
     Metric("fall_time", "s", "REAL", "fall time", lambda a: a.fall_time_s),
     Metric("body_height_min", "m", "REAL", "lowest body height", lambda a: a.motion["body_height_m"]["min"]),
     Metric("gait_class", "", "TEXT", "gait class", _g("class"), "s"),
     Metric("class_distance", "deg", "REAL", "distance to the class's table", _g("class_distance_deg"), ".1f"),
-    Metric("slip", "-", "REAL", "slip ratio", _g("slip_ratio"), ".3f"),
+    Metric("stride_period", "s", "REAL", "stride period of LF", _g("stride_period_s")),
+    Metric("no_slip_speed", "m/s", "REAL", "no-slip speed", _g("kinematic_speed_m_s"), ".4f",
+           definition="mean over legs of stance stroke x stride frequency / duty factor"),
+    Metric("slip", "-", "REAL", "slip ratio", _g("slip_ratio"), ".3f",
+           definition="mean forward speed / no-slip speed"),
     Metric("duty", "-", "REAL", "mean duty factor", _g("duty_factor_mean"), ".3f"),
-    Metric("cot", "-", "REAL", "cost of transport", _g("cost_of_transport"), ".3f"),
+    Metric("target_duty", "-", "REAL", "commanded duty factor", _g("target_duty_factor"), ".3f",
+           definition="fraction of the cycle the foot is commanded fully down"),
+    Metric("work", "J", "REAL", "mechanical work", _g("mechanical_work_J"),
+           definition="sum |actuator force x velocity| dt from the settle time to the end"),
+    Metric("cot", "-", "REAL", "cost of transport", _g("cost_of_transport"), ".3f",
+           definition="mechanical work / (mass g forward distance), from the settle time to the end"),
     *[Metric(f"phase_{leg}", "deg", "REAL", f"phase of {leg} behind LF", _g("legs", leg, "phase_deg")) for leg in LEGS],
     *[Metric(f"duty_{leg}", "-", "REAL", f"duty factor of {leg}", _g("legs", leg, "duty_factor")) for leg in LEGS],
     Metric("radius", "m", "REAL", "turning radius", _g("turning", "radius_m")),
@@ -70,6 +84,30 @@ METRICS: list[Metric] = [
 #: Recorded with every sweep point beside the metrics (not a function of the trajectory).
 WALL = Metric("wall_s", "s", "REAL", "wall time per point", lambda a: None)
 BY_NAME: dict[str, Metric] = {m.name: m for m in [*METRICS, WALL]}
+
+
+@dataclass(frozen=True)
+class LegMetric:
+    """One column of the per-leg table (gait.json's "legs" and the printed table)."""
+    key: str
+    unit: str
+    header: str
+    fmt: str
+    definition: str
+
+
+LEG_METRICS: list[LegMetric] = [
+    LegMetric("stride_frequency_hz", "Hz", "freq", ".3f", "1 / median time between touchdowns"),
+    LegMetric("duty_factor", "-", "duty", ".3f", "fraction of each stride the foot is in contact"),
+    LegMetric("phase_deg", "deg", "phase", ".1f", "circular mean of the touchdown lag behind LF, in LF's period"),
+    LegMetric("target_phase_deg", "deg", "target", ".0f", "the circuit's target lag behind LF"),
+    LegMetric("phase_error_deg", "deg", "error", "+.1f", "phase - target, wrapped to [-180, 180)"),
+    LegMetric("phase_spread_deg", "deg", "spread", ".1f", "circular standard deviation of the lag"),
+    LegMetric("stride_length_m", "m", "stride", ".4f", "mean forward speed / stride frequency"),
+    LegMetric("stance_stroke_m", "m", "stroke", ".4f", "median backward travel of the foot relative to the body "
+                                                        "in stance"),
+    LegMetric("strides", "-", "strides", "d", "touchdowns - 1 in the steady window"),
+]
 
 
 def metric_values(a: WalkAnalysis) -> dict:
@@ -90,3 +128,34 @@ def axis_label(name: str) -> str:
     """A plot label with units for a metric or, failing that, the name itself."""
     m = BY_NAME.get(name)
     return m.axis_label() if m else name
+
+
+def gait_document(a: WalkAnalysis) -> dict:
+    """gait.json: every registered metric with its unit and definition, the
+    per-leg table from LEG_METRICS, and the series and tables the figures
+    draw (class distances, class over time, the turning circle)."""
+    g = a.gait
+    return {
+        "metrics": metric_values(a),
+        "units": {m.name: m.unit for m in METRICS},
+        "definitions": {m.name: m.definition for m in METRICS if m.definition},
+        "legs": {leg: {lm.key: g["legs"][leg][lm.key] for lm in LEG_METRICS} for leg in LEGS},
+        "leg_units": {lm.key: lm.unit for lm in LEG_METRICS},
+        "leg_definitions": {lm.key: lm.definition for lm in LEG_METRICS},
+        "steady_window_s": g["steady_window_s"], "steady_window_rule": g["steady_window_rule"],
+        "class_distances_deg": g["class_distances_deg"], "class_tables_deg": g["class_tables_deg"],
+        "class_over_time": g["class_over_time"],
+        "turning_circle": g["turning"]["circle"],
+    }
+
+
+def leg_table(a: WalkAnalysis) -> list[str]:
+    """The per-leg table as printed, one line per leg under a header."""
+    def cell(lm: LegMetric, v) -> str:
+        return "-" if v is None or (isinstance(v, float) and v != v) else f"{v:{lm.fmt}}"
+    widths = [max(len(lm.header) + (len(lm.unit) + 3 if lm.unit != "-" else 0), 7) + 1 for lm in LEG_METRICS]
+    head = "leg " + "".join(f"{lm.header + (f' [{lm.unit}]' if lm.unit != '-' else ''):>{w}}"
+                            for lm, w in zip(LEG_METRICS, widths))
+    rows = [f"{leg:<4}" + "".join(f"{cell(lm, a.gait['legs'][leg][lm.key]):>{w}}"
+                                  for lm, w in zip(LEG_METRICS, widths)) for leg in LEGS]
+    return [head, *rows]

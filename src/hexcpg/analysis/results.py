@@ -15,9 +15,10 @@ from .turning import climb_metrics, turning_metrics
 
 @dataclass
 class WalkAnalysis:
-    """motion: speed, distance, drift, heading, body height, work; gait:
-    gait.json's content (None when the run has no gait to analyse, then
-    gait_error says why); climb: on a ramp or steps."""
+    """motion: speed, distance, drift, heading, body height, work; gait: the
+    gait analysis that the metric registry reads (None when the run has no
+    gait to analyse, then gait_error says why); climb: on a ramp or steps.
+    gait.json is metrics.gait_document of this."""
 
     motion: dict
     fell: bool
@@ -48,8 +49,8 @@ class WalkAnalysis:
 
 
 def gait_analysis(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float) -> dict:
-    """gait.json's content: the metrics, turning, climbing, class over time
-    and target duty."""
+    """The gait analysis: per-leg table, whole-body gait metrics, turning,
+    climbing, class over time and target duty."""
     settle = cfg.run.settle
     ga = analyze(traj, settle=settle, mass=mass, body_length=cfg.robot.body_length, target_phases=targets)
     res = ga.as_dict()
@@ -62,7 +63,6 @@ def gait_analysis(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float)
     amp = math.sqrt(2.25 if mu is None else mu)
     res["target_duty_factor"] = commanded_duty(cfg.mapping.foot_offset, cfg.mapping.foot_scale,
                                                      cfg.robot.foot_range, amp)
-    res["target_duty_rule"] = "fraction of the cycle the foot is commanded fully down"
     return res
 
 

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
-from ..analysis.metrics import formatted
+from ..analysis.metrics import formatted, gait_document, leg_table, metric_values
 from ..analysis.results import WalkAnalysis, analyze_walk
 from ..core.errors import HexcpgError
 from ..core.files import file_digest, save_figure, write_json
@@ -16,12 +16,14 @@ from ..sim.config import load_config_file, resolve
 from .figures.gait import gait_figure, phases_figure
 
 
-def write_gait_files(traj: Trajectory, res: dict, out: Path, summary: dict) -> list[str]:
-    """gait.json, gait.png and phases.png for a walk's gait analysis ``res``."""
+def write_gait_files(traj: Trajectory, a: WalkAnalysis, out: Path, summary: dict) -> list[str]:
+    """gait.json (from the metric registry), gait.png and phases.png for a
+    walk with a gait analysis."""
+    res = a.gait
     p = summary["parameters"]
     targets = summary.get("target_phases_deg") or {}
     freq = summary.get("circuit_resolved", {}).get("freq")
-    write_json(out / "gait.json", res)
+    write_json(out / "gait.json", gait_document(a))
     period = 1.0 / freq if freq else res["stride_period_s"]
     sched = p.get("schedule") or []
     marks = [(f["time"], f["time"] + f["transition"]) for f in sched[1:]]
@@ -38,19 +40,14 @@ def write_gait_files(traj: Trajectory, res: dict, out: Path, summary: dict) -> l
     return ["gait.json", "gait.png", "phases.png"]
 
 
-def print_gait_table(res: dict) -> None:
-    print(f"{'leg':<4}{'freq [Hz]':>10}{'duty':>7}{'phase':>8}{'target':>8}{'error':>8}{'spread':>8}"
-          f"{'stroke [m]':>11}{'strides':>8}")
-    for leg in LEGS:
-        r = res["legs"][leg]
-        tgt = "-" if r["target_phase_deg"] is None else f"{r['target_phase_deg']:.0f}"
-        err = "-" if r["phase_error_deg"] is None else f"{r['phase_error_deg']:+.1f}"
-        print(f"{leg:<4}{r['stride_frequency_hz']:>10.3f}{r['duty_factor']:>7.3f}{r['phase_deg']:>8.1f}{tgt:>8}"
-              f"{err:>8}{r['phase_spread_deg']:>8.1f}{r['stance_stroke_m']:>11.4f}{r['strides']:>8d}")
-    print(f"speed {res['mean_forward_speed_m_s']:.4f} m/s ({res['mean_forward_speed_body_lengths_s']:.3f} BL/s), "
-          f"no-slip {res['kinematic_speed_m_s']:.4f} m/s, slip ratio {formatted('slip', res['slip_ratio'])}, "
-          f"cost of transport {formatted('cot', res['cost_of_transport'])}")
-    print(f"class {res['class']} (distance {res['class_distance_deg']:.1f} deg; "
+def print_gait_table(a: WalkAnalysis) -> None:
+    """The per-leg table and the headline gait metrics, formatted by the registry."""
+    m, res = metric_values(a), a.gait
+    print("\n".join(leg_table(a)))
+    print(f"speed {formatted('speed', m['speed'])} ({formatted('speed_bl', m['speed_bl'])}), "
+          f"no-slip {formatted('no_slip_speed', m['no_slip_speed'])}, slip ratio {formatted('slip', m['slip'])}, "
+          f"cost of transport {formatted('cot', m['cot'])}")
+    print(f"class {m['gait_class']} (distance {formatted('class_distance', m['class_distance'])}; "
           + ", ".join(f"{k} {v:.0f}" for k, v in res["class_distances_deg"].items()) + ")")
 
 
@@ -80,11 +77,11 @@ def analyze_folder(folder: Path) -> WalkAnalysis:
     a = analyze_walk(traj, cfg, summary.get("target_phases_deg") or {}, summary["robot_mass_kg"])
     if not a.gait:
         raise HexcpgError(a.gait_error)
-    files = write_gait_files(traj, a.gait, folder, summary)
+    files = write_gait_files(traj, a, folder, summary)
     summary["gait"] = a.short()
     if a.climb:
         summary["climb"] = a.climb
     write_json(folder / "summary.json", summary)  # the checked files are unchanged
-    print_gait_table(a.gait)
+    print_gait_table(a)
     print(f"wrote {folder}/: {', '.join(files)}")
     return a

@@ -134,7 +134,7 @@ def _write_files(result: WalkResult, out: Path, progress: bool) -> tuple[dict, l
                                         body_rgba=schedule_colours(cfg.schedule) if cfg.schedule else None)
         files.append("walk.mp4")
     if result.analysis.gait:
-        files += write_gait_files(result.trajectory, result.analysis.gait, out, summary)
+        files += write_gait_files(result.trajectory, result.analysis, out, summary)
     gait = cfg.gait or f"phase {cfg.circuit.get('phase', '?')}"
     turning = not cfg.turn_schedule and cfg.circuit.get("turn", 0) != 0  # one circle only for a constant turn
     circle = summary["gait"].get("circle") if turning else None

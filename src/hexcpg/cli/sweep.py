@@ -9,6 +9,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
+from ..analysis.metrics import BY_NAME
 from ..app.experiments.runner import run_sweep
 from ..app.experiments.spec import load_experiment
 from ..app.experiments.store import METRICS, open_existing
@@ -64,18 +65,28 @@ def _cmd_results(a) -> int:
     if not a.csv and not a.parquet:
         show = [c for c in cols if c in (store.rows()[0]) or c in
                 ("status", "speed", "slip", "duty", "cot", "gait_class", "fell", "heading_change")]
-        print("  ".join(f"{c:>12}" for c in show))
+        print("  ".join(f"{_header(c):>12}" for c in show))
         for r in rows[: a.limit]:
-            print("  ".join(f"{_fmt(r.get(c)):>12}" for c in show))
+            print("  ".join(f"{_fmt(c, r.get(c)):>12}" for c in show))
         if len(rows) > a.limit:
             print(f"... {len(rows) - a.limit} more rows (--limit, --csv or --parquet for all)")
     return 0
 
 
-def _fmt(v) -> str:
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    return "-" if v is None else str(v)
+def _header(column: str) -> str:
+    """A column's name with its unit from the metric registry (parameters as named)."""
+    m = BY_NAME.get(column)
+    return f"{column} [{m.unit}]" if m and m.unit and m.unit != "-" else column
+
+
+def _fmt(column: str, v) -> str:
+    """A metric in its registry format (without the unit, which the header has); others as they are."""
+    m = BY_NAME.get(column)
+    if v is None or (isinstance(v, float) and v != v):
+        return "-"
+    if m and m.fmt != "s" and isinstance(v, (int, float)):
+        return f"{v:{m.fmt}}"
+    return f"{v:.4g}" if isinstance(v, float) else str(v)
 
 
 def _same(value, text: str) -> bool:

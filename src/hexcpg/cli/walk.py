@@ -4,7 +4,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..analysis.metrics import formatted
+from ..analysis.metrics import formatted, metric_values
+from ..app.runs import WalkResult
 from ..app.report import analyze_folder
 from ..app.walk import walk
 from ..core.files import write_text
@@ -15,27 +16,27 @@ from .flags import add_option_flags, gather_options, out_folder
 WALK_TABLES = ("circuit", "mapping", "robot", "terrain", "physics", "run", "video")
 
 
-def print_summary(s: dict, out: Path) -> None:
+def print_summary(r: WalkResult, out: Path) -> None:
+    """The walk's one-screen summary; every measured value through the metric registry."""
+    s, m = r.summary, metric_values(r.analysis)
     p = s["parameters"]
     c = s["circuit_resolved"]
     phase = f"phase {c['phase']:g} deg, " if c.get("phase") is not None else ""
     print(f"hexcpg walk: {s['circuit_name']} circuit, gait {c.get('gait') or '-'}, "
           f"{phase}{c.get('freq'):.3g} Hz, terrain {p['terrain']['terrain']}, "
           f"{p['run']['duration']:g} s ({s['run']['mode']} loop, {s['run']['real_time_factor']}x real time)")
-    print(f"  mean forward speed  {s['mean_forward_speed_m_s']:.4f} m/s "
-          f"({s['mean_forward_speed_body_lengths_s']:.3f} body lengths/s, after {s['settle_time_s']:g} s)")
-    print(f"  distance            {s['distance_m']:.3f} m, lateral drift {s['lateral_drift_m']:+.3f} m, "
-          f"heading change {s['heading_change_deg']:+.2f} deg")
+    print(f"  mean forward speed  {formatted('speed', m['speed'])} "
+          f"({formatted('speed_bl', m['speed_bl'])}, after {s['settle_time_s']:g} s)")
+    print(f"  distance            {formatted('distance', m['distance'])}, lateral drift "
+          f"{formatted('drift', m['drift'])}, heading change {formatted('heading_change', m['heading_change'])}")
     bh = s["body_height_m"]
     print(f"  body height         {bh['mean']:.4f} m (min {bh['min']:.4f}, max {bh['max']:.4f})")
     print(f"  fell                {'yes at %.2f s (%s)' % (s['fall_time_s'], s['fall_reason']) if s['fell'] else 'no'}")
-    g = s["gait"]
-    if "error" in g:
-        print(f"  gait analysis       none: {g['error']}")
+    if r.analysis.gait is None:
+        print(f"  gait analysis       none: {r.analysis.gait_error}")
     else:
-        print(f"  gait class          {g.get('class')} (distance {formatted('class_distance', g.get('class_distance_deg'))}), "
-              f"slip ratio {formatted('slip', g.get('slip_ratio'))}, "
-              f"cost of transport {formatted('cot', g.get('cost_of_transport'))}")
+        print(f"  gait class          {m['gait_class']} (distance {formatted('class_distance', m['class_distance'])}), "
+              f"slip ratio {formatted('slip', m['slip'])}, cost of transport {formatted('cot', m['cot'])}")
     if "video" in s:
         v = s["video"]
         print(f"  video               {v['frames']} frames {v['width']}x{v['height']}, "
@@ -47,7 +48,7 @@ def _cmd_walk(a: argparse.Namespace) -> int:
     opts = gather_options(a)
     out = a.out or Path("runs") / f"walk-{opts.get('gait') or 'tripod'}"
     r = walk(out, progress=True, **opts)
-    print_summary(r.summary, out)
+    print_summary(r, out)
     return 0
 
 
