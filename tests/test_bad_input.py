@@ -9,6 +9,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 
 import hexcpg
@@ -180,3 +181,81 @@ def test_a_killed_walk_leaves_the_old_run_complete(tmp_path):
     after = {q.name: q.read_bytes() for q in out.iterdir() if q.is_file() and not q.name.startswith(".")}
     assert after == before
     analyze_folder(out)
+
+
+# --- item 14: settings that run but cannot mean what was asked are warned about -------------
+
+@pytest.mark.parametrize("circuit", ["reference", "quadrature"])
+def test_a_threshold_beyond_the_oscillator_amplitude_is_warned_and_really_silences_the_legs(circuit):
+    from hexcpg.circuit import make_circuit
+    from hexcpg.circuit.spec import silent_legs
+    amp = 2.25 ** 0.5
+    assert silent_legs(make_circuit(circuit, thresh=amp - 0.05).spec) == []
+    assert silent_legs(make_circuit(circuit, thresh=-amp + 0.05).spec) == []
+    for thresh in (amp + 0.05, -amp - 0.05):
+        warned = silent_legs(make_circuit(circuit, thresh=thresh).spec)
+        assert len(warned) == 1 and "legs LF, LM, LR, RF, RM, RR" in warned[0], warned
+    # the warning's claim, checked by integration: beyond the amplitude the leg neurons never
+    # switch (their output stays at one level); just inside it they do
+    for thresh, switches in ((amp + 0.05, False), (amp - 0.05, True)):
+        legs = make_circuit(circuit, thresh=thresh).integrate(8.0).legs
+        late = legs[:, legs.shape[1] // 2:]
+        assert (np.ptp(late, axis=1) > 1.0).all() == switches, (thresh, np.ptp(late, axis=1))
+
+
+def test_walk_warnings_are_logged_recorded_and_silenced_by_quiet(hexcpg_cli, tmp_path):
+    rc, so, se = hexcpg_cli("walk", "--thresh", "2", "--sample-rate", "5", "--duration", "2", "--no-video",
+                            "--out", tmp_path / "w")
+    assert rc == 0, se
+    lines = [l for l in se.splitlines() if l.startswith("hexcpg: warning:")]
+    assert any("never crosses its threshold 2" in l for l in lines), se
+    assert any("sample_rate 5 Hz records" in l for l in lines), se
+    s = json.loads((tmp_path / "w" / "summary.json").read_text())
+    assert len(s["warnings"]) == 2
+    rc, so, se = hexcpg_cli("walk", "-q", "--thresh", "2", "--duration", "2", "--no-video", "--out", tmp_path / "q")
+    assert rc == 0 and se.strip() == "", se
+    rc, so, se = hexcpg_cli("walk", "--duration", "2", "--no-video", "--out", tmp_path / "ok")
+    assert rc == 0 and "warning" not in se, se
+
+
+# --- item 8: pool workers die with the sweep's parent -------------------------------------
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for stat in os.listdir("/proc"):
+        if stat.isdigit():
+            try:
+                fields = open(f"/proc/{stat}/stat").read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                out.append(int(stat))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+def test_sweep_workers_exit_when_the_parent_is_killed(tmp_path):
+    exp = tmp_path / "long.toml"
+    exp.write_text('[experiment]\nname = "long"\nseeds = [1, 2, 3, 4]\n[base]\nduration = 1000.0\nsample_rate = 10.0\n')
+    p = subprocess.Popen([sys.executable, "-m", "hexcpg.cli", "sweep", str(exp), "--workers", "2", "--out",
+                          str(tmp_path / "s")], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                         env={**os.environ, "TQDM_DISABLE": "1"})
+    workers: list[int] = []
+    deadline = time.time() + 60
+    while time.time() < deadline and len(workers) < 2:
+        time.sleep(0.5)
+        workers = [c for c in _children(p.pid) if "spawn_main" in open(f"/proc/{c}/cmdline").read()]
+    assert len(workers) >= 2, _children(p.pid)
+    p.send_signal(signal.SIGKILL)
+    p.wait(timeout=30)
+    deadline = time.time() + 30
+    while time.time() < deadline and any(_alive(w) for w in workers):
+        time.sleep(0.5)
+    assert not any(_alive(w) for w in workers), [w for w in workers if _alive(w)]

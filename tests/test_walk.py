@@ -125,6 +125,19 @@ def test_unstable_physics_is_reported_with_its_time(tmp_path):
     assert not (tmp_path / "trajectory.csv").exists()
 
 
+@pytest.mark.parametrize("mode", ["open", "closed"])
+def test_divergence_time_is_the_step_mujoco_names(mode, caplog):
+    # the closed loop reads the state once per sample (here every 10 physics steps):
+    # the time it reports must still be the step at which MuJoCo found the instability
+    import re
+    with caplog.at_level("WARNING", logger="hexcpg.mujoco"), pytest.raises(DivergenceError) as e:
+        hexcpg.walk(integrator="euler", timestep=0.02, solref=0.04, duration=5, video=False, mode=mode,
+                    sample_rate=5)
+    named = [float(m) for m in re.findall(r"unstable\. Time = (\d+\.\d+)", caplog.text)]
+    assert named, caplog.text
+    assert e.value.time == pytest.approx(named[0], abs=1e-9)
+
+
 def test_cli_divergence_is_one_line(hexcpg_cli, tmp_path):
     rc, so, se = hexcpg_cli("walk", "--integrator", "euler", "--timestep", "0.02", "--solref", "0.04", "--duration", "5",
                             "--no-video", "--out", tmp_path)

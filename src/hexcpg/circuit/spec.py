@@ -145,3 +145,41 @@ class CircuitSpec:
                 n = replace(n, tau=tau, k=k)
             neurons.append(n)
         return replace(self, oscillator=replace(self.oscillator, omega=omega), neurons=tuple(neurons))
+
+
+def silent_legs(spec: CircuitSpec) -> list[str]:
+    """Why each leg neuron that provably never switches cannot: its input
+    (oscillator states and phase-shift neurons, whose steady amplitudes are
+    known exactly) stays on one side of its threshold, so the leg never
+    steps.  Inputs through other threshold neurons are not bounded here and
+    such legs are not judged."""
+    o = spec.oscillator
+    amp = o.mu ** 0.5
+    # (centre, half-range) of each state's steady oscillation
+    bound: dict[str, tuple[float, float]] = {o.states[0]: (0.0, amp), o.states[1]: (0.0, amp)}
+
+    def input_range(terms: Terms) -> tuple[float, float] | None:
+        if any(src not in bound for src, _ in terms):
+            return None
+        return (sum(w * bound[s][0] for s, w in terms), sum(abs(w) * bound[s][1] for s, w in terms))
+
+    for n in spec.neurons:
+        if isinstance(n, PhaseShiftNeuron):
+            r = input_range(n.inputs)
+            if r is not None:
+                bound[n.name] = (n.k * r[0], abs(n.k) * r[1] / (1.0 + (n.tau * o.omega) ** 2) ** 0.5)
+    silent: dict[str, list[str]] = {}   # one line for the legs that share a reason
+    by_name = {n.name: n for n in spec.neurons}
+    for leg in LEGS:
+        n = by_name[spec.legs[leg]]
+        r = input_range(n.inputs)
+        if r is None:
+            continue
+        lo, hi = r[0] - r[1] + n.bias, r[0] + r[1] + n.bias
+        if n.thresh >= hi or n.thresh < lo:
+            why = (f"the input of the leg neuron stays within [{lo:.3g}, {hi:.3g}] and never crosses its "
+                   f"threshold {n.thresh:g}")
+            silent.setdefault(why, []).append(leg)
+    return [f"{'leg' if len(legs) == 1 else 'legs'} {', '.join(legs)}: {why}, so "
+            f"{'it never steps' if len(legs) == 1 else 'they never step'} (the oscillator's amplitude is "
+            f"sqrt(mu) = {amp:.3g})" for why, legs in silent.items()]

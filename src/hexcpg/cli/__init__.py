@@ -6,9 +6,11 @@ from the option declarations (hexcpg.cli.flags).
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 
 from ..core.errors import HexcpgError
+from ..core.progress import set_quiet
 from . import cpg, sweep, walk
 
 COMMANDS = (cpg, walk, sweep)
@@ -29,7 +31,34 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     for module in COMMANDS:
         module.register(sub)
+    for command in sub.choices.values():
+        g = command.add_argument_group("output")
+        g.add_argument("-q", "--quiet", action="store_true",
+                       help="errors only: no warnings, no progress bars (results are still printed)")
+        g.add_argument("-v", "--verbose", action="count", default=0,
+                       help="more detail on stderr through Python logging (-v info, -vv debug)")
     return p
+
+
+class _Lowercase(logging.Formatter):
+    def format(self, record: logging.LogRecord) -> str:
+        return f"hexcpg: {record.levelname.lower()}: {record.getMessage()}"
+
+
+def configure_logging(quiet: bool, verbose: int) -> None:
+    """hexcpg's log records (its own warnings and MuJoCo's) to stderr, one line each."""
+    log = logging.getLogger("hexcpg")
+    for h in list(log.handlers):
+        if getattr(h, "_hexcpg_cli", False):
+            log.removeHandler(h)
+    h = logging.StreamHandler(sys.stderr)
+    h._hexcpg_cli = True  # type: ignore[attr-defined]
+    h.setFormatter(_Lowercase())
+    log.addHandler(h)
+    log.propagate = False
+    log.setLevel(logging.ERROR if quiet else logging.DEBUG if verbose > 1 else
+                 logging.INFO if verbose == 1 else logging.WARNING)
+    set_quiet(quiet)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -38,6 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(a, "func", None):
         parser.print_help()
         return 0
+    configure_logging(a.quiet, a.verbose)
     try:
         return int(a.func(a) or 0)
     except HexcpgError as e:

@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import csv
 import io
+import logging
 import time
 from pathlib import Path
 
@@ -13,6 +14,7 @@ from ..app.figures.circuits import lock_figure, mismatch_figure
 from ..app.figures.cpg import write_cpg_figures
 from ..app.studies.compare_circuits import compare_circuits
 from ..circuit import BUILT_IN
+from ..circuit.spec import silent_legs
 from ..core.files import safe_name, save_figure, write_csv, write_json, write_text
 from ..sim.config import OPTIONS
 from ..sim.presets import GAITS, circuit_with_preset
@@ -38,6 +40,8 @@ def circuit_kwargs(a: argparse.Namespace) -> dict:
 def run_cpg(a: argparse.Namespace) -> int:
     kw = circuit_kwargs(a)
     circuit = circuit_with_preset(**kw)
+    for w in silent_legs(circuit.spec):
+        logging.getLogger("hexcpg").warning(w)
     out = a.out or Path("runs") / safe_name(f"cpg-{circuit.options.get('gait') or circuit.name}")
     t0 = time.perf_counter()
     sol = circuit.integrate(a.duration, rtol=a.rtol, atol=a.atol, sample_rate=a.sample_rate)

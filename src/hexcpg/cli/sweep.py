@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import csv
 import io
+import logging
 import os
-import sys
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -18,14 +18,15 @@ from ..core.errors import HexcpgError
 from ..core.files import save_figure, write_text
 from .flags import out_folder
 
+log = logging.getLogger("hexcpg")
+
 
 def _cmd_sweep(a) -> int:
     exp = load_experiment(a.experiment)
     if a.workers is not None and a.workers < 1:
         raise HexcpgError(f"workers must be >= 1, got {a.workers}")
     if a.workers is not None and a.workers > (os.cpu_count() or 1):
-        print(f"hexcpg: warning: {a.workers} workers on {os.cpu_count()} cores: they will slow each other down",
-              file=sys.stderr)
+        log.warning("%d workers on %d cores: they will slow each other down", a.workers, os.cpu_count())
     out = a.out or Path("runs") / exp.name
     print(f"{exp.name}: {len(exp.points)} points, varying {', '.join(exp.varied) or 'nothing'} -> {out}")
     r = run_sweep(exp, out, workers=a.workers, scheduler=a.scheduler, dask=a.dask,

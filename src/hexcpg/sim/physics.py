@@ -7,6 +7,7 @@ import ctypes as C
 import glob
 import logging
 import os
+import re
 
 import mujoco
 import numpy as np
@@ -20,8 +21,24 @@ WARNINGS = [name[len("mjWARN_"):].lower() for name in sorted(
     (n for n in dir(mujoco.mjtWarning) if n.startswith("mjWARN_")), key=lambda n: int(getattr(mujoco.mjtWarning, n)))]
 
 
+_TIME = re.compile(r"Time = ([-+]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?)")
+#: The simulated time in MuJoCo's latest instability warning (it resets the
+#: state then); the closed loop, which sees the reset only at the end of a
+#: sample, reads the exact step from it.
+_last_instability: list[float | None] = [None]
+
+
 def _to_logging(message: str) -> None:
     log.warning("MuJoCo: %s", message.strip())
+    found = _TIME.search(message)
+    if "unstable" in message and found:
+        _last_instability[0] = float(found.group(1))
+
+
+def take_instability_time() -> float | None:
+    """The time of MuJoCo's last instability warning since the previous call (then forgotten)."""
+    t, _last_instability[0] = _last_instability[0], None
+    return t
 
 
 # Without a handler MuJoCo appends its warnings to MUJOCO_LOG.TXT in the current folder.

@@ -30,7 +30,7 @@ from ..robot.arenas import Arena
 from ..robot.builder import build_model
 from ..robot.config import PhysicsConfig, RobotConfig
 from ..control.cpg import circuit_failed
-from .physics import initial_data, mj_step_pointer, report_warnings, sensor_slices
+from .physics import initial_data, mj_step_pointer, report_warnings, sensor_slices, take_instability_time
 from .record import make_trajectory
 
 
@@ -192,6 +192,7 @@ class ClosedLoop:
         per_update = max(1, int(round(1.0 / (dt * every))))
         seen: dict[str, int] = {}
         warnings: list[dict] = []
+        take_instability_time()  # forget an earlier run's
         for j in range(1, n_samples):
             k0 = (j - 1) * every
             ctl.apply(schedule, k0 * dt, stepper, net)
@@ -200,8 +201,10 @@ class ClosedLoop:
                 raise _diverged(t_fail.value, dt)
             if rc != 0:
                 raise circuit_failed(rc, t_fail.value)
-            if abs(d.time - (k0 + every) * dt) >= 0.5 * dt:
-                raise _diverged(k0 * dt, dt)  # MuJoCo reset the state within this chunk
+            if abs(d.time - (k0 + every) * dt) >= 0.5 * dt:  # MuJoCo reset the state within this chunk
+                when = take_instability_time()  # its message names the step
+                ok = when is not None and k0 * dt - 0.5 * dt <= when <= (k0 + every) * dt + 0.5 * dt
+                raise _diverged(when if ok else k0 * dt, dt)
             qpos[j], qvel[j], sens[j], ctrl[j], work_s[j] = d.qpos, d.qvel, d.sensordata, d.ctrl, work.value
             if j % per_update == 0 or j == n_samples - 1:  # once per simulated second: cheap
                 report_warnings(d, seen, (k0 + every) * dt, warnings)

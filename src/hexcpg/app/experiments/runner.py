@@ -47,9 +47,14 @@ def _die_with_parent() -> None:
     """A pool worker ends when the sweep's process dies (Linux), instead of
     living on as an orphan."""
     try:
-        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM))  # PR_SET_PDEATHSIG
+        ctypes.CDLL(None, use_errno=True).prctl(1, ctypes.c_ulong(int(signal.SIGTERM)), 0, 0, 0)  # PR_SET_PDEATHSIG
     except (OSError, AttributeError):  # not Linux: the pool's own shutdown still applies
-        pass
+        return
+    parent = mp.parent_process()
+    # the parent may have died while this worker was importing, before the
+    # death signal was armed: then nobody would ever send it
+    if parent is not None and os.getppid() != parent.pid:
+        os._exit(1)
 
 
 def _bar(total: int, done: int, enabled: bool):
