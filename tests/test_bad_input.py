@@ -253,9 +253,35 @@ def test_sweep_workers_exit_when_the_parent_is_killed(tmp_path):
         time.sleep(0.5)
         workers = [c for c in _children(p.pid) if "spawn_main" in open(f"/proc/{c}/cmdline").read()]
     assert len(workers) >= 2, _children(p.pid)
+    workers = _children(p.pid)  # the pool's workers and multiprocessing's resource tracker
     p.send_signal(signal.SIGKILL)
     p.wait(timeout=30)
     deadline = time.time() + 30
     while time.time() < deadline and any(_alive(w) for w in workers):
         time.sleep(0.5)
     assert not any(_alive(w) for w in workers), [w for w in workers if _alive(w)]
+
+
+def test_negative_numbers_in_any_notation_are_values(hexcpg_cli, tmp_path):
+    rc, so, se = hexcpg_cli("walk", "--thresh", "-1e3", "--duration", "1", "--no-video", "--out", tmp_path)
+    assert rc == 2 and "thresh must satisfy -100 <= thresh <= 100" in se and len(se.strip().splitlines()) == 1, se
+
+
+def test_a_runaway_circuit_is_refused_not_written(hexcpg_cli, tmp_path):
+    from hexcpg.circuit import reference_circuit, spec_to_toml
+    text = spec_to_toml(reference_circuit().spec)
+    seed_input = 'name = "y2"\nkind = "phase_shift"\nphase = 60.0\ninputs = { y0 = 1.0 }'
+    assert seed_input in text
+    f = tmp_path / "runaway.toml"
+    f.write_text(text.replace(seed_input, seed_input.replace("y0 = 1.0", "y0 = 1.0, y2 = 3.0")))  # self-excitation
+    rc, so, se = hexcpg_cli("cpg", "--circuit", f, "--duration", "20", "--out", tmp_path / "c")
+    assert rc == 2 and "the circuit is unstable: state 'y2' reached" in se, se
+    assert not (tmp_path / "c" / "neurons.csv").exists()
+    with pytest.raises(HexcpgError, match="the circuit is unstable"):
+        hexcpg.walk(circuit=str(f), duration=2, video=False)
+
+
+def test_a_walk_too_short_to_move_prints_no_nan(hexcpg_cli, tmp_path):
+    rc, so, se = hexcpg_cli("walk", "--duration", "0.015", "--no-video", "--out", tmp_path)
+    assert rc == 0, se
+    assert "nan" not in so.lower() and "gait analysis       none:" in so, so

@@ -247,11 +247,24 @@ class Circuit:
         return out
 
 
+#: A state beyond this is a circuit running away (a loop with gain above
+#: one), not an oscillation: the built-in circuits stay within sqrt(mu) and
+#: the leg neurons within their gain.
+STATE_LIMIT = 1e9
+
+
 class CircuitSolution:
     """Samples of a circuit run: ``t`` [s], ``y`` (n_states x len(t)) as in scipy."""
 
     def __init__(self, circuit: Circuit, t: np.ndarray, y: np.ndarray, stats: SolverStats):
         self.circuit, self.t, self.y, self.stats = circuit, t, y, stats
+        big = np.abs(y) > STATE_LIMIT
+        if big.any():
+            j = int(np.argmax(big.any(axis=0)))
+            i = int(np.argmax(np.abs(y[:, j])))
+            raise DivergenceError(f"the circuit is unstable: state {circuit.state_names[i]!r} reached "
+                                  f"{y[i, j]:.3g} by t = {t[j]:.3g} s (above {STATE_LIMIT:.0e}; a loop of "
+                                  "neurons with gain above 1?), so its outputs mean nothing", float(t[j]))
 
     @property
     def outputs(self) -> np.ndarray:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import re
 import sys
 
 from ..core.errors import HexcpgError
@@ -17,7 +18,12 @@ COMMANDS = (cpg, walk, sweep)
 
 
 class Parser(argparse.ArgumentParser):
-    """Bad flags get one line (and a pointer to --help), not the usage block."""
+    """Bad flags get one line (and a pointer to --help), not the usage block;
+    a negative number in any notation (-1e3, -.5) is a value, not a flag."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 
     def error(self, message: str):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
