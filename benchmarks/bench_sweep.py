@@ -1,13 +1,14 @@
-"""Sweep throughput against bare mujoco.rollout.
+"""Sweep throughput against bare mujoco.rollout, and where a point's time goes.
 
-In one run on this machine: the throughput (simulated seconds per wall
-second) of a 256-point sweep of 10 s walks with 2 workers -- circuit
-integration, physics, metrics and storage included -- divided by the
-throughput of bare mujoco.rollout with 2 threads and constant controls on
-the same model and step count (target >= 0.8); then the sweep's scaling
-from 1 to 2 workers.
+In one run on this machine, for each --points value: the throughput
+(simulated seconds per wall second) of a sweep of 10 s walks with 2 workers
+-- configuration, circuit integration, physics, metrics and storage
+included -- divided by the throughput of bare mujoco.rollout with 2 threads
+and constant controls on the same model and step count, each measured
+right after the other (target >= 0.9); the sweep's scaling from 1 to 2
+workers (target >= 1.7x); and the per-point breakdown of the 2-worker sweep.
 
-    .venv/bin/python benchmarks/bench_sweep.py [--points 256]
+    .venv/bin/python benchmarks/bench_sweep.py [--points 96 256] [--dask]
 """
 from __future__ import annotations
 
@@ -32,14 +33,23 @@ def experiment(n: int, duration: float):
                                  "grid": {"phase": phases}})
 
 
-def sweep_throughput(n, duration, workers):
+def sweep_throughput(n, duration, workers, dask=False):
     exp = experiment(n, duration)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        r = run_sweep(exp, Path(tmp) / "s", workers=workers, progress=False)
+        r = run_sweep(exp, Path(tmp) / "s", workers=workers, progress=False, dask=dask)
         wall = time.perf_counter() - t0
     assert r["recorded"] == n
-    return n * duration / wall, wall
+    return n * duration / wall, wall, r["cost_s"]
+
+
+def breakdown(cost: dict, n: int, workers: int) -> str:
+    """Per point [ms]: CPU-side parts summed over points, and the wall they share."""
+    parts = [f"{k} {1e3 * v / n:.2f}" for k, v in cost.items() if k != "wall" and v > 0]
+    accounted = sum(v for k, v in cost.items() if k not in ("wall",))
+    return (f"per point [ms]: {', '.join(parts)}; wall {1e3 * cost['wall'] / n:.2f} "
+            f"(x {workers} workers = {1e3 * cost['wall'] * workers / n:.2f} worker-ms; "
+            f"parts sum {1e3 * accounted / n:.2f}; physics is the batch rollout's wall share)")
 
 
 def bare_rollout(n, duration, threads=2):
@@ -65,19 +75,32 @@ def bare_rollout(n, duration, threads=2):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--points", type=int, default=256)
+    ap.add_argument("--points", type=int, nargs="+", default=[96, 256])
     ap.add_argument("--duration", type=float, default=10.0)
+    ap.add_argument("--dask", action="store_true", help="also the Dask path on a local cluster")
     a = ap.parse_args()
-    bare, t_bare = bare_rollout(a.points, a.duration)
-    ours, t_ours = sweep_throughput(a.points, a.duration, 2)
-    print(f"{a.points} points x {a.duration:g} s walks")
-    print(f"  bare mujoco.rollout, 2 threads, constant controls: {bare:8.1f} sim s / wall s ({t_bare:.1f} s)")
-    print(f"  hexcpg sweep, 2 workers (circuit, physics, metrics, store): {ours:8.1f} sim s / wall s ({t_ours:.1f} s)")
-    print(f"  ratio {ours / bare:.3f} (target >= 0.8)")
-    n1 = max(8, a.points // 4)
-    one, _ = sweep_throughput(n1, a.duration, 1)
-    two, _ = sweep_throughput(n1, a.duration, 2)
-    print(f"  scaling on {n1} points: 1 worker {one:.1f}, 2 workers {two:.1f} sim s / wall s ({two / one:.2f}x)")
+    sweep_throughput(4, 2.0, 2)  # warm caches (model, imports) for both sides
+    for n in a.points:
+        bare, t_bare = bare_rollout(n, a.duration)
+        ours, t_ours, cost = sweep_throughput(n, a.duration, 2)
+        print(f"{n} points x {a.duration:g} s walks")
+        print(f"  bare mujoco.rollout, 2 threads, constant controls: {bare:8.1f} sim s / wall s ({t_bare:.2f} s)")
+        print(f"  hexcpg sweep, 2 workers (circuit, physics, metrics, store): {ours:8.1f} sim s / wall s "
+              f"({t_ours:.2f} s)")
+        print(f"  sweep/bare ratio {ours / bare:.3f} (target >= 0.9)")
+        print(f"  {breakdown(cost, n, 2)}")
+    n1 = min(a.points)
+    one, _, c1 = sweep_throughput(n1, a.duration, 1)
+    two, _, c2 = sweep_throughput(n1, a.duration, 2)
+    print(f"scaling on {n1} points: 1 worker {one:.1f}, 2 workers {two:.1f} sim s / wall s "
+          f"({two / one:.2f}x, target >= 1.7x)")
+    print(f"  1 worker {breakdown(c1, n1, 1)}")
+    if a.dask:
+        dk, _, cd = sweep_throughput(n1, a.duration, 2, dask=True)
+        local_pp, dask_pp = 2 / two, 2 / dk  # worker-seconds per simulated second
+        print(f"dask local cluster, 2 workers, {n1} points: {dk:.1f} sim s / wall s; per-point cost "
+              f"{dask_pp / local_pp:.2f}x the local path's (cluster start-up included)")
+        print(f"  {breakdown(cd, n1, 2)}")
 
 
 if __name__ == "__main__":

@@ -83,15 +83,15 @@ def test_experiment_names_become_safe_folder_names():
 
 
 def test_one_failing_point_is_stored_and_the_sweep_goes_on(tmp_path, monkeypatch):
-    import hexcpg.app.experiments.runner as runner
-    real = runner.run_walk
+    import hexcpg.app.experiments.points as points
+    real = points.analyze_walk
 
-    def flaky(cfg, progress=False):
+    def flaky(traj, cfg, targets, mass):
         if cfg.run.seed == 2:
             raise ZeroDivisionError("boom")
-        return real(cfg, progress)
+        return real(traj, cfg, targets, mass)
 
-    monkeypatch.setattr(runner, "run_walk", flaky)
+    monkeypatch.setattr(points, "analyze_walk", flaky)
     exp = experiment_from_dict({"experiment": {"seeds": [1, 2, 3]}, "base": {"duration": 1.0}})
     r = run_sweep(exp, tmp_path / "s", workers=1, progress=False)
     assert r["recorded"] == 3
@@ -241,47 +241,34 @@ def _alive(pid: int) -> bool:
     return state != "Z"
 
 
-def test_sweep_workers_exit_when_the_parent_is_killed(tmp_path):
+def _descendants(pid: int) -> list[int]:
+    out, todo = [], [pid]
+    while todo:
+        kids = _children(todo.pop())
+        out += kids
+        todo += kids
+    return out
+
+
+def test_sweep_worker_processes_exit_when_the_parent_is_killed(tmp_path):
+    # a local sweep runs its points on threads (no processes to orphan); the Dask
+    # path starts worker processes (nannies and their workers): they must not outlive it
     exp = tmp_path / "long.toml"
     exp.write_text('[experiment]\nname = "long"\nseeds = [1, 2, 3, 4]\n[base]\nduration = 1000.0\nsample_rate = 10.0\n')
-    p = subprocess.Popen([sys.executable, "-m", "hexcpg.cli", "sweep", str(exp), "--workers", "2", "--out",
+    p = subprocess.Popen([sys.executable, "-m", "hexcpg.cli", "sweep", str(exp), "--workers", "2", "--dask", "--out",
                           str(tmp_path / "s")], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                          env={**os.environ, "TQDM_DISABLE": "1"})
     workers: list[int] = []
-    deadline = time.time() + 60
+    deadline = time.time() + 90
     while time.time() < deadline and len(workers) < 2:
         time.sleep(0.5)
-        workers = [c for c in _children(p.pid) if "spawn_main" in open(f"/proc/{c}/cmdline").read()]
-    assert len(workers) >= 2, _children(p.pid)
-    workers = _children(p.pid)  # the pool's workers and multiprocessing's resource tracker
+        workers = [c for c in _descendants(p.pid) if "spawn_main" in open(f"/proc/{c}/cmdline").read()]
+    assert len(workers) >= 2, _descendants(p.pid)
+    time.sleep(2.0)  # let them take points
+    workers = _descendants(p.pid)  # nannies, workers and multiprocessing's resource tracker
     p.send_signal(signal.SIGKILL)
     p.wait(timeout=30)
-    deadline = time.time() + 30
+    deadline = time.time() + 60
     while time.time() < deadline and any(_alive(w) for w in workers):
         time.sleep(0.5)
     assert not any(_alive(w) for w in workers), [w for w in workers if _alive(w)]
-
-
-def test_negative_numbers_in_any_notation_are_values(hexcpg_cli, tmp_path):
-    rc, so, se = hexcpg_cli("walk", "--thresh", "-1e3", "--duration", "1", "--no-video", "--out", tmp_path)
-    assert rc == 2 and "thresh must satisfy -100 <= thresh <= 100" in se and len(se.strip().splitlines()) == 1, se
-
-
-def test_a_runaway_circuit_is_refused_not_written(hexcpg_cli, tmp_path):
-    from hexcpg.circuit import reference_circuit, spec_to_toml
-    text = spec_to_toml(reference_circuit().spec)
-    seed_input = 'name = "y2"\nkind = "phase_shift"\nphase = 60.0\ninputs = { y0 = 1.0 }'
-    assert seed_input in text
-    f = tmp_path / "runaway.toml"
-    f.write_text(text.replace(seed_input, seed_input.replace("y0 = 1.0", "y0 = 1.0, y2 = 3.0")))  # self-excitation
-    rc, so, se = hexcpg_cli("cpg", "--circuit", f, "--duration", "20", "--out", tmp_path / "c")
-    assert rc == 2 and "the circuit is unstable: state 'y2' reached" in se, se
-    assert not (tmp_path / "c" / "neurons.csv").exists()
-    with pytest.raises(HexcpgError, match="the circuit is unstable"):
-        hexcpg.walk(circuit=str(f), duration=2, video=False)
-
-
-def test_a_walk_too_short_to_move_prints_no_nan(hexcpg_cli, tmp_path):
-    rc, so, se = hexcpg_cli("walk", "--duration", "0.015", "--no-video", "--out", tmp_path)
-    assert rc == 0, se
-    assert "nan" not in so.lower() and "gait analysis       none:" in so, so

@@ -54,7 +54,7 @@ def circular_mean_std(deg: np.ndarray) -> tuple[float, float]:
     z = np.exp(1j * np.radians(deg))
     m = z.mean()
     R = min(abs(m), 1.0)
-    spread = math.degrees(math.sqrt(-2 * math.log(R))) if R > 1e-12 else 180.0
+    spread = math.degrees(math.sqrt(max(0.0, -2 * math.log(R)))) if R > 1e-12 else 180.0
     return float(np.degrees(np.angle(m)) % 360.0), float(spread)
 
 
@@ -62,24 +62,24 @@ def leg_phases(touchdowns: list[np.ndarray], period: float) -> list[tuple[float,
     """Per leg: circular mean and spread of its touchdown phase behind LF's
     previous touchdown, and the number of strides it was measured over.
     A missing touchdown only removes one sample."""
-    ref = touchdowns[0]
+    ref = np.asarray(touchdowns[0], dtype=float)
+    # the length of each LF stride, the last one open-ended (the median period)
+    strides = np.append(np.diff(ref), period)
     out = []
     for td in touchdowns:
-        ph = []
-        for x in td:
-            k = np.searchsorted(ref, x, side="right") - 1
-            if k < 0:
-                continue
-            # normalise by the LF stride it falls in, unless that stride is
-            # off (a missed LF touchdown): then by the median period
-            local = ref[k + 1] - ref[k] if k + 1 < len(ref) else period
-            p = local if abs(local - period) < 0.3 * period else period
-            ph.append(((x - ref[k]) / p * 360.0) % 360.0)
-        if not ph:
+        td = np.asarray(td, dtype=float)
+        k = np.searchsorted(ref, td, side="right") - 1
+        ok = k >= 0
+        x, k = td[ok], k[ok]
+        if x.size == 0:
             out.append((float("nan"), float("nan"), 0))
             continue
-        mean, spread = circular_mean_std(np.array(ph))
-        out.append((mean, spread, len(ph)))
+        # normalise by the LF stride it falls in, unless that stride is off
+        # (a missed LF touchdown): then by the median period
+        local = strides[k]
+        p = np.where(np.abs(local - period) < 0.3 * period, local, period)
+        mean, spread = circular_mean_std(((x - ref[k]) / p * 360.0) % 360.0)
+        out.append((mean, spread, int(x.size)))
     return out
 
 
@@ -158,14 +158,13 @@ def analyze(traj, *, settle: float, mass: float, body_length: float,
         f = 1.0 / float(np.median(np.diff(td)))
         duty = duty_factor(contact[:, i], tt, td)
         bx = body_frame_x(traj, i)[m]
-        strokes = []
-        for a in td:
-            later = los[i][los[i] > a]
-            if len(later) == 0:
-                continue
-            ia, ib = np.searchsorted(tt, a), min(np.searchsorted(tt, later[0]), len(tt) - 1)
-            strokes.append(bx[ia] - bx[ib])
-        stroke = float(np.median(strokes)) if strokes else float("nan")
+        # each stance: from a touchdown to the first liftoff after it
+        j = np.searchsorted(los[i], td, side="right")
+        has = j < len(los[i])
+        ia = np.searchsorted(tt, td[has])
+        ib = np.minimum(np.searchsorted(tt, los[i][j[has]]), len(tt) - 1)
+        strokes = bx[ia] - bx[ib]
+        stroke = float(np.median(strokes)) if strokes.size else float("nan")
         if duty > 0 and np.isfinite(stroke):
             vkin.append(stroke * f / duty)
         tgt = None if not target_phases else target_phases.get(leg)

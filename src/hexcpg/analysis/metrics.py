@@ -144,8 +144,9 @@ def gait_document(a: WalkAnalysis) -> dict:
         "leg_definitions": {lm.key: lm.definition for lm in LEG_METRICS},
         "steady_window_s": g["steady_window_s"], "steady_window_rule": g["steady_window_rule"],
         "class_distances_deg": g["class_distances_deg"], "class_tables_deg": g["class_tables_deg"],
-        "class_over_time": g["class_over_time"],
+        "class_over_time": a.class_over_time,
         "turning_circle": g["turning"]["circle"],
+        "curvature_over_time": a.curvature_over_time,
     }
 
 

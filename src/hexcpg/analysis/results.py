@@ -3,14 +3,16 @@ motion, falls, gait (when there is one), turning and climbing."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Callable
 
 from ..core.errors import HexcpgError
 from ..core.trajectory import Trajectory
 from ..sim.config import WalkConfig
 from .gait import analyze, class_over_time, commanded_duty
 from .motion import FALL_TILT_DEG, fall_state, motion_summary
-from .turning import climb_metrics, turning_metrics
+from .turning import climb_metrics, curvature_over_time, turning_metrics
 
 
 @dataclass
@@ -27,6 +29,23 @@ class WalkAnalysis:
     gait: dict | None
     gait_error: str | None
     climb: dict | None
+    #: computes the series over time when first asked for (gait.json and
+    #: scheduled sweeps use them; a plain sweep point need not pay for them)
+    _series: Callable[[], dict] | None = field(default=None, repr=False, compare=False)
+
+    @cached_property
+    def _series_values(self) -> dict:
+        return self._series() if self.gait and self._series else {}
+
+    @property
+    def class_over_time(self) -> list[dict] | None:
+        """The gait class and speed in sliding windows (None without a gait)."""
+        return self._series_values.get("class_over_time")
+
+    @property
+    def curvature_over_time(self) -> dict | None:
+        """The path's curvature every 0.2 s of the steady window (None without a gait)."""
+        return self._series_values.get("curvature")
 
     @property
     def gait_class(self) -> str | None:
@@ -50,7 +69,7 @@ class WalkAnalysis:
 
 def gait_analysis(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float) -> dict:
     """The gait analysis: per-leg table, whole-body gait metrics, turning,
-    climbing, class over time and target duty."""
+    climbing and target duty (the class over time is WalkAnalysis's)."""
     settle = cfg.run.settle
     ga = analyze(traj, settle=settle, mass=mass, body_length=cfg.robot.body_length, target_phases=targets)
     res = ga.as_dict()
@@ -58,7 +77,6 @@ def gait_analysis(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float)
     climb = climb_metrics(traj, cfg.terrain, cfg.robot.body_length)
     if climb:
         res["climb"] = climb
-    res["class_over_time"] = class_over_time(traj, window=max(3.0, 3.0 * ga.body["stride_period_s"]), step=0.5)
     mu = cfg.circuit.get("mu")
     amp = math.sqrt(2.25 if mu is None else mu)
     res["target_duty_factor"] = commanded_duty(cfg.mapping.foot_offset, cfg.mapping.foot_scale,
@@ -76,4 +94,11 @@ def analyze_walk(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float) 
         error = str(e)
     # climbing needs no gait: computed once, inside the gait analysis when there is one
     climb = gait.get("climb") if gait else climb_metrics(traj, cfg.terrain, cfg.robot.body_length)
-    return WalkAnalysis(motion, fell, when, why, gait, error, climb)
+    series = None
+    if gait:
+        period = gait["stride_period_s"]
+
+        def series() -> dict:
+            return {"class_over_time": class_over_time(traj, window=max(3.0, 3.0 * period), step=0.5),
+                    "curvature": curvature_over_time(traj, cfg.run.settle, period)}
+    return WalkAnalysis(motion, fell, when, why, gait, error, climb, series)

@@ -37,7 +37,11 @@ def fit_circle(x: np.ndarray, y: np.ndarray) -> dict:
     def resid(p):
         return np.hypot(x - p[0], y - p[1]) - p[2]
 
-    sol = least_squares(resid, [cx, cy, r0], method="lm")
+    def jac(p):  # exact derivatives: far fewer residual evaluations than finite differences
+        d = np.maximum(np.hypot(x - p[0], y - p[1]), 1e-300)
+        return np.column_stack([-(x - p[0]) / d, -(y - p[1]) / d, -np.ones_like(x)])
+
+    sol = least_squares(resid, [cx, cy, r0], jac=jac, method="lm")
     cx, cy, r = sol.x
     return {"cx": float(cx), "cy": float(cy), "radius": float(abs(r)),
             "residual_rms": float(np.sqrt(np.mean(resid(sol.x) ** 2)))}
@@ -61,24 +65,29 @@ def curvature(t: np.ndarray, x: np.ndarray, y: np.ndarray, window_s: float) -> n
     return np.where(speed2 > 1e-8, k, 0.0)
 
 
+def curvature_over_time(traj, settle: float, stride_period: float) -> dict:
+    """The path's signed curvature [1/m] every 0.2 s of the steady window."""
+    m = traj.t >= settle - 1e-9
+    t, x, y = traj.t[m], traj.pos[m, 0], traj.pos[m, 1]
+    k = curvature(t, x, y, stride_period)
+    every = max(1, int(round(0.2 / float(np.median(np.diff(t))))))
+    return {"t_s": [float(v) for v in t[::every]], "curvature_1_per_m": [float(v) for v in k[::every]]}
+
+
 def turning_metrics(traj, settle: float, stride_period: float, per_leg: dict | None, track_width: float) -> dict:
-    """Yaw rate, circle fit, curvature over time and (with per_leg strokes)
-    the differential-drive prediction for feet ``track_width`` [m] apart."""
+    """Yaw rate, circle fit and (with per_leg strokes) the differential-drive
+    prediction for feet ``track_width`` [m] apart."""
     m = traj.t >= settle - 1e-9
     t, x, y = traj.t[m], traj.pos[m, 0], traj.pos[m, 1]
     yaw = traj.euler[m, 2]
     yaw_rate = float(np.degrees(np.polyfit(t, yaw, 1)[0])) if len(t) > 2 else 0.0
     fit = fit_circle(x, y)
     straight = fit["radius"] > STRAIGHT_RADIUS
-    k = curvature(t, x, y, stride_period)
-    every = max(1, int(round(0.2 / float(np.median(np.diff(t))))))
     out = {"yaw_rate_deg_s": yaw_rate, "direction": "straight" if straight else
            ("left" if yaw_rate > 0 else "right"),
            "circle": {k2: v for k2, v in fit.items()}, "radius_m": None if straight else fit["radius"],
            "laps": abs(float(yaw[-1] - yaw[0])) / (2 * math.pi),
-           "fit_window_s": [float(t[0]), float(t[-1])],
-           "curvature_t_s": [float(v) for v in t[::every]],
-           "curvature_1_per_m": [float(v) for v in k[::every]]}
+           "fit_window_s": [float(t[0]), float(t[-1])]}
     if per_leg:
         left = np.mean([per_leg[l]["stance_stroke_m"] for l in ("LF", "LM", "LR")])
         right = np.mean([per_leg[l]["stance_stroke_m"] for l in ("RF", "RM", "RR")])

@@ -30,7 +30,7 @@ def write_gait_files(traj: Trajectory, a: WalkAnalysis, out: Path, summary: dict
     fig = gait_figure(traj.t, traj.contact, targets, res["target_duty_factor"], period,
                       measured_label=f"(class: {res['class']})", schedule_marks=marks,
                       window=traj.t[-1] - traj.t[0] if sched else 4.0,
-                      classes=res["class_over_time"] if sched else None)
+                      classes=a.class_over_time if sched else None)
     save_figure(fig, out / "gait.png")
     plt.close(fig)
     fig = phases_figure({leg: res["legs"][leg]["phase_deg"] for leg in LEGS}, targets,

@@ -2,12 +2,14 @@
 from __future__ import annotations
 
 import platform
+from functools import lru_cache
 from importlib import metadata
 
 import mujoco
 import numpy as np
 
 
+@lru_cache(maxsize=1)
 def hexcpg_version() -> str:
     try:
         return metadata.version("hexcpg")

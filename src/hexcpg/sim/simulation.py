@@ -109,12 +109,27 @@ def _work_from(sensordata, sl, dt):
     return np.cumsum(power) * dt
 
 
+@dataclass
+class OpenLoopJob:
+    """One open-loop walk made ready for the physics: its targets for every
+    step and its start (state and the constraint solver's warm start)."""
+
+    n_steps: int
+    every: int
+    ctrl: np.ndarray          # (n_steps + 1, nu): targets for every tick
+    state0: np.ndarray        # full physics state at t = 0
+    warm0: np.ndarray         # qacc_warmstart at t = 0
+    data0: mujoco.MjData      # the state at t = 0 (its sensors are the first sample's)
+
+
 class OpenLoop:
-    """Targets first, then mujoco.rollout, one simulated second per call."""
+    """Targets first, then mujoco.rollout, one simulated second per call
+    (sim/batch.py runs many walks per call)."""
 
     name = "open"
 
-    def run(self, sim: Simulation, duration: float, schedule, progress: bool) -> Trajectory:
+    @staticmethod
+    def prepare(sim: Simulation, duration: float, schedule) -> OpenLoopJob:
         model, dt = sim.model, sim.dt
         n_steps, every = sim.samples(duration)
         y0 = sim.controller.warm_start(sim.warmup, sim.seed)
@@ -123,19 +138,46 @@ class OpenLoop:
         spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
         state0 = np.zeros(mujoco.mj_stateSize(model, spec))
         mujoco.mj_getState(model, d, state0, spec)
-        sl = sensor_slices(model)
+        return OpenLoopJob(n_steps, every, ctrl, state0, d.qacc_warmstart.copy(), d)
+
+    @staticmethod
+    def finish(sim: Simulation, job: OpenLoopJob, st: np.ndarray, sd: np.ndarray, warnings: list[dict]) -> Trajectory:
+        """The trajectory from the rollout's states ``st`` and sensors ``sd``
+        after every step (divergence refused with its time)."""
+        model, dt, n_steps, every = sim.model, sim.dt, job.n_steps, job.every
+        nq, nv = model.nq, model.nv
+        time_col, qpos, qvel = st[:, 0], st[:, 1:1 + nq], st[:, 1 + nq:1 + nq + nv]
+        t_expected = dt * np.arange(1, n_steps + 1)
+        bad = ~np.all(np.isfinite(qpos), axis=1) | (np.abs(time_col - t_expected) > 0.5 * dt)
+        if np.any(bad):
+            raise _diverged(float(t_expected[max(int(np.argmax(bad)) - 1, 0)]), dt)
+        work = _work_from(sd, sensor_slices(model), dt)
+        idx = np.arange(every - 1, n_steps, every)   # samples after steps every-1, 2*every-1, ...
+        d = job.data0
+        mujoco.mj_forward(model, d)
+        t = np.concatenate([[0.0], (idx + 1) * dt])
+        traj = sim.record(t, np.vstack([d.qpos, qpos[idx]]), np.vstack([d.qvel, qvel[idx]]),
+                          np.vstack([d.sensordata.copy(), sd[idx]]), np.concatenate([[0.0], work[idx]]),
+                          np.vstack([job.ctrl[0], job.ctrl[idx]]))
+        traj.meta["mujoco_warnings"] = warnings
+        return traj
+
+    def run(self, sim: Simulation, duration: float, schedule, progress: bool) -> Trajectory:
+        model, dt = sim.model, sim.dt
+        job = self.prepare(sim, duration, schedule)
+        n_steps, every, ctrl = job.n_steps, job.every, job.ctrl
         states, sens = [], []
         chunk = max(every, int(round(1.0 / dt)))
         bar = _bar(n_steps * dt, progress)
         data = [mujoco.MjData(model)]
-        warm = d.qacc_warmstart.copy()
+        warm = job.warm0
         seen: dict[str, int] = {}
         warnings: list[dict] = []
         k = 0
         while k < n_steps:
             m = min(chunk, n_steps - k)
             # chunks continue exactly: full state plus the constraint solver's warm start
-            st, sd = rollout.rollout(model, data, state0 if k == 0 else states[-1][-1], ctrl[k:k + m][None],
+            st, sd = rollout.rollout(model, data, job.state0 if k == 0 else states[-1][-1], ctrl[k:k + m][None],
                                      nstep=m, initial_warmstart=warm[None])
             warm = data[0].qacc_warmstart.copy()
             states.append(st[0])
@@ -144,22 +186,7 @@ class OpenLoop:
             report_warnings(data[0], seen, k * dt, warnings)
             bar.update(round(m * dt, 3))
         bar.close()
-        st, sd = np.concatenate(states), np.concatenate(sens)
-        nq, nv = model.nq, model.nv
-        time_col, qpos, qvel = st[:, 0], st[:, 1:1 + nq], st[:, 1 + nq:1 + nq + nv]
-        t_expected = dt * np.arange(1, n_steps + 1)
-        bad = ~np.all(np.isfinite(qpos), axis=1) | (np.abs(time_col - t_expected) > 0.5 * dt)
-        if np.any(bad):
-            raise _diverged(float(t_expected[max(int(np.argmax(bad)) - 1, 0)]), dt)
-        work = _work_from(sd, sl, dt)
-        idx = np.arange(every - 1, n_steps, every)   # samples after steps every-1, 2*every-1, ...
-        mujoco.mj_forward(model, d)
-        t = np.concatenate([[0.0], (idx + 1) * dt])
-        traj = sim.record(t, np.vstack([d.qpos, qpos[idx]]), np.vstack([d.qvel, qvel[idx]]),
-                          np.vstack([d.sensordata.copy(), sd[idx]]), np.concatenate([[0.0], work[idx]]),
-                          np.vstack([ctrl[0], ctrl[idx]]))
-        traj.meta["mujoco_warnings"] = warnings
-        return traj
+        return self.finish(sim, job, np.concatenate(states), np.concatenate(sens), warnings)
 
 
 class ClosedLoop:

@@ -1,60 +1,34 @@
-"""Running an experiment's points: local processes or a Dask cluster.
+"""Running an experiment's points: in this process, or on a Dask cluster.
 
-Workers only compute; the parent process alone writes the store, each
-result in its own transaction as it arrives, so an interrupted sweep keeps
-every finished point and a rerun computes only the missing ones.
+Locally, points go in batches: each batch's configurations, circuits and
+targets are prepared in Python, its physics runs in one mujoco.rollout call
+on ``workers`` MuJoCo threads (no Python between steps, the GIL released),
+and while it runs the previous batch is analysed and committed.  Only this
+process writes the store, a batch per transaction; a point is reported done
+once its batch has committed, so an interrupted sweep keeps every point it
+reported and a rerun computes only the missing ones.  Closed-loop points
+are walked whole, one at a time, in the same pipeline.
 """
 from __future__ import annotations
 
-import ctypes
-import multiprocessing as mp
-import signal
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from ...analysis.metrics import metric_values
 from ...core.errors import HexcpgError
 from ...core.progress import bar_disabled
-from ...sim.config import resolve
-from ..runs import run_walk
-from .spec import Experiment, point_id
+from .points import evaluate_batch, evaluate_point, finish, physics, prepare
+from .spec import Experiment
 from .store import ResultStore
 
+__all__ = ["evaluate_point", "run_sweep"]
 
-def evaluate_point(options: dict, keep_dir: str | None = None) -> dict:
-    """Walk one point and return its status and metrics (no store access)."""
-    t0 = time.perf_counter()
-    try:
-        r = run_walk(resolve(**options))
-    except HexcpgError as e:
-        return {"status": "failed", "error": str(e), "metrics": {"wall_s": time.perf_counter() - t0}}
-    except Exception as e:  # noqa: BLE001 - any failure of one point is that point's result
-        return {"status": "failed", "error": f"{type(e).__name__}: {e}", "metrics": {"wall_s": time.perf_counter() - t0}}
-    a = r.analysis
-    error = None if a.gait else f"gait analysis: {a.gait_error}"
-    if keep_dir:
-        r.trajectory.to_csv(Path(keep_dir) / f"{point_id(options)}.csv")
-    m = metric_values(a)
-    if a.gait and r.config.schedule:  # the series is only worth storing for scheduled walks
-        m["class_over_time"] = a.gait["class_over_time"]
-    m["wall_s"] = time.perf_counter() - t0
-    return {"status": "ok", "error": error, "metrics": m}
-
-
-def _die_with_parent() -> None:
-    """A pool worker ends when the sweep's process dies (Linux), instead of
-    living on as an orphan."""
-    try:
-        ctypes.CDLL(None, use_errno=True).prctl(1, ctypes.c_ulong(int(signal.SIGTERM)), 0, 0, 0)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):  # not Linux: the pool's own shutdown still applies
-        return
-    parent = mp.parent_process()
-    # the parent may have died while this worker was importing, before the
-    # death signal was armed: then nobody would ever send it
-    if parent is not None and os.getppid() != parent.pid:
-        os._exit(1)
+#: Points per MuJoCo thread in one rollout call: enough that the threads
+#: stay busy to the end of a batch, few enough to pipeline.
+BATCH_PER_THREAD = 8
+#: Points per Dask task.
+DASK_BATCH = 8
 
 
 def _bar(total: int, done: int, enabled: bool):
@@ -76,41 +50,77 @@ def run_sweep(exp: Experiment, out: Path, *, workers: int | None = None, schedul
         keep = str(Path(out) / "trajectories")
         os.makedirs(keep, exist_ok=True)
     workers = workers or os.cpu_count() or 1
-    # one process per core: keep each worker's BLAS/OpenMP to one thread, or the
-    # small linear algebra of the metrics oversubscribes the cores
+    # Dask's worker processes, one per core: each keeps its BLAS/OpenMP to one
+    # thread, or the small linear algebra of the metrics oversubscribes the cores
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
     bar = _bar(len(ids), len(ids) - len(pending), progress)
     t0 = time.perf_counter()
     n_new = 0
+    cost = Cost()
     try:
         if pending and (scheduler or dask):
-            n_new = _run_dask(pending, store, bar, keep, scheduler, workers)
-        elif pending and workers == 1:
-            for pid, p in pending:
-                n_new += store.record(pid, evaluate_point(p, keep))
-                bar.update(1)
+            n_new = _run_dask(pending, store, bar, keep, scheduler, workers, cost)
         elif pending:
-            ctx = mp.get_context("spawn")  # workers start clean (no inherited threads or GL state)
-            with ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=ctx,
-                                     initializer=_die_with_parent) as ex:
-                futs = {ex.submit(evaluate_point, p, keep): pid for pid, p in pending}
-                try:
-                    for f in as_completed(futs):
-                        n_new += store.record(futs[f], f.result())
-                        bar.update(1)
-                except BaseException:
-                    ex.shutdown(wait=False, cancel_futures=True)
-                    raise
+            n_new = _run_local(pending, store, bar, keep, workers, cost)
     finally:
         bar.close()
         total = store.count()
         store.close()
+    wall = time.perf_counter() - t0
     return {"points": len(ids), "already_done": len(ids) - len(pending), "ran": n_new, "recorded": total,
-            "wall_s": time.perf_counter() - t0}
+            "wall_s": wall, "cost_s": cost.totals(wall)}
 
 
-def _run_dask(pending, store, bar, keep, scheduler, workers) -> int:
+class Cost:
+    """Where a sweep's time went, summed over its points [s]."""
+
+    def __init__(self):
+        self.parts = {"prepare": 0.0, "physics": 0.0, "analysis": 0.0, "walk": 0.0, "store": 0.0}
+
+    def add(self, results: list[tuple[str, dict]]) -> None:
+        for _pid, r in results:
+            for k, v in r.get("timing", {}).items():
+                self.parts[k] = self.parts.get(k, 0.0) + v
+
+    def totals(self, wall: float) -> dict:
+        return {**self.parts, "wall": wall}
+
+
+def _commit(store: ResultStore, results: list[tuple[str, dict]], bar, cost: Cost) -> int:
+    t0 = time.perf_counter()
+    n = store.record_many(results)
+    cost.parts["store"] += time.perf_counter() - t0
+    cost.add(results)
+    bar.update(len(results))  # reported only now that they are durable
+    return n
+
+
+def _run_local(pending, store, bar, keep, workers, cost: Cost) -> int:
+    size = BATCH_PER_THREAD * workers
+    batches = [pending[i:i + size] for i in range(0, len(pending), size)]
+    n_new = 0
+    if workers == 1:  # one core: no pipeline, everything in turn
+        for b in batches:
+            n_new += _commit(store, evaluate_batch(b, keep, 1), bar, cost)
+        return n_new
+    with ThreadPoolExecutor(1, thread_name_prefix="hexcpg-physics") as pool:
+        prev, prev_physics = None, None
+        for b in batches:
+            ready = [prepare(pid, opts, keep) for pid, opts in b]  # while the previous batch's physics runs
+            if prev_physics is not None:
+                prev_physics.result()
+            running = pool.submit(physics, ready, workers)
+            if prev is not None:  # analysed while this batch's physics runs
+                n_new += _commit(store, [(p.pid, finish(p, keep)) for p in prev], bar, cost)
+            prev, prev_physics = ready, running
+        if prev is not None:
+            prev_physics.result()
+            n_new += _commit(store, [(p.pid, finish(p, keep)) for p in prev], bar, cost)
+    return n_new
+
+
+def _run_dask(pending, store, bar, keep, scheduler, workers, cost: Cost) -> int:
     from distributed import Client, LocalCluster
     from distributed import as_completed as dask_completed
 
@@ -125,11 +135,11 @@ def _run_dask(pending, store, bar, keep, scheduler, workers) -> int:
         client = Client(cluster)
     n_new = 0
     try:
-        futs = [client.submit(evaluate_point, p, keep, key=f"hexcpg-point-{pid}", pure=False) for pid, p in pending]
-        owner = {f.key: pid for f, (pid, _p) in zip(futs, pending)}
-        for f, res in dask_completed(futs, with_results=True):
-            n_new += store.record(owner[f.key], res)
-            bar.update(1)
+        chunks = [pending[i:i + DASK_BATCH] for i in range(0, len(pending), DASK_BATCH)]
+        futs = [client.submit(evaluate_batch, c, keep, 1, key=f"hexcpg-points-{c[0][0]}", pure=False)
+                for c in chunks]
+        for _f, results in dask_completed(futs, with_results=True):
+            n_new += _commit(store, results, bar, cost)
     finally:
         client.close()
         if cluster is not None:

@@ -4,8 +4,10 @@ Tables: ``experiment`` (key/value: name, point-set hash), ``points``
 (point_id, idx, params as JSON) and ``results`` (point_id primary key, so a
 point is never recorded twice; status, error, metric columns, the full
 metrics as JSON).  The view ``runs`` joins them with one column per varied
-parameter.  Each result is committed on its own (WAL, synchronous=FULL), so
-an interrupted sweep loses nothing that finished.
+parameter.  Results are committed in groups (WAL, synchronous=FULL: one
+fsync a group), and a point counts as done only once its group has
+committed, so an interrupted sweep loses nothing it reported done and a
+rerun computes the rest.
 """
 from __future__ import annotations
 
@@ -94,14 +96,21 @@ class ResultStore:
 
     def record(self, pid: str, result: dict) -> bool:
         """Commit one point's result; False if it was already recorded."""
-        m = result.get("metrics", {})
-        vals = [m.get(c) for c in METRICS]
+        return self.record_many([(pid, result)]) == 1
+
+    def record_many(self, results: list[tuple[str, dict]]) -> int:
+        """Commit several points' results in one transaction; how many were new."""
         names = ["point_id", "status", "error", *METRICS, "metrics", "finished_at"]
+        sql = f"INSERT OR IGNORE INTO results ({', '.join(names)}) VALUES ({', '.join('?' * len(names))})"
+        new = 0
+        now = time.time()
         with self.db:
-            cur = self.db.execute(
-                f"INSERT OR IGNORE INTO results ({', '.join(names)}) VALUES ({', '.join('?' * len(names))})",
-                [pid, result["status"], result.get("error"), *vals, json.dumps(m, sort_keys=True), time.time()])
-        return cur.rowcount == 1
+            for pid, result in results:
+                m = result.get("metrics", {})
+                cur = self.db.execute(sql, [pid, result["status"], result.get("error"), *[m.get(c) for c in METRICS],
+                                            json.dumps(m, sort_keys=True), now])
+                new += cur.rowcount == 1
+        return new
 
     def rows(self) -> tuple[list[str], list[dict]]:
         """(parameter names, one dict per recorded point: parameters then metrics), in point order."""
