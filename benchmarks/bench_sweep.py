@@ -33,11 +33,11 @@ def experiment(n: int, duration: float):
                                  "grid": {"phase": phases}})
 
 
-def sweep_throughput(n, duration, workers, dask=False):
+def sweep_throughput(n, duration, workers, scheduler=None):
     exp = experiment(n, duration)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        r = run_sweep(exp, Path(tmp) / "s", workers=workers, progress=False, dask=dask)
+        r = run_sweep(exp, Path(tmp) / "s", workers=workers, progress=False, scheduler=scheduler)
         wall = time.perf_counter() - t0
     assert r["recorded"] == n
     return n * duration / wall, wall, r["cost_s"]
@@ -96,10 +96,17 @@ def main():
           f"({two / one:.2f}x, target >= 1.7x)")
     print(f"  1 worker {breakdown(c1, n1, 1)}")
     if a.dask:
-        dk, _, cd = sweep_throughput(n1, a.duration, 2, dask=True)
-        local_pp, dask_pp = 2 / two, 2 / dk  # worker-seconds per simulated second
-        print(f"dask local cluster, 2 workers, {n1} points: {dk:.1f} sim s / wall s; per-point cost "
-              f"{dask_pp / local_pp:.2f}x the local path's (cluster start-up included)")
+        from distributed import LocalCluster
+        t0 = time.perf_counter()
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+            start = time.perf_counter() - t0
+            sweep_throughput(4, 2.0, 2, cluster.scheduler_address)  # workers import and build the model
+            local, _, _ = sweep_throughput(n1, a.duration, 2)
+            dk, _, cd = sweep_throughput(n1, a.duration, 2, cluster.scheduler_address)
+        # per-point cost: worker-seconds per point = workers / throughput x duration
+        print(f"dask local cluster (2 workers, started in {start:.1f} s, not counted), {n1} points: {dk:.1f} "
+              f"sim s / wall s against {local:.1f} locally; per-point cost {local / dk:.2f}x the local "
+              f"path's (target <= 1.10)")
         print(f"  {breakdown(cd, n1, 2)}")
 
 

@@ -94,11 +94,11 @@ def analyze_walk(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float) 
         error = str(e)
     # climbing needs no gait: computed once, inside the gait analysis when there is one
     climb = gait.get("climb") if gait else climb_metrics(traj, cfg.terrain, cfg.robot.body_length)
-    series = None
-    if gait:
-        period = gait["stride_period_s"]
+    return WalkAnalysis(motion, fell, when, why, gait, error, climb,
+                        (lambda: _series(traj, cfg.run.settle, gait["stride_period_s"])) if gait else None)
 
-        def series() -> dict:
-            return {"class_over_time": class_over_time(traj, window=max(3.0, 3.0 * period), step=0.5),
-                    "curvature": curvature_over_time(traj, cfg.run.settle, period)}
-    return WalkAnalysis(motion, fell, when, why, gait, error, climb, series)
+
+def _series(traj: Trajectory, settle: float, period: float) -> dict:
+    """The analysis's series over time (computed only when asked for)."""
+    return {"class_over_time": class_over_time(traj, window=max(3.0, 3.0 * period), step=0.5),
+            "curvature": curvature_over_time(traj, settle, period)}
