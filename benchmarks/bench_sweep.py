@@ -78,20 +78,33 @@ def main():
     ap.add_argument("--points", type=int, nargs="+", default=[96, 256])
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--dask", action="store_true", help="also the Dask path on a local cluster")
+    ap.add_argument("--repeats", type=int, default=3, help="alternate measurements of each side (best kept)")
     a = ap.parse_args()
     sweep_throughput(4, 2.0, 2)  # warm caches (model, imports) for both sides
     for n in a.points:
-        bare, t_bare = bare_rollout(n, a.duration)
-        ours, t_ours, cost = sweep_throughput(n, a.duration, 2)
+        # this VM's speed drifts by 10 % from one minute to the next: the two sides
+        # are measured alternately, --repeats times, and each side's best is kept
+        runs_bare = []
+        runs_ours = []
+        for _ in range(a.repeats):
+            runs_bare.append(bare_rollout(n, a.duration))
+            runs_ours.append(sweep_throughput(n, a.duration, 2))
+        bare, t_bare = max(runs_bare)
+        ours, t_ours, cost = max(runs_ours, key=lambda r: r[0])
         print(f"{n} points x {a.duration:g} s walks")
         print(f"  bare mujoco.rollout, 2 threads, constant controls: {bare:8.1f} sim s / wall s ({t_bare:.2f} s)")
         print(f"  hexcpg sweep, 2 workers (circuit, physics, metrics, store): {ours:8.1f} sim s / wall s "
               f"({t_ours:.2f} s)")
-        print(f"  sweep/bare ratio {ours / bare:.3f} (target >= 0.9)")
+        print(f"  sweep/bare ratio {ours / bare:.3f} (target >= 0.9); best of {a.repeats} each, all runs: bare "
+              f"{', '.join(f'{r[0]:.0f}' for r in runs_bare)}, sweep {', '.join(f'{r[0]:.0f}' for r in runs_ours)}")
         print(f"  {breakdown(cost, n, 2)}")
     n1 = min(a.points)
-    one, _, c1 = sweep_throughput(n1, a.duration, 1)
-    two, _, c2 = sweep_throughput(n1, a.duration, 2)
+    ones, twos = [], []
+    for _ in range(a.repeats):
+        ones.append(sweep_throughput(n1, a.duration, 1))
+        twos.append(sweep_throughput(n1, a.duration, 2))
+    one, _, c1 = max(ones, key=lambda r: r[0])
+    two, _, c2 = max(twos, key=lambda r: r[0])
     print(f"scaling on {n1} points: 1 worker {one:.1f}, 2 workers {two:.1f} sim s / wall s "
           f"({two / one:.2f}x, target >= 1.7x)")
     print(f"  1 worker {breakdown(c1, n1, 1)}")
@@ -101,8 +114,9 @@ def main():
         with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
             start = time.perf_counter() - t0
             sweep_throughput(4, 2.0, 2, cluster.scheduler_address)  # workers import and build the model
-            local, _, _ = sweep_throughput(n1, a.duration, 2)
-            dk, _, cd = sweep_throughput(n1, a.duration, 2, cluster.scheduler_address)
+            dk, _, cd = max((sweep_throughput(n1, a.duration, 2, cluster.scheduler_address)
+                             for _ in range(a.repeats)), key=lambda r: r[0])
+        local = two  # measured above, before any cluster (whose threads would make the pool spawn, not fork)
         # per-point cost: worker-seconds per point = workers / throughput x duration
         print(f"dask local cluster (2 workers, started in {start:.1f} s, not counted), {n1} points: {dk:.1f} "
               f"sim s / wall s against {local:.1f} locally; per-point cost {local / dk:.2f}x the local "

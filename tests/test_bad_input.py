@@ -250,22 +250,22 @@ def _descendants(pid: int) -> list[int]:
     return out
 
 
-def test_sweep_worker_processes_exit_when_the_parent_is_killed(tmp_path):
-    # a local sweep runs its points on threads (no processes to orphan); the Dask
-    # path starts worker processes (nannies and their workers): they must not outlive it
+@pytest.mark.parametrize("path", [[], ["--dask"]], ids=["local", "dask"])
+def test_sweep_worker_processes_exit_when_the_parent_is_killed(tmp_path, path):
+    # local workers are forked from the sweep; Dask's are nannies and their workers
     exp = tmp_path / "long.toml"
     exp.write_text('[experiment]\nname = "long"\nseeds = [1, 2, 3, 4]\n[base]\nduration = 1000.0\nsample_rate = 10.0\n')
-    p = subprocess.Popen([sys.executable, "-m", "hexcpg.cli", "sweep", str(exp), "--workers", "2", "--dask", "--out",
+    p = subprocess.Popen([sys.executable, "-m", "hexcpg.cli", "sweep", str(exp), "--workers", "2", *path, "--out",
                           str(tmp_path / "s")], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                          env={**os.environ, "TQDM_DISABLE": "1"})
     workers: list[int] = []
     deadline = time.time() + 90
     while time.time() < deadline and len(workers) < 2:
         time.sleep(0.5)
-        workers = [c for c in _descendants(p.pid) if "spawn_main" in open(f"/proc/{c}/cmdline").read()]
+        workers = [c for c in _descendants(p.pid) if "resource_tracker" not in open(f"/proc/{c}/cmdline").read()]
     assert len(workers) >= 2, _descendants(p.pid)
     time.sleep(2.0)  # let them take points
-    workers = _descendants(p.pid)  # nannies, workers and multiprocessing's resource tracker
+    workers = _descendants(p.pid)  # workers (and nannies) and multiprocessing's resource tracker
     p.send_signal(signal.SIGKILL)
     p.wait(timeout=30)
     deadline = time.time() + 60

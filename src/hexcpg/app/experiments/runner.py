@@ -1,31 +1,35 @@
 """Running an experiment's points: in this process, or on a Dask cluster.
 
-Locally, points go in batches: each batch's configurations, circuits and
-targets are prepared in Python, its physics runs in one mujoco.rollout call
-on ``workers`` MuJoCo threads (no Python between steps, the GIL released),
-and while it runs the previous batch is analysed and committed.  Only this
-process writes the store, a batch per transaction; a point is reported done
-once its batch has committed, so an interrupted sweep keeps every point it
-reported and a rerun computes only the missing ones.  Closed-loop points
-are walked whole, one at a time, in the same pipeline.
+Locally with N workers: N processes (forked where that is safe, so they
+start in milliseconds with everything imported; they die with the sweep),
+a point per task, each prepared, stepped in one mujoco.rollout call and
+analysed by its worker.  With one worker everything runs in this process,
+in batches whose physics shares one rollout call; each Dask task is such a
+batch.  Only this process writes the store, a group of points per
+transaction; a point is reported done once its group has committed, so an
+interrupted sweep keeps every point it reported and a rerun computes only
+the missing ones.
 """
 from __future__ import annotations
 
+import ctypes
+import multiprocessing as mp
 import os
+import signal
+import threading
 import time
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from ...core.errors import HexcpgError
 from ...core.progress import bar_disabled
-from .points import evaluate_batch, evaluate_point, finish, physics, prepare
+from .points import evaluate_batch, evaluate_point
 from .spec import Experiment
 from .store import ResultStore
 
 __all__ = ["evaluate_point", "run_sweep"]
 
-#: Points per MuJoCo thread in one rollout call: enough that the threads
-#: stay busy to the end of a batch, few enough to pipeline.
+#: Points per worker in one commit (at most 0.5 s apart), and in one batch with one worker.
 BATCH_PER_THREAD = 8
 #: Points per Dask task.
 DASK_BATCH = 8
@@ -33,6 +37,7 @@ DASK_BATCH = 8
 
 def _bar(total: int, done: int, enabled: bool):
     from tqdm import tqdm
+    tqdm.monitor_interval = 0  # no monitor thread: the pool's workers are forked from a single thread
     return tqdm(total=total, initial=done, unit="pt", disable=bar_disabled(enabled), smoothing=0.1,
                 bar_format="{l_bar}{bar}| {n}/{total} points [{elapsed}<{remaining}, {rate_fmt}]")
 
@@ -96,27 +101,49 @@ def _commit(store: ResultStore, results: list[tuple[str, dict]], bar, cost: Cost
     return n
 
 
+def _die_with_parent() -> None:
+    """A pool worker ends when the sweep's process dies (Linux), instead of
+    living on as an orphan."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, ctypes.c_ulong(int(signal.SIGTERM)), 0, 0, 0)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # not Linux: the pool's own shutdown still applies
+        return
+    parent = mp.parent_process()
+    # the parent may have died before the death signal was armed: then nobody would send it
+    if parent is not None and os.getppid() != parent.pid:
+        os._exit(1)
+
+
+def _pool_context():
+    """fork where it is safe (Linux, this process single-threaded): workers
+    start in milliseconds with everything already imported; else spawn."""
+    if "fork" in mp.get_all_start_methods() and threading.active_count() == 1:
+        return mp.get_context("fork")
+    return mp.get_context("spawn")
+
+
 def _run_local(pending, store, bar, keep, workers, cost: Cost) -> int:
     size = BATCH_PER_THREAD * workers
-    batches = [pending[i:i + size] for i in range(0, len(pending), size)]
     n_new = 0
-    if workers == 1:  # one core: no pipeline, everything in turn
-        for b in batches:
-            n_new += _commit(store, evaluate_batch(b, keep, 1), bar, cost)
+    if workers == 1:  # one core: everything in turn, in this process
+        for i in range(0, len(pending), size):
+            n_new += _commit(store, evaluate_batch(pending[i:i + size], keep, 1), bar, cost)
         return n_new
-    with ThreadPoolExecutor(1, thread_name_prefix="hexcpg-physics") as pool:
-        prev, prev_physics = None, None
-        for b in batches:
-            ready = [prepare(pid, opts, keep) for pid, opts in b]  # while the previous batch's physics runs
-            if prev_physics is not None:
-                prev_physics.result()
-            running = pool.submit(physics, ready, workers)
-            if prev is not None:  # analysed while this batch's physics runs
-                n_new += _commit(store, [(p.pid, finish(p, keep)) for p in prev], bar, cost)
-            prev, prev_physics = ready, running
-        if prev is not None:
-            prev_physics.result()
-            n_new += _commit(store, [(p.pid, finish(p, keep)) for p in prev], bar, cost)
+    # one point per task: a worker never waits for another at the end of a batch
+    done: list[tuple[str, dict]] = []
+    last = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=_pool_context(),
+                             initializer=_die_with_parent) as ex:
+        futs = [ex.submit(evaluate_batch, [item], keep, 1) for item in pending]
+        try:
+            for i, f in enumerate(as_completed(futs)):
+                done += f.result()
+                if len(done) >= size or time.perf_counter() - last > 0.5 or i == len(futs) - 1:
+                    n_new += _commit(store, done, bar, cost)
+                    done, last = [], time.perf_counter()
+        except BaseException:
+            ex.shutdown(wait=False, cancel_futures=True)
+            raise
     return n_new
 
 
