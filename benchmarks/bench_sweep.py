@@ -23,7 +23,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from hexcpg.app.experiments.runner import run_sweep
+from hexcpg.app.experiments.runner import local_cluster, run_sweep
 from hexcpg.app.experiments.spec import experiment_from_dict
 
 
@@ -109,20 +109,23 @@ def main():
           f"({two / one:.2f}x, target >= 1.7x)")
     print(f"  1 worker {breakdown(c1, n1, 1)}")
     if a.dask:
-        from distributed import LocalCluster
-        t0 = time.perf_counter()
-        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
-            start = time.perf_counter() - t0
-            sweep_throughput(4, 2.0, 2, cluster.scheduler_address)  # workers import and build the model
-            dk, _, cd = max((sweep_throughput(n1, a.duration, 2, cluster.scheduler_address)
-                             for _ in range(a.repeats)), key=lambda r: r[0])
-        local = two  # measured above, before any cluster (whose threads would make the pool spawn, not fork)
-        # per-point cost: worker-seconds per point = workers / throughput x duration
-        print(f"dask local cluster (2 workers, started in {start:.1f} s, not counted), {n1} points: {dk:.1f} "
-              f"sim s / wall s against {local:.1f} locally; per-point cost {local / dk:.2f}x the local "
-              f"path's (target <= 1.10)")
+        # alternately: the local path (no cluster alive, so its pool forks) and the Dask
+        # path on a freshly started local cluster (start-up and one warm-up sweep not counted)
+        local_runs, dask_runs = [], []
+        for _ in range(a.repeats):
+            local_runs.append(sweep_throughput(n1, a.duration, 2))
+            with local_cluster(2) as cluster:  # the cluster `hexcpg sweep --dask` starts
+                sweep_throughput(4, 2.0, 2, cluster.scheduler_address)  # workers import and build the model
+                dask_runs.append(sweep_throughput(n1, a.duration, 2, cluster.scheduler_address))
+            time.sleep(1.0)  # the cluster's processes and threads are gone
+        local = max(r[0] for r in local_runs)
+        dk, _, cd = max(dask_runs, key=lambda r: r[0])
+        # per-point cost: worker-seconds per point = workers x duration / throughput
+        print(f"dask local cluster, 2 workers, {n1} points: {dk:.1f} sim s / wall s against {local:.1f} locally "
+              f"(best of {a.repeats} alternate runs; all: dask {', '.join(f'{r[0]:.0f}' for r in dask_runs)}, "
+              f"local {', '.join(f'{r[0]:.0f}' for r in local_runs)}); per-point cost {local / dk:.2f}x the "
+              f"local path's (target <= 1.10)")
         print(f"  {breakdown(cd, n1, 2)}")
-
 
 if __name__ == "__main__":
     main()

@@ -31,8 +31,8 @@ __all__ = ["evaluate_point", "run_sweep"]
 
 #: Points per worker in one commit (at most 0.5 s apart), and in one batch with one worker.
 BATCH_PER_THREAD = 8
-#: Points per Dask task.
-DASK_BATCH = 8
+#: Points per Dask task: few, so no worker idles long at the end of a sweep.
+DASK_BATCH = 2
 
 
 def _bar(total: int, done: int, enabled: bool):
@@ -147,8 +147,22 @@ def _run_local(pending, store, bar, keep, workers, cost: Cost) -> int:
     return n_new
 
 
+#: Dask's periodic work, slowed: on a busy 2-core machine its default ticks,
+#: memory and system monitors and profiler take several % of the cores.
+QUIET_DASK = {"distributed.admin.tick.interval": "500ms", "distributed.worker.memory.monitor-interval": "2s",
+              "distributed.admin.system-monitor.interval": "5s", "distributed.worker.profile.enabled": False}
+
+
+def local_cluster(workers: int):
+    """A local Dask cluster for sweeps: a process per worker, one thread each."""
+    import dask
+    from distributed import LocalCluster
+    with dask.config.set(QUIET_DASK):  # read when the workers start
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+
+
 def _run_dask(pending, store, bar, keep, scheduler, workers, cost: Cost) -> int:
-    from distributed import Client, LocalCluster
+    from distributed import Client
     from distributed import as_completed as dask_completed
 
     cluster = None
@@ -158,7 +172,7 @@ def _run_dask(pending, store, bar, keep, scheduler, workers, cost: Cost) -> int:
         except (OSError, TimeoutError) as e:
             raise HexcpgError(f"cannot reach the Dask scheduler at {scheduler}: {e}") from None
     else:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+        cluster = local_cluster(workers)
         client = Client(cluster)
     n_new = 0
     try:
