@@ -1,5 +1,5 @@
 """Writing a walk's run folder: trajectory.csv, config.toml, summary.json,
-path.png, gait.json, gait.png, phases.png and walk.mp4."""
+path.png, gait.json, gait.png, phases.png, walk.mp4 and viewer.html."""
 from __future__ import annotations
 
 import contextlib
@@ -19,6 +19,7 @@ from .figures.path import path_figure
 from .report import write_gait_files
 from .versions import software_versions
 from .video import RenderSettings, render_video
+from .viewer import write_viewer
 from .runs import WalkResult
 
 #: Body colour of each gait in a scheduled walk's video (blended through transitions).
@@ -45,7 +46,7 @@ def schedule_colours(frames):
 
 #: Every file a walk may write; a new run removes those it did not write itself.
 RUN_FILES = ("trajectory.csv", CONFIG_FILE, "summary.json", "path.png", "walk.mp4", "gait.json", "gait.png",
-             "phases.png")
+             "phases.png", "viewer.html")
 #: Files whose SHA-256 summary.json records, so that a folder mixing runs is detected.
 CHECKED_FILES = ("trajectory.csv", CONFIG_FILE)
 LOCK_FILE = ".hexcpg.lock"
@@ -142,4 +143,7 @@ def _write_files(result: WalkResult, out: Path, progress: bool) -> tuple[dict, l
                       title=f"{gait}: body path (pen) and foot marks, {summary['mean_forward_speed_m_s']:.3f} m/s")
     save_figure(fig, out / "path.png")
     plt.close(fig)
+    if cfg.video.viewer:
+        write_viewer(out, summary=summary)
+        files.append("viewer.html")
     return summary, files

@@ -12,9 +12,9 @@ import sys
 
 from ..core.errors import HexcpgError
 from ..core.progress import set_quiet
-from . import cpg, sweep, walk
+from . import cpg, sweep, view, walk
 
-COMMANDS = (cpg, walk, sweep)
+COMMANDS = (cpg, walk, sweep, view)
 
 
 class Parser(argparse.ArgumentParser):

@@ -74,6 +74,7 @@ class VideoConfig:
     """The walk's video (output only: it never changes the walk)."""
 
     video: bool = option(True, help="write walk.mp4", affects="output", sweep=False)
+    viewer: bool = option(True, help="write viewer.html (the replay in a browser)", affects="output", sweep=False)
     fps: float = option(30.0, unit="Hz", help="video frames per second", low=0.0, low_open=True, high=240.0,
                         affects="output", sweep=False)
     width: int = option(640, unit="px", help="video width (even)", low=16, high=1920, affects="output",

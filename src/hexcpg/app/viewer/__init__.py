@@ -1,0 +1,197 @@
+"""viewer.html: a walk's interactive replay in one self-contained page.
+
+The page inlines the JavaScript bundle (three.js and the viewer, built from
+viewer/ by scripts/build_viewer.sh) and the walk's data: the model's geoms
+(shape, size, body, local pose, colour), every body's pose per frame
+(from trajectory.csv through MuJoCo's forward kinematics), the feet's
+positions and contacts, the circuit's oscillator and leg neurons, the
+joints' targets and angles, and the run's summary numbers.  Nothing is
+fetched at view time.
+"""
+from __future__ import annotations
+
+import base64
+import html
+import json
+from importlib import resources
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from ...analysis.metrics import formatted
+from ...core.errors import HexcpgError
+from ...core.files import write_text
+from ...core.layout import LEGS
+from ...core.trajectory import Trajectory
+from ...sim.config import WalkConfig, load_config_file, resolve
+from ...sim.simulation import cached_model
+from ...sim.walk import make_simulation
+
+#: Frames per simulated second in the page (the trajectory's rate or less).
+MAX_FRAME_RATE = 50.0
+GEOM_TYPES = {int(mujoco.mjtGeom.mjGEOM_PLANE): "plane", int(mujoco.mjtGeom.mjGEOM_HFIELD): "hfield",
+              int(mujoco.mjtGeom.mjGEOM_SPHERE): "sphere", int(mujoco.mjtGeom.mjGEOM_CAPSULE): "capsule",
+              int(mujoco.mjtGeom.mjGEOM_ELLIPSOID): "ellipsoid", int(mujoco.mjtGeom.mjGEOM_CYLINDER): "cylinder",
+              int(mujoco.mjtGeom.mjGEOM_BOX): "box"}
+
+
+def _b64(a: np.ndarray, dtype=np.float32) -> str:
+    return base64.b64encode(np.ascontiguousarray(a, dtype=dtype).tobytes()).decode("ascii")
+
+
+def euler_to_quat(euler: np.ndarray) -> np.ndarray:
+    """(T,3) roll, pitch, yaw (ZYX, as recorded) -> (T,4) quaternions (w, x, y, z)."""
+    r, p, y = (euler[:, k] / 2 for k in range(3))
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.column_stack([cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+                            cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy])
+
+
+def body_poses(model: mujoco.MjModel, traj: Trajectory, frames: np.ndarray) -> np.ndarray:
+    """(frames, bodies 1.., 7): each body's world position and quaternion,
+    by forward kinematics from the recorded base pose and joint angles."""
+    d = mujoco.MjData(model)
+    adr = {model.joint(j).name: int(model.jnt_qposadr[j]) for j in range(model.njnt)}
+    quats = euler_to_quat(traj.euler[frames])
+    out = np.zeros((len(frames), model.nbody - 1, 7))
+    for n, i in enumerate(frames):
+        d.qpos[0:3], d.qpos[3:7] = traj.pos[i], quats[n]
+        for leg_i, leg in enumerate(LEGS):
+            d.qpos[adr[f"hip_{leg}"]] = traj.hip[i, leg_i]
+            d.qpos[adr[f"foot_{leg}"]] = traj.foot[i, leg_i]
+        mujoco.mj_kinematics(model, d)
+        out[n, :, 0:3], out[n, :, 3:7] = d.xpos[1:], d.xquat[1:]
+    return out
+
+
+def geoms(model: mujoco.MjModel) -> list[dict]:
+    """Every visible geom: shape, size, body, pose in its body, colour."""
+    foot_bodies = {model.body(f"foot_{leg}").id: i for i, leg in enumerate(LEGS)}
+    out = []
+    for g in range(model.ngeom):
+        kind = GEOM_TYPES.get(int(model.geom_type[g]))
+        if kind is None or model.geom_rgba[g][3] == 0:
+            continue
+        rec = {"type": kind, "size": model.geom_size[g].tolist(), "body": int(model.geom_bodyid[g]),
+               "pos": model.geom_pos[g].tolist(), "quat": model.geom_quat[g].tolist(),
+               "rgba": model.geom_rgba[g].tolist(), "foot": foot_bodies.get(int(model.geom_bodyid[g]))}
+        if kind == "hfield":
+            h = int(model.geom_dataid[g])
+            nrow, ncol = int(model.hfield_nrow[h]), int(model.hfield_ncol[h])
+            adr = int(model.hfield_adr[h])
+            rec["hfield"] = {"nrow": nrow, "ncol": ncol, "size": model.hfield_size[h].tolist(),
+                             "data": _b64(model.hfield_data[adr:adr + nrow * ncol])}
+        out.append(rec)
+    return out
+
+
+def circuit_series(cfg: WalkConfig, t: np.ndarray) -> dict[str, np.ndarray]:
+    """The oscillator pair and the six leg neurons at times t, integrated
+    from the walk's start state (as the open-loop walk does; a schedule's
+    changes are not replayed here)."""
+    sim, circuit = make_simulation(cfg)
+    y0 = sim.controller.warm_start(sim.warmup, sim.seed)
+    rate = 1.0 / float(np.median(np.diff(t))) if t.size > 1 else 1.0
+    sol = circuit.integrate(max(float(t[-1]), 1.0 / rate), rtol=cfg.run.rtol, atol=cfg.run.atol,
+                            sample_rate=rate, y0=y0)
+    idx = np.clip(np.round(t * rate).astype(int), 0, sol.t.size - 1)
+    osc = circuit.spec.oscillator.states
+    names = circuit.state_names
+    out = {f"osc_{s}": sol.y[names.index(s)][idx] for s in osc}
+    out.update({f"leg_{leg}": sol.legs[i][idx] for i, leg in enumerate(LEGS)})
+    return out
+
+
+def _summary_rows(summary: dict, gait: dict | None) -> list[list[str]]:
+    m = (gait or {}).get("metrics", {})
+    rows = [["speed", formatted("speed", summary.get("mean_forward_speed_m_s"))],
+            ["gait class", str(m.get("gait_class") or summary.get("gait", {}).get("class") or "-")],
+            ["slip ratio", formatted("slip", m.get("slip"))],
+            ["cost of transport", formatted("cot", m.get("cot"))],
+            ["heading change", formatted("heading_change", summary.get("heading_change_deg"))],
+            ["fell", "yes" if summary.get("fell") else "no"]]
+    if m.get("radius") is not None:
+        rows += [["turning radius", formatted("radius", m["radius"])], ["yaw rate", formatted("yaw_rate", m["yaw_rate"])]]
+    return rows
+
+
+def viewer_data(folder: Path, summary: dict | None = None) -> dict:
+    """Everything the page shows, from a run folder (``summary``: its
+    summary.json's content, when that is not written yet)."""
+    folder = Path(folder)
+    for name in ("trajectory.csv", "config.toml"):
+        if not (folder / name).is_file():
+            raise HexcpgError(f"{folder} has no {name}: not a hexcpg walk folder (run hexcpg walk --out {folder})")
+    try:
+        traj = Trajectory.from_csv(folder / "trajectory.csv")
+    except (ValueError, KeyError, IndexError) as e:
+        raise HexcpgError(f"{folder}/trajectory.csv is damaged: {e}") from None
+    if traj.t.size < 2:
+        raise HexcpgError(f"{folder}/trajectory.csv has fewer than two samples")
+    cfg = resolve(**load_config_file(folder / "config.toml"))
+    model = cached_model(cfg.robot, cfg.terrain, cfg.physics)
+    rate = 1.0 / float(np.median(np.diff(traj.t)))
+    frames = np.arange(0, traj.t.size, max(1, int(round(rate / MAX_FRAME_RATE))))
+    t = traj.t[frames]
+    series = {f"hip_{leg}": traj.hip[frames, i] for i, leg in enumerate(LEGS)}
+    series.update({f"hip_target_{leg}": traj.hip_target[frames, i] for i, leg in enumerate(LEGS)})
+    series.update({f"foot_{leg}": traj.foot[frames, i] for i, leg in enumerate(LEGS)})
+    series.update({f"foot_target_{leg}": traj.foot_target[frames, i] for i, leg in enumerate(LEGS)})
+    series.update(circuit_series(cfg, t))
+    summary = summary if summary is not None else (_read_json(folder / "summary.json") or {})
+    gait = _read_json(folder / "gait.json")
+    title = f"hexcpg walk: {cfg.gait or 'phase ' + str(cfg.circuit.get('phase'))}, {cfg.terrain.name} terrain"
+    return {"kind": "walk", "title": title, "t": _b64(t), "bodies": list(range(1, model.nbody)),
+            "body_poses": _b64(body_poses(model, traj, frames)), "geoms": geoms(model),
+            "contact": _b64(traj.contact[frames] > 0.5, np.uint8), "foot_pos": _b64(traj.foot_pos[frames]),
+            "series": {k: _b64(v) for k, v in series.items()}, "summary": _summary_rows(summary, gait)}
+
+
+def _read_json(path: Path):
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+
+
+PANELS = """
+<canvas class="panel" data-kind="footfall" width="560" height="130"></canvas>
+<canvas class="panel" data-kind="series" data-title="oscillator and leg neurons" data-unit="-"
+        data-series="osc_y0,osc_y1,leg_LF,leg_RF" width="560" height="120"></canvas>
+<canvas class="panel" data-kind="series" data-title="LF hip: target (dashed) and angle" data-unit="rad"
+        data-series="hip_LF,hip_target_LF" width="560" height="100"></canvas>
+<canvas class="panel" data-kind="series" data-title="LF foot: target (dashed) and position" data-unit="m"
+        data-series="foot_LF,foot_target_LF" width="560" height="100"></canvas>
+"""
+
+STYLE = """body{font:13px sans-serif;margin:8px;color:#222}#wrap{display:flex;gap:12px;flex-wrap:wrap}#left{width:642px}
+#view3d{width:640px;height:480px;border:1px solid #ccc}canvas.panel{display:block;border:1px solid #ddd;
+margin-bottom:4px;cursor:crosshair}#bar{margin:6px 0}#scrub{width:420px;vertical-align:middle}
+table{border-collapse:collapse}th,td{padding:2px 8px;text-align:left;border-bottom:1px solid #eee}"""
+
+
+def page(data: dict) -> str:
+    """The self-contained HTML of a walk (or sweep) page."""
+    bundle = resources.files(__package__).joinpath("bundle.js").read_text(encoding="utf-8")
+    payload = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
+    body = "" if data["kind"] == "sweep" else f"""<h3>{html.escape(data['title'])}</h3>
+<div id="wrap"><div id="left"><div id="view3d"></div>
+<div id="bar"><button id="play">play</button> <button id="back">&lt;</button> <button id="fwd">&gt;</button>
+<input id="scrub" type="range" min="0" value="0"> <span id="time"></span>
+speed <select id="speed"><option>0.25</option><option>0.5</option><option selected>1</option><option>2</option>
+<option>4</option></select> <label><input id="follow" type="checkbox" checked> follow</label>
+<span style="color:#777">space: play/pause, arrows: step</span></div>
+<div id="summary"></div></div><div>{PANELS}</div></div>"""
+    return (f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(data['title'])}</title>"
+            f"<style>{STYLE}</style></head><body>{body}"
+            f"<script id='hexcpg-data' type='application/json'>{payload}</script>"
+            f"<script>{bundle}</script></body></html>")
+
+
+def write_viewer(folder: Path, out: Path | None = None, summary: dict | None = None) -> Path:
+    """Write a walk folder's viewer page (default FOLDER/viewer.html)."""
+    folder = Path(folder)
+    target = Path(out) if out is not None else folder / "viewer.html"
+    write_text(target, page(viewer_data(folder, summary)))
+    return target

@@ -1,0 +1,61 @@
+"""A sweep folder's page: its points as a sortable table and a scatter of
+any two columns; each point whose trajectory was kept (--keep-trajectories)
+gets its own replay page beside it, linked from the table."""
+from __future__ import annotations
+
+import json
+import shutil
+import tempfile
+from pathlib import Path
+
+from ...analysis.metrics import BY_NAME
+from ...core.files import write_text
+from ...sim.config import resolve
+from ..config_file import config_toml
+from ..experiments.store import open_existing
+from . import page, viewer_data
+
+
+def sweep_data(folder: Path) -> dict:
+    store = open_existing(folder)
+    try:
+        varied, rows = store.rows()
+        ids = [pid for pid, in store.db.execute("SELECT p.point_id FROM points p JOIN results r USING (point_id) "
+                                                "ORDER BY p.idx")]
+        params = [json.loads(p) for p, in store.db.execute("SELECT p.params FROM points p JOIN results r "
+                                                          "USING (point_id) ORDER BY p.idx")]
+        name = store.meta().get("name", folder.name)
+    finally:
+        store.close()
+    metrics = ["status", "speed", "gait_class", "slip", "duty", "cot", "fell", "heading_change", "radius"]
+    cols = ["point_id", *varied, *[m for m in metrics if m not in varied]]
+    out_rows = []
+    for pid, p, r in zip(ids, params, rows):
+        rec = {"point_id": pid, **{c: r.get(c) for c in cols if c != "point_id"}}
+        if (folder / "trajectories" / f"{pid}.csv").exists():
+            rec["replay"] = f"viewer-{pid}.html"
+            rec["_params"] = p
+        out_rows.append(rec)
+    units = {c: BY_NAME[c].unit for c in cols if c in BY_NAME and BY_NAME[c].unit not in ("", "-")}
+    return {"kind": "sweep", "title": f"hexcpg sweep {name}: {len(out_rows)} points", "columns": cols,
+            "rows": out_rows, "units": units, "x": varied[0] if varied else None, "y": "speed"}
+
+
+def write_sweep_viewer(folder: Path, out: Path | None = None) -> tuple[Path, int]:
+    """sweep.html (default FOLDER/viewer.html) and a replay page per kept trajectory."""
+    folder = Path(folder)
+    data = sweep_data(folder)
+    replays = 0
+    for rec in data["rows"]:
+        params = rec.pop("_params", None)
+        if params is None:
+            continue
+        with tempfile.TemporaryDirectory() as tmp:  # a run folder for the point, from its stored options
+            shutil.copy(folder / "trajectories" / f"{rec['point_id']}.csv", Path(tmp) / "trajectory.csv")
+            write_text(Path(tmp) / "config.toml", config_toml(resolve(**params), {}))
+            write_text(folder / rec["replay"], page(viewer_data(Path(tmp))))
+            replays += 1
+    target = Path(out) if out is not None else folder / "viewer.html"
+    write_text(target, page(data))
+    return target, replays
+

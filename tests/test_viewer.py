@@ -1,0 +1,153 @@
+"""The viewer in a real browser: Debian's chromium driven by selenium (the
+test set-up installs both; no browser is downloaded)."""
+from __future__ import annotations
+
+import io
+import json
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import hexcpg
+from hexcpg.app.viewer import euler_to_quat
+from hexcpg.core.trajectory import Trajectory
+
+CHROMIUM, DRIVER = shutil.which("chromium"), shutil.which("chromedriver")
+pytestmark = pytest.mark.skipif(not (CHROMIUM and DRIVER), reason="chromium and chromium-driver are not installed "
+                                "(bash scripts/setup.sh --test installs them)")
+SHOTS = Path(__file__).resolve().parents[1] / "runs" / "test-output"
+
+
+@pytest.fixture(scope="module")
+def browser():
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = CHROMIUM
+    for a in ("--headless=new", "--no-sandbox", "--disable-dev-shm-usage", "--window-size=1300,1000",
+              "--use-angle=swiftshader", "--enable-unsafe-swiftshader"):
+        opts.add_argument(a)
+    opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    d = webdriver.Chrome(service=Service(DRIVER), options=opts)
+    yield d
+    d.quit()
+
+
+def open_page(browser, path: Path, timeout: float = 30.0) -> None:
+    browser.get(path.resolve().as_uri())
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if browser.execute_script("return !!(window.hexcpgViewer && window.hexcpgViewer.ready)"):
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"{path} never became ready: {browser.get_log('browser')}")
+
+
+def canvas_pixels(browser) -> np.ndarray:
+    import matplotlib.image as mpimg
+    el = browser.find_element("css selector", "#view3d canvas")
+    return mpimg.imread(io.BytesIO(el.screenshot_as_png), format="png")[..., :3]
+
+
+def save_shot(browser, name: str) -> None:
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    browser.save_screenshot(str(SHOTS / name))
+
+
+@pytest.fixture(scope="module")
+def walk_dir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("walk")
+    hexcpg.walk(d, gait="tripod", duration=6, video=False)
+    return d
+
+
+def test_the_page_loads_clean_draws_and_replays_the_recorded_pose(browser, walk_dir):
+    page = walk_dir / "viewer.html"
+    assert page.exists() and page.stat().st_size < 5e6
+    open_page(browser, page)
+    errors = [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
+    assert errors == [], errors
+    v = "window.hexcpgViewer"
+    browser.execute_script(f"{v}.seek(1.0)")
+    first = canvas_pixels(browser)
+    assert first.std() > 0.02  # not blank
+    cursor_1 = browser.execute_script(f"return {v}.footfallCursor()")
+    traj = Trajectory.from_csv(walk_dir / "trajectory.csv")
+    for t in (0.0, 2.5, 4.86):
+        shown = browser.execute_script(f"return {v}.seek({t})")
+        pose = np.array(browser.execute_script(f"return {v}.bodyPose()"))
+        i = int(np.argmin(np.abs(traj.t - shown)))
+        assert abs(traj.t[i] - shown) < 1e-4 and abs(shown - t) <= 0.02
+        np.testing.assert_allclose(pose[:3], traj.pos[i], atol=1e-5)  # float32 in the page
+        q = euler_to_quat(traj.euler[i:i + 1])[0]
+        assert min(np.abs(pose[3:] - q).max(), np.abs(pose[3:] + q).max()) < 1e-5
+    later = canvas_pixels(browser)
+    assert np.abs(later - first).mean() > 1e-3  # the picture changed with time
+    assert browser.execute_script(f"return {v}.footfallCursor()") > cursor_1  # the cursor moved with it
+    # clicking in a time panel moves the replay there
+    panel = browser.find_element("css selector", "canvas[data-kind=footfall]")
+    from selenium.webdriver.common.action_chains import ActionChains
+    ActionChains(browser).move_to_element_with_offset(panel, 0, 0).click().perform()  # the panel's middle
+    assert abs(browser.execute_script(f"return {v}.time()") - 0.5 * traj.t[-1]) < 0.5
+    # playing advances the clock
+    browser.execute_script(f"{v}.seek(0); {v}.setSpeed(4); {v}.play()")
+    time.sleep(0.6)
+    assert browser.execute_script(f"return {v}.time()") > 0.5
+    browser.execute_script(f"{v}.pause()")
+    save_shot(browser, "viewer-tripod.png")
+
+
+@pytest.mark.parametrize("terrain", [{"terrain": "ramp", "slope": 10.0}, {"terrain": "steps", "step_height": 0.02}])
+def test_an_obstacle_appears_in_the_page(browser, tmp_path, terrain):
+    hexcpg.walk(tmp_path, gait="tripod", duration=4, video=False, terrain_start=0.3, **terrain)
+    open_page(browser, tmp_path / "viewer.html")
+    assert browser.execute_script("return window.hexcpgViewer.obstacles") >= 1
+    save_shot(browser, f"viewer-{terrain['terrain']}.png")
+
+
+def test_a_turning_walk_shows_its_curved_pen(browser, tmp_path):
+    hexcpg.walk(tmp_path, gait="tripod", duration=8, video=False, turn=0.6)
+    open_page(browser, tmp_path / "viewer.html")
+    v = "window.hexcpgViewer"
+    end = browser.execute_script(f"return {v}.seek(100)")
+    assert browser.execute_script(f"return {v}.penPoints()") == browser.execute_script(f"return {v}.frameCount")
+    q = np.array(browser.execute_script(f"return {v}.bodyPose()"))[3:]
+    yaw = np.degrees(2 * np.arctan2(q[3], q[0]))
+    assert end > 7.9 and yaw > 45, yaw  # the pen turned left with the body
+    save_shot(browser, "viewer-turning.png")
+
+
+def test_a_sweep_folder_gets_a_table_a_scatter_and_replays(browser, tmp_path, hexcpg_cli):
+    exp = tmp_path / "small.toml"
+    exp.write_text('[experiment]\nname = "small"\n[base]\nduration = 3.0\n[grid]\nphase = [60.0, 120.0, 180.0]\n')
+    rc, so, se = hexcpg_cli("sweep", exp, "--workers", "1", "--keep-trajectories", "--out", tmp_path / "s")
+    assert rc == 0, se
+    rc, so, se = hexcpg_cli("view", tmp_path / "s")
+    assert rc == 0 and "3 point replays" in so, (so, se)
+    open_page(browser, tmp_path / "s" / "viewer.html")
+    v = "window.hexcpgViewer"
+    assert browser.execute_script(f"return {v}.rows()") == 3
+    assert browser.execute_script(f"return {v}.scatterPoints()") == 3
+    browser.execute_script(f"{v}.sortBy('speed')")
+    speeds = browser.execute_script(f"return {v}.order('speed')")
+    assert speeds == sorted(speeds)
+    link = browser.find_element("css selector", "#table a")
+    replay = tmp_path / "s" / link.get_attribute("href").rsplit("/", 1)[1]
+    open_page(browser, replay)
+    assert browser.execute_script(f"return {v}.frameCount") > 100
+
+
+def test_bad_folders_are_one_line_and_no_viewer_writes_none(hexcpg_cli, tmp_path):
+    rc, so, se = hexcpg_cli("view", tmp_path)
+    assert rc == 2 and "has no trajectory.csv" in se and len(se.strip().splitlines()) == 1, se
+    run = tmp_path / "run"
+    rc, so, se = hexcpg_cli("walk", "--duration", "2", "--no-video", "--no-viewer", "--out", run)
+    assert rc == 0 and not (run / "viewer.html").exists(), se
+    s = json.loads((run / "summary.json").read_text())
+    assert "viewer.html" not in s.get("files", [])
+    (run / "trajectory.csv").write_text("t,x\n0,0\n")
+    rc, so, se = hexcpg_cli("view", run)
+    assert rc == 2 and "trajectory.csv is damaged" in se and len(se.strip().splitlines()) == 1, se

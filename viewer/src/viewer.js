@@ -1,0 +1,359 @@
+// The replay of one hexcpg walk: the robot and terrain in 3D from the
+// model's geometry, the seed's pens as trails, and time panels (footfall
+// diagram, circuit traces, joint targets against angles) on one clock.
+// Data comes inline from <script id="hexcpg-data" type="application/json">
+// (written by hexcpg.app.viewer); nothing is fetched.
+import * as THREE from "three";
+import { OrbitControls } from "three/addons/controls/OrbitControls.js";
+import { sweepPage } from "./sweep.js";
+
+const LEGS = ["LF", "LM", "LR", "RF", "RM", "RR"];
+const GAIT_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"];
+
+function floats(b64) {
+  const bin = atob(b64);
+  const bytes = new Uint8Array(bin.length);
+  for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
+  return new Float32Array(bytes.buffer);
+}
+
+function bytesOf(b64) {
+  const bin = atob(b64);
+  const out = new Uint8Array(bin.length);
+  for (let i = 0; i < bin.length; i++) out[i] = bin.charCodeAt(i);
+  return out;
+}
+
+// MuJoCo quaternions are (w, x, y, z); three's are (x, y, z, w).
+function quat(a, i) {
+  return new THREE.Quaternion(a[i + 1], a[i + 2], a[i + 3], a[i]);
+}
+
+function geomMesh(g) {
+  const colour = new THREE.Color(g.rgba[0], g.rgba[1], g.rgba[2]);
+  const mat = new THREE.MeshStandardMaterial({ color: colour, roughness: 0.8, metalness: 0.05 });
+  let geo;
+  if (g.type === "plane") {
+    const sx = g.size[0] > 0 ? 2 * g.size[0] : 40, sy = g.size[1] > 0 ? 2 * g.size[1] : 40;
+    geo = new THREE.PlaneGeometry(sx, sy);
+    mat.color = new THREE.Color(0.82, 0.84, 0.86);
+  } else if (g.type === "box") {
+    geo = new THREE.BoxGeometry(2 * g.size[0], 2 * g.size[1], 2 * g.size[2]);
+  } else if (g.type === "capsule") {
+    geo = new THREE.CapsuleGeometry(g.size[0], 2 * g.size[1], 6, 12);
+    geo.rotateX(Math.PI / 2); // three's capsule runs along y, MuJoCo's along z
+  } else if (g.type === "cylinder") {
+    geo = new THREE.CylinderGeometry(g.size[0], g.size[0], 2 * g.size[1], 16);
+    geo.rotateX(Math.PI / 2);
+  } else if (g.type === "sphere") {
+    geo = new THREE.SphereGeometry(g.size[0], 16, 12);
+  } else if (g.type === "ellipsoid") {
+    geo = new THREE.SphereGeometry(1, 16, 12);
+    geo.scale(g.size[0], g.size[1], g.size[2]);
+  } else if (g.type === "hfield") {
+    const h = g.hfield;
+    geo = new THREE.PlaneGeometry(2 * h.size[0], 2 * h.size[1], h.ncol - 1, h.nrow - 1);
+    const pos = geo.attributes.position;
+    const z = floats(h.data);
+    for (let r = 0; r < h.nrow; r++)
+      for (let c = 0; c < h.ncol; c++) pos.setZ((h.nrow - 1 - r) * h.ncol + c, z[r * h.ncol + c] * h.size[2]);
+    geo.computeVertexNormals();
+  } else {
+    return null;
+  }
+  const mesh = new THREE.Mesh(geo, mat);
+  mesh.position.set(g.pos[0], g.pos[1], g.pos[2]);
+  mesh.quaternion.copy(quat(g.quat, 0));
+  mesh.castShadow = g.body !== 0;
+  mesh.receiveShadow = true;
+  return mesh;
+}
+
+class Replay {
+  constructor(data, root) {
+    this.d = data;
+    this.t = floats(data.t);
+    this.n = this.t.length;
+    this.poses = floats(data.body_poses); // frame x body x (x y z qw qx qy qz)
+    this.nb = data.bodies.length;
+    this.contact = bytesOf(data.contact); // frame x leg
+    this.feet = floats(data.foot_pos); // frame x leg x 3
+    this.series = Object.fromEntries(Object.entries(data.series).map(([k, v]) => [k, floats(v)]));
+    this.frame = 0;
+    this.playing = false;
+    this.speed = 1;
+    this.follow = true;
+    this.frames = 0;
+    this.build3d(root.querySelector("#view3d"));
+    this.buildPanels(root);
+    this.buildControls(root);
+    this.show(0);
+  }
+
+  build3d(el) {
+    const w = el.clientWidth || 640, h = el.clientHeight || 480;
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setSize(w, h);
+    this.renderer.shadowMap.enabled = true;
+    el.appendChild(this.renderer.domElement);
+    this.scene = new THREE.Scene();
+    this.scene.background = new THREE.Color(0xeef1f5);
+    THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
+    this.camera = new THREE.PerspectiveCamera(45, w / h, 0.01, 200);
+    this.camera.up.set(0, 0, 1);
+    this.camera.position.set(-0.9, -1.3, 0.8);
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls.target.set(0, 0, 0.08);
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x667788, 1.6));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.8);
+    sun.position.set(2, -3, 5);
+    sun.castShadow = true;
+    this.scene.add(sun);
+    this.bodyGroups = [];
+    for (let b = 0; b < this.nb; b++) {
+      const grp = new THREE.Group();
+      this.scene.add(grp);
+      this.bodyGroups.push(grp);
+    }
+    const world = new THREE.Group();
+    this.scene.add(world);
+    this.footMeshes = {};
+    this.obstacles = 0;
+    for (const g of this.d.geoms) {
+      const mesh = geomMesh(g);
+      if (!mesh) continue;
+      if (g.body === 0) {
+        world.add(mesh);
+        if (g.type !== "plane") this.obstacles++;
+      } else {
+        this.bodyGroups[this.d.bodies.indexOf(g.body)].add(mesh);
+      }
+      if (g.foot !== undefined && g.foot !== null) this.footMeshes[g.foot] = mesh;
+    }
+    // pens: the body's path and the six feet's
+    const pen = (colour, values, stride, offset) => {
+      const pos = new Float32Array(this.n * 3);
+      for (let i = 0; i < this.n; i++)
+        for (let k = 0; k < 3; k++) pos[3 * i + k] = values[i * stride + offset + k];
+      const geo = new THREE.BufferGeometry();
+      geo.setAttribute("position", new THREE.BufferAttribute(pos, 3));
+      geo.setDrawRange(0, 1);
+      const line = new THREE.Line(geo, new THREE.LineBasicMaterial({ color: colour }));
+      this.scene.add(line);
+      return line;
+    };
+    this.bodyPen = pen(0x111111, this.poses, this.nb * 7, 0);
+    this.footPens = LEGS.map((_, l) => pen(GAIT_COLOURS[l], this.feet, 18, 3 * l));
+  }
+
+  buildPanels(root) {
+    this.panels = [...root.querySelectorAll("canvas.panel")];
+    for (const c of this.panels) {
+      c.addEventListener("click", (e) => {
+        const r = c.getBoundingClientRect();
+        this.seek(this.timeAt(c, e.clientX - r.left));
+      });
+    }
+    this.span = [this.t[0], this.t[this.n - 1]];
+  }
+
+  timeAt(canvas, x) {
+    const left = 40, right = canvas.width - 8;
+    const f = Math.min(1, Math.max(0, (x - left) / (right - left)));
+    return this.span[0] + f * (this.span[1] - this.span[0]);
+  }
+
+  xOf(canvas, t) {
+    const left = 40, right = canvas.width - 8;
+    return left + ((t - this.span[0]) / (this.span[1] - this.span[0])) * (right - left);
+  }
+
+  drawPanels() {
+    for (const c of this.panels) {
+      if (!c._static) c._static = this.drawStatic(c);
+      const ctx = c.getContext("2d");
+      ctx.putImageData(c._static, 0, 0);
+      const x = this.xOf(c, this.t[this.frame]);
+      ctx.strokeStyle = "#d62728";
+      ctx.lineWidth = 2;
+      ctx.beginPath();
+      ctx.moveTo(x, 0);
+      ctx.lineTo(x, c.height);
+      ctx.stroke();
+      c.dataset.cursor = x.toFixed(2);
+    }
+  }
+
+  drawStatic(c) {
+    const ctx = c.getContext("2d");
+    ctx.fillStyle = "#fff";
+    ctx.fillRect(0, 0, c.width, c.height);
+    ctx.font = "11px sans-serif";
+    ctx.fillStyle = "#333";
+    const kind = c.dataset.kind;
+    if (kind === "footfall") {
+      const rowH = (c.height - 18) / 6;
+      LEGS.forEach((leg, l) => {
+        ctx.fillStyle = "#333";
+        ctx.fillText(leg, 8, 12 + rowH * l + rowH / 2);
+        ctx.fillStyle = "#000";
+        let i = 0;
+        while (i < this.n - 1) { // one bar per run of raised samples
+          if (this.contact[i * 6 + l]) { i++; continue; }
+          let j = i;
+          while (j < this.n - 1 && !this.contact[j * 6 + l]) j++;
+          const x0 = this.xOf(c, this.t[i]), x1 = this.xOf(c, this.t[j]);
+          ctx.fillRect(x0, 4 + rowH * l, Math.max(1, x1 - x0), rowH - 3);
+          i = j;
+        }
+      });
+      ctx.fillStyle = "#333";
+      ctx.fillText("black = foot raised; time [s] " + this.span[0].toFixed(1) + "–" + this.span[1].toFixed(1),
+        40, c.height - 3);
+    } else {
+      const names = c.dataset.series.split(",");
+      const vals = names.map((k) => this.series[k]).filter(Boolean);
+      let lo = Infinity, hi = -Infinity;
+      for (const v of vals) for (const y of v) { if (y < lo) lo = y; if (y > hi) hi = y; }
+      if (!(hi > lo)) { lo -= 1; hi += 1; }
+      const yOf = (y) => 6 + (1 - (y - lo) / (hi - lo)) * (c.height - 24);
+      names.forEach((k, j) => {
+        const v = this.series[k];
+        if (!v) return;
+        ctx.strokeStyle = GAIT_COLOURS[j % GAIT_COLOURS.length];
+        ctx.setLineDash(k.includes("target") ? [4, 3] : []);
+        ctx.lineWidth = 1;
+        ctx.beginPath();
+        for (let i = 0; i < this.n; i++) {
+          const x = this.xOf(c, this.t[i]), y = yOf(v[i]);
+          if (i) ctx.lineTo(x, y); else ctx.moveTo(x, y);
+        }
+        ctx.stroke();
+      });
+      ctx.setLineDash([]);
+      ctx.fillStyle = "#333";
+      ctx.fillText(c.dataset.title + " [" + c.dataset.unit + "]: " + names.join(", "), 40, c.height - 3);
+      ctx.fillText(hi.toPrecision(3), 2, 12);
+      ctx.fillText(lo.toPrecision(3), 2, c.height - 16);
+    }
+    return ctx.getImageData(0, 0, c.width, c.height);
+  }
+
+  buildControls(root) {
+    const $ = (s) => root.querySelector(s);
+    this.ui = { play: $("#play"), scrub: $("#scrub"), speed: $("#speed"), time: $("#time"), follow: $("#follow") };
+    this.ui.scrub.max = String(this.n - 1);
+    this.ui.play.onclick = () => (this.playing ? this.pause() : this.play());
+    this.ui.scrub.oninput = () => this.show(Number(this.ui.scrub.value));
+    this.ui.speed.onchange = () => (this.speed = Number(this.ui.speed.value));
+    this.ui.follow.onchange = () => (this.follow = this.ui.follow.checked);
+    $("#back").onclick = () => this.step(-1);
+    $("#fwd").onclick = () => this.step(1);
+    document.addEventListener("keydown", (e) => {
+      if (e.target.tagName === "SELECT") return;
+      if (e.code === "Space") { e.preventDefault(); this.playing ? this.pause() : this.play(); }
+      if (e.code === "ArrowRight") this.step(1);
+      if (e.code === "ArrowLeft") this.step(-1);
+    });
+  }
+
+  play() {
+    this.playing = true;
+    this.ui.play.textContent = "pause";
+    this.clock = performance.now();
+    this.clockT = this.t[this.frame] >= this.span[1] ? this.span[0] : this.t[this.frame];
+  }
+
+  pause() {
+    this.playing = false;
+    this.ui.play.textContent = "play";
+  }
+
+  step(k) {
+    this.pause();
+    this.show(Math.min(this.n - 1, Math.max(0, this.frame + k)));
+  }
+
+  seek(t) {
+    let lo = 0, hi = this.n - 1;
+    while (lo < hi) { const mid = (lo + hi) >> 1; if (this.t[mid] < t) lo = mid + 1; else hi = mid; }
+    if (lo > 0 && Math.abs(this.t[lo - 1] - t) < Math.abs(this.t[lo] - t)) lo--;
+    this.show(lo);
+    if (this.playing) { this.clock = performance.now(); this.clockT = this.t[lo]; }
+  }
+
+  show(i) {
+    this.frame = i;
+    for (let b = 0; b < this.nb; b++) {
+      const o = (i * this.nb + b) * 7;
+      this.bodyGroups[b].position.set(this.poses[o], this.poses[o + 1], this.poses[o + 2]);
+      this.bodyGroups[b].quaternion.copy(quat(this.poses, o + 3));
+    }
+    for (let l = 0; l < 6; l++) {
+      const m = this.footMeshes[l];
+      if (m) m.material.emissive = new THREE.Color(this.contact[i * 6 + l] ? 0xcc2200 : 0x000000);
+    }
+    this.bodyPen.geometry.setDrawRange(0, i + 1);
+    for (const p of this.footPens) p.geometry.setDrawRange(0, i + 1);
+    if (this.follow) {
+      const o = i * this.nb * 7;
+      const target = new THREE.Vector3(this.poses[o], this.poses[o + 1], 0.08);
+      this.camera.position.add(target.clone().sub(this.controls.target));
+      this.controls.target.copy(target);
+    }
+    this.ui.scrub.value = String(i);
+    this.ui.time.textContent = this.t[i].toFixed(2) + " s";
+    this.drawPanels();
+  }
+
+  tick(now) {
+    if (this.playing) {
+      const t = this.clockT + ((now - this.clock) / 1000) * this.speed;
+      if (t >= this.span[1]) { this.seek(this.span[1]); this.pause(); } else this.seek(t);
+      this.clock = now;
+      this.clockT = t;
+    }
+    this.controls.update();
+    this.renderer.render(this.scene, this.camera);
+    this.frames++;
+  }
+}
+
+function summaryTable(el, rows) {
+  el.innerHTML = "<table>" + rows.map(([k, v]) => `<tr><th>${k}</th><td>${v}</td></tr>`).join("") + "</table>";
+}
+
+function start() {
+  const data = JSON.parse(document.getElementById("hexcpg-data").textContent);
+  if (data.kind === "sweep") {
+    window.hexcpgViewer = sweepPage(data, document.body);
+    return;
+  }
+  const replay = new Replay(data, document.body);
+  summaryTable(document.getElementById("summary"), data.summary);
+  const loop = (now) => { replay.tick(now); requestAnimationFrame(loop); };
+  requestAnimationFrame(loop);
+  // the inspection hook the tests (and a curious user) read
+  window.hexcpgViewer = {
+    ready: true,
+    loadMs: performance.now(),
+    frameCount: replay.n,
+    obstacles: replay.obstacles,
+    time: () => replay.t[replay.frame],
+    seek: (t) => { replay.seek(t); replay.renderer.render(replay.scene, replay.camera); return replay.t[replay.frame]; },
+    bodyPose: () => { const o = replay.frame * replay.nb * 7; return Array.from(replay.poses.slice(o, o + 7)); },
+    footfallCursor: () => Number(document.querySelector("canvas[data-kind=footfall]").dataset.cursor),
+    penPoints: () => replay.bodyPen.geometry.drawRange.count,
+    play: () => replay.play(),
+    pause: () => replay.pause(),
+    setSpeed: (s) => { replay.speed = s; },
+    renderedFrames: () => replay.frames,
+    setShadows: (on) => {
+      replay.renderer.shadowMap.enabled = on;
+      replay.scene.traverse((o) => { if (o.material) o.material.needsUpdate = true; });
+    },
+  };
+}
+
+if (document.readyState === "loading") document.addEventListener("DOMContentLoaded", start);
+else start();
