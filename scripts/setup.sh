@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Sets up everything hexcpg needs on a Debian machine (Python 3.11+):
 #   - Debian packages: a C compiler for the core, EGL/Mesa for headless rendering,
-#     and with --test the system browser the viewer's tests drive (chromium, chromium-driver)
+#     and with --test the browsers the viewer's tests use (chromium and its driver, firefox-esr)
 #   - a virtual environment in .venv with hexcpg (and its compiled core) installed
 # Safe to run again: it only does what is missing or out of date.
 set -euo pipefail
@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 PYTHON=${PYTHON:-python3}
 DEBS=(gcc libc6-dev make libegl1 libopengl0 libgl1-mesa-dri libegl-mesa0 python3-venv)
 if [ "${1:-}" = "--test" ]; then
-  DEBS+=(chromium chromium-driver)
+  DEBS+=(chromium chromium-driver firefox-esr)
 fi
 
 missing=()

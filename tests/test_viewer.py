@@ -70,6 +70,7 @@ def test_the_page_loads_clean_draws_and_replays_the_recorded_pose(browser, walk_
     open_page(browser, page)
     errors = [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
     assert errors == [], errors
+    assert browser.execute_script("return window.hexcpgViewer.has3d")  # WebGL (SwiftShader) works here
     v = "window.hexcpgViewer"
     browser.execute_script(f"{v}.seek(1.0)")
     first = canvas_pixels(browser)
@@ -151,3 +152,24 @@ def test_bad_folders_are_one_line_and_no_viewer_writes_none(hexcpg_cli, tmp_path
     (run / "trajectory.csv").write_text("t,x\n0,0\n")
     rc, so, se = hexcpg_cli("view", run)
     assert rc == 2 and "trajectory.csv is damaged" in se and len(se.strip().splitlines()) == 1, se
+
+
+@pytest.mark.skipif(not shutil.which("firefox-esr"), reason="firefox-esr is not installed "
+                    "(bash scripts/setup.sh --test installs it)")
+def test_the_page_runs_in_firefox(walk_dir, tmp_path):
+    # Debian packages no geckodriver, so Firefox's own headless screenshot mode: the page's script
+    # must run there (headless Firefox offers no WebGL on this machine, so the 3D view says so and
+    # the time panels still draw: the footfall diagram's black bars fill the right column)
+    import subprocess
+
+    import matplotlib.image as mpimg
+    shot = tmp_path / "firefox.png"
+    (tmp_path / "profile").mkdir()
+    subprocess.run(["firefox-esr", "--headless", "--profile", str(tmp_path / "profile"), "--screenshot",
+                    str(shot), "--window-size=1300,900", (walk_dir / "viewer.html").resolve().as_uri()],
+                   capture_output=True, timeout=120, check=False)
+    img = mpimg.imread(shot)[..., :3]
+    right = img[40:200, 660:1230].mean(axis=2)
+    assert (right < 0.2).mean() > 0.15, (right < 0.2).mean()  # the bars were drawn by the page's script
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    shutil.copy(shot, SHOTS / "viewer-firefox.png")

@@ -84,7 +84,16 @@ class Replay {
     this.speed = 1;
     this.follow = true;
     this.frames = 0;
-    this.build3d(root.querySelector("#view3d"));
+    this.has3d = true;
+    try {
+      this.build3d(root.querySelector("#view3d"));
+    } catch (e) { // no WebGL (e.g. a headless browser without a GPU): the panels still work
+      this.has3d = false;
+      this.webglError = String(e && e.message ? e.message : e);
+      root.querySelector("#view3d").innerHTML =
+        `<p style="padding:1em">The 3D view needs WebGL, which this browser does not offer here ` +
+        `(${this.webglError}). The time panels and controls still work.</p>`;
+    }
     this.buildPanels(root);
     this.buildControls(root);
     this.show(0);
@@ -92,7 +101,12 @@ class Replay {
 
   build3d(el) {
     const w = el.clientWidth || 640, h = el.clientHeight || 480;
-    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    // anti-aliasing costs most where WebGL runs in software (SwiftShader, llvmpipe): off there
+    const probe = document.createElement("canvas").getContext("webgl2");
+    const info = probe && probe.getExtension("WEBGL_debug_renderer_info");
+    const gpu = info ? String(probe.getParameter(info.UNMASKED_RENDERER_WEBGL)) : "";
+    this.software = /swiftshader|llvmpipe|software/i.test(gpu);
+    this.renderer = new THREE.WebGLRenderer({ antialias: !this.software, preserveDrawingBuffer: true });
     this.renderer.setSize(w, h);
     this.renderer.shadowMap.enabled = true;
     el.appendChild(this.renderer.domElement);
@@ -247,6 +261,17 @@ class Replay {
     this.ui.scrub.oninput = () => this.show(Number(this.ui.scrub.value));
     this.ui.speed.onchange = () => (this.speed = Number(this.ui.speed.value));
     this.ui.follow.onchange = () => (this.follow = this.ui.follow.checked);
+    const legSel = $("#leg");
+    if (legSel) legSel.onchange = () => {
+      for (const c of this.panels) {
+        if (c.dataset.joint) {
+          c.dataset.series = `${c.dataset.joint}_${legSel.value},${c.dataset.joint}_target_${legSel.value}`;
+          c.dataset.title = `${legSel.value} ${c.dataset.joint}: target (dashed) and ${c.dataset.joint === "hip" ? "angle" : "position"}`;
+          c._static = null;
+        }
+      }
+      this.drawPanels();
+    };
     $("#back").onclick = () => this.step(-1);
     $("#fwd").onclick = () => this.step(1);
     document.addEventListener("keydown", (e) => {
@@ -284,6 +309,13 @@ class Replay {
 
   show(i) {
     this.frame = i;
+    if (this.has3d) this.pose3d(i);
+    this.ui.scrub.value = String(i);
+    this.ui.time.textContent = this.t[i].toFixed(2) + " s";
+    this.drawPanels();
+  }
+
+  pose3d(i) {
     for (let b = 0; b < this.nb; b++) {
       const o = (i * this.nb + b) * 7;
       this.bodyGroups[b].position.set(this.poses[o], this.poses[o + 1], this.poses[o + 2]);
@@ -301,9 +333,6 @@ class Replay {
       this.camera.position.add(target.clone().sub(this.controls.target));
       this.controls.target.copy(target);
     }
-    this.ui.scrub.value = String(i);
-    this.ui.time.textContent = this.t[i].toFixed(2) + " s";
-    this.drawPanels();
   }
 
   tick(now) {
@@ -313,8 +342,10 @@ class Replay {
       this.clock = now;
       this.clockT = t;
     }
-    this.controls.update();
-    this.renderer.render(this.scene, this.camera);
+    if (this.has3d) {
+      this.controls.update();
+      this.renderer.render(this.scene, this.camera);
+    }
     this.frames++;
   }
 }
@@ -340,15 +371,22 @@ function start() {
     frameCount: replay.n,
     obstacles: replay.obstacles,
     time: () => replay.t[replay.frame],
-    seek: (t) => { replay.seek(t); replay.renderer.render(replay.scene, replay.camera); return replay.t[replay.frame]; },
+    seek: (t) => {
+      replay.seek(t);
+      if (replay.has3d) replay.renderer.render(replay.scene, replay.camera);
+      return replay.t[replay.frame];
+    },
+    has3d: replay.has3d,
     bodyPose: () => { const o = replay.frame * replay.nb * 7; return Array.from(replay.poses.slice(o, o + 7)); },
     footfallCursor: () => Number(document.querySelector("canvas[data-kind=footfall]").dataset.cursor),
-    penPoints: () => replay.bodyPen.geometry.drawRange.count,
+    penPoints: () => (replay.has3d ? replay.bodyPen.geometry.drawRange.count : 0),
     play: () => replay.play(),
     pause: () => replay.pause(),
     setSpeed: (s) => { replay.speed = s; },
     renderedFrames: () => replay.frames,
+    softwareRendering: !!replay.software,
     setShadows: (on) => {
+      if (!replay.has3d) return;
       replay.renderer.shadowMap.enabled = on;
       replay.scene.traverse((o) => { if (o.material) o.material.needsUpdate = true; });
     },
