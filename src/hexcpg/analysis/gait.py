@@ -105,6 +105,31 @@ def classify(phases: np.ndarray, spreads: np.ndarray | None = None) -> tuple[str
     return best, dist[best], dist
 
 
+def irregular_reason(res: dict) -> str | None:
+    """Why a gait analysis says 'irregular' (None when it does not)."""
+    if res.get("class") != "irregular":
+        return None
+    dists = res["class_distances_deg"]
+    best = min(dists, key=dists.get)
+    spread = max((res["legs"][leg]["phase_spread_deg"] for leg in LEGS[1:]), default=float("nan"))
+    why = []
+    if dists[best] > IRREGULAR_DEG:
+        why.append(f"the nearest table ({best}) is {dists[best]:.1f} deg away")
+    if spread > IRREGULAR_DEG:
+        why.append(f"a leg's phase wanders by {spread:.1f} deg (circular spread)")
+    return (f"irregular means no gait table within {IRREGULAR_DEG:g} deg or a phase spread above "
+            f"{IRREGULAR_DEG:g} deg: " + ("; ".join(why) or "a phase could not be measured"))
+
+
+def enough_duration(freq: float, settle_cap: float = 2.0, settle_share: float = 0.25, strides: int = 4) -> float:
+    """The shortest walk [s] whose steady part (after the default settle
+    time, min(settle_cap, settle_share x duration)) holds ``strides`` strides
+    at ``freq`` [Hz]: enough for the gait analysis."""
+    need = strides / freq
+    short = need / (1.0 - settle_share)
+    return short if short * settle_share <= settle_cap else settle_cap + need
+
+
 def body_frame_x(traj, leg: int) -> np.ndarray:
     """The foot's forward position relative to the body [m], in the body's heading frame."""
     dx = traj.foot_pos[:, leg, 0] - traj.pos[:, 0]

@@ -29,7 +29,9 @@ def fall_state(traj: Trajectory, ground_height=None) -> tuple[bool, float | None
     return True, float(traj.t[k]), reason
 
 
-def motion_summary(traj: Trajectory, settle: float, body_length: float) -> dict:
+def motion_summary(traj: Trajectory, settle: float, body_length: float, ground_height=None) -> dict:
+    """Speed, distance, drift, heading, body height (world z, and above the
+    ground under the body when ``ground_height(x)`` is given) and work."""
     t, p = traj.t, traj.pos
     m = t >= settle - 1e-9
     i0 = int(np.argmax(m))
@@ -50,5 +52,10 @@ def motion_summary(traj: Trajectory, settle: float, body_length: float) -> dict:
         "heading_change_deg": heading_change,
         "body_height_m": {"mean": float(z.mean()), "min": float(z.min()),
                           "max": float(z.max())},
+        "body_height_above_ground_m": None if ground_height is None else _stats(z - ground_height(p[m, 0])),
         "mechanical_work_J": float(traj.work[-1]),
     }
+
+
+def _stats(v: np.ndarray) -> dict:
+    return {"mean": float(v.mean()), "min": float(v.min()), "max": float(v.max())}

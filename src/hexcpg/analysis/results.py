@@ -10,9 +10,10 @@ from typing import Callable
 from ..core.errors import HexcpgError
 from ..core.trajectory import Trajectory
 from ..sim.config import WalkConfig
-from .gait import analyze, class_over_time, commanded_duty
+from .gait import analyze, class_over_time, commanded_duty, enough_duration
 from .motion import FALL_TILT_DEG, fall_state, motion_summary
-from .turning import climb_metrics, curvature_over_time, turning_metrics
+from .gait import G
+from .turning import climb_metrics, curvature_over_time, path_length, turning_metrics
 
 
 @dataclass
@@ -73,7 +74,11 @@ def gait_analysis(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float)
     settle = cfg.run.settle
     ga = analyze(traj, settle=settle, mass=mass, body_length=cfg.robot.body_length, target_phases=targets)
     res = ga.as_dict()
-    res["turning"] = turning_metrics(traj, settle, ga.body["stride_period_s"], ga.per_leg, cfg.robot.track_width)
+    period = ga.body["stride_period_s"]
+    res["turning"] = turning_metrics(traj, settle, period, ga.per_leg, cfg.robot.track_width)
+    length, span = path_length(traj, settle, period)
+    res["path_length_m"], res["path_speed_m_s"] = length, length / span if span > 0 else float("nan")
+    _turning_slip_and_cost(res, cfg.robot.track_width, mass)
     climb = climb_metrics(traj, cfg.terrain, cfg.robot.body_length)
     if climb:
         res["climb"] = climb
@@ -84,14 +89,37 @@ def gait_analysis(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float)
     return res
 
 
+def _turning_slip_and_cost(res: dict, track_width: float, mass: float) -> None:
+    """A turning walk's slip ratio and cost of transport use the distance
+    along its path, not the forward (x) distance; a walk that turns on the
+    spot (radius below half the track width) has neither."""
+    radius = res["turning"]["radius_m"]
+    if radius is None:
+        res["slip_basis"] = "forward (x) distance: the walk is straight"
+        return
+    if radius < track_width / 2:
+        res["slip_ratio"] = res["cost_of_transport"] = None
+        res["slip_basis"] = (f"none: the body turns on the spot (radius {radius:.3f} m < half the track width "
+                             f"{track_width / 2:.3f} m), so there is no distance to measure slip or cost against")
+        return
+    v_kin = res["kinematic_speed_m_s"]
+    res["slip_ratio"] = res["path_speed_m_s"] / v_kin if v_kin and v_kin > 0 else None
+    d = res["path_length_m"]
+    res["cost_of_transport"] = res["mechanical_work_J"] / (mass * G * d) if d > 1e-6 else None
+    res["slip_basis"] = "distance along the path: the walk turns"
+
+
 def analyze_walk(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float) -> WalkAnalysis:
     fell, when, why = fall_state(traj, cfg.terrain.height_at)
-    motion = motion_summary(traj, cfg.run.settle, cfg.robot.body_length)
+    motion = motion_summary(traj, cfg.run.settle, cfg.robot.body_length, cfg.terrain.height_at)
     gait, error = None, None
     try:
         gait = gait_analysis(traj, cfg, targets, mass)
     except HexcpgError as e:  # a walk that fell or is too short still has its motion
         error = str(e)
+        freq = cfg.circuit.get("freq")
+        if "too short" in error and freq and not cfg.schedule:
+            error += f"; a walk of {enough_duration(freq):.2g} s or more at {freq:.3g} Hz has enough strides"
     # climbing needs no gait: computed once, inside the gait analysis when there is one
     climb = gait.get("climb") if gait else climb_metrics(traj, cfg.terrain, cfg.robot.body_length)
     return WalkAnalysis(motion, fell, when, why, gait, error, climb,

@@ -65,6 +65,19 @@ def curvature(t: np.ndarray, x: np.ndarray, y: np.ndarray, window_s: float) -> n
     return np.where(speed2 > 1e-8, k, 0.0)
 
 
+def path_length(traj, settle: float, stride_period: float) -> tuple[float, float]:
+    """(length [m], time [s]) of the body's path from the settle time to
+    the end, sampled once per stride so that the side-to-side sway of each
+    step cancels (a straight walk's length is then its displacement)."""
+    t, x, y = traj.t, traj.pos[:, 0], traj.pos[:, 1]
+    t0, t1 = max(settle, float(t[0])), float(t[-1])
+    if not stride_period > 0 or t1 - t0 < stride_period:
+        return float("nan"), t1 - t0
+    ts = np.arange(t0, t1 + 1e-9, stride_period)
+    xs, ys = np.interp(ts, t, x), np.interp(ts, t, y)
+    return float(np.hypot(np.diff(xs), np.diff(ys)).sum()), float(ts[-1] - ts[0])
+
+
 def curvature_over_time(traj, settle: float, stride_period: float) -> dict:
     """The path's signed curvature [1/m] every 0.2 s of the steady window."""
     m = traj.t >= settle - 1e-9

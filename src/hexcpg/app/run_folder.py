@@ -139,8 +139,10 @@ def _write_files(result: WalkResult, out: Path, progress: bool) -> tuple[dict, l
     gait = cfg.gait or f"phase {cfg.circuit.get('phase', '?')}"
     turning = not cfg.turn_schedule and cfg.circuit.get("turn", 0) != 0  # one circle only for a constant turn
     circle = summary["gait"].get("circle") if turning else None
+    speed = (f"{summary['mean_forward_speed_m_s']:.3f} m/s" if not circle else
+             f"{result.analysis.gait['path_speed_m_s']:.3f} m/s along the path, radius {circle['radius']:.2f} m")
     fig = path_figure(result.trajectory, cfg.terrain, circle=circle,
-                      title=f"{gait}: body path (pen) and foot marks, {summary['mean_forward_speed_m_s']:.3f} m/s")
+                      title=f"{gait}: body path (pen) and foot marks, {speed}")
     save_figure(fig, out / "path.png")
     plt.close(fig)
     if cfg.video.viewer:

@@ -99,6 +99,13 @@ class Circuit:
         self.base_spec = base_spec or spec   # the same circuit with no turn command
         self.options = dict(options or {})
 
+    def __repr__(self) -> str:
+        o = self.spec.oscillator
+        phase = f", phase {self.spec.phase:g} deg" if self.spec.phase is not None else ""
+        gait = f", gait {self.spec.gait}" if self.spec.gait else ""
+        return (f"Circuit({self.name!r}, {self.n_states} states{gait}{phase}, "
+                f"{o.omega / (2 * math.pi):.3g} Hz, mu {o.mu:g}, alpha {o.alpha:g})")
+
     # -- structure ---------------------------------------------------------
     @property
     def name(self) -> str:

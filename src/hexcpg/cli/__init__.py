@@ -11,6 +11,7 @@ import re
 import sys
 
 from ..core.errors import HexcpgError
+from ..app.versions import hexcpg_version
 from ..core.progress import set_quiet
 from . import cpg, sweep, view, walk
 
@@ -34,6 +35,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="hexcpg", allow_abbrev=False,
         description="Hexapod robots driven by a Central Pattern Generator (CPG). "
                     "Units are SI: seconds, metres, radians unless a flag says degrees or Hz.")
+    p.add_argument("--version", action="version", version=f"hexcpg {hexcpg_version()}",
+                   help="print hexcpg's version and exit")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     for module in COMMANDS:
         module.register(sub)

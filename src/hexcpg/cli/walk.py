@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..analysis.gait import irregular_reason
 from ..analysis.metrics import formatted, metric_values
 from ..app.runs import WalkResult
 from ..app.report import analyze_folder
@@ -29,14 +30,31 @@ def print_summary(r: WalkResult, out: Path) -> None:
           f"({formatted('speed_bl', m['speed_bl'])}, after {s['settle_time_s']:g} s)")
     print(f"  distance            {formatted('distance', m['distance'])}, lateral drift "
           f"{formatted('drift', m['drift'])}, heading change {formatted('heading_change', m['heading_change'])}")
-    bh = s["body_height_m"]
-    print(f"  body height         {bh['mean']:.4f} m (min {bh['min']:.4f}, max {bh['max']:.4f})")
+    if m["radius"] is not None:
+        print(f"  turning             radius {formatted('radius', m['radius'])}, yaw rate "
+              f"{formatted('yaw_rate', m['yaw_rate'])}, speed along the path {formatted('path_speed', m['path_speed'])}")
+    bh = s.get("body_height_above_ground_m") or s["body_height_m"]
+    where = "above the ground" if s.get("body_height_above_ground_m") else "(world z)"
+    print(f"  body height         {bh['mean']:.4f} m {where} (min {bh['min']:.4f}, max {bh['max']:.4f}, "
+          f"after {s['settle_time_s']:g} s)")
     print(f"  fell                {'yes at %.2f s (%s)' % (s['fall_time_s'], s['fall_reason']) if s['fell'] else 'no'}")
+    climb = r.analysis.climb
+    if climb:
+        top = (f"reached the top at {climb['time_to_top_s']:.2f} s" if climb["reached_top"] else
+               "did not reach the top")
+        print(f"  obstacle            {top} ({climb['criterion']}); speed on it "
+              f"{formatted('incline_speed', climb['incline_speed_m_s'])}")
     if r.analysis.gait is None:
         print(f"  gait analysis       none: {r.analysis.gait_error}")
     else:
+        basis = " (along the path)" if m["radius"] is not None else ""
         print(f"  gait class          {m['gait_class']} (distance {formatted('class_distance', m['class_distance'])}), "
-              f"slip ratio {formatted('slip', m['slip'])}, cost of transport {formatted('cot', m['cot'])}")
+              f"slip ratio{basis} {formatted('slip', m['slip'])}, cost of transport {formatted('cot', m['cot'])}")
+        why = irregular_reason(r.analysis.gait)
+        if why:
+            print(f"                      {why}")
+        if m["slip"] is None and r.analysis.gait.get("slip_basis", "").startswith("none"):
+            print(f"                      slip and cost: {r.analysis.gait['slip_basis']}")
     if "video" in s:
         v = s["video"]
         print(f"  video               {v['frames']} frames {v['width']}x{v['height']}, "

@@ -1,0 +1,119 @@
+"""What got in a new user's way (issue 13), each checked by what it must now show."""
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import hexcpg
+from hexcpg.analysis.gait import GAIT_TABLES, enough_duration, irregular_reason
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_a_turning_walk_reports_its_radius_and_speed_along_the_path(hexcpg_cli, tmp_path):
+    rc, so, se = hexcpg_cli("walk", "--gait", "tripod", "--turn", "0.5", "--duration", "12", "--no-video",
+                            "--no-viewer", "--out", tmp_path / "t")
+    assert rc == 0, se
+    line = next(l for l in so.splitlines() if l.strip().startswith("turning"))
+    radius = float(re.search(r"radius ([\d.]+) m", line).group(1))
+    yaw = float(re.search(r"yaw rate ([\d.]+) deg/s", line).group(1))
+    path_speed = float(re.search(r"speed along the path ([\d.]+) m/s", line).group(1))
+    assert path_speed > 0.2 and 0.5 < radius < 2.0
+    # on a circle the speed along the path is radius x yaw rate
+    assert path_speed == pytest.approx(radius * np.radians(yaw), rel=0.05)
+    g = json.loads((tmp_path / "t" / "gait.json").read_text())
+    assert 0.6 < g["metrics"]["slip"] < 1.3 and g["metrics"]["cot"] < 5
+    assert g["slip_and_cost_basis"].startswith("distance along the path")
+    assert "slip ratio (along the path)" in so
+    # turning on the spot: no distance, so no slip or cost, and the reason is printed
+    rc, so, se = hexcpg_cli("walk", "--gait", "tripod", "--turn", "1", "--turn-mode", "reverse", "--duration", "8",
+                            "--no-video", "--no-viewer", "--out", tmp_path / "spot")
+    assert rc == 0, se
+    assert "cost of transport -" in so and "turns on the spot" in so
+
+
+def test_a_straight_walk_keeps_forward_slip_and_cost():
+    r = hexcpg.walk(gait="tripod", duration=6, video=False)
+    g = r.analysis.gait
+    assert g["turning"]["radius_m"] is None and g["slip_basis"].startswith("forward")
+    assert g["slip_ratio"] == pytest.approx(g["mean_forward_speed_m_s"] / g["kinematic_speed_m_s"])
+    # sampled once per stride, a straight path's length is its displacement
+    assert g["path_speed_m_s"] == pytest.approx(g["mean_forward_speed_m_s"], rel=0.02)
+
+
+def test_a_short_walk_says_why_and_what_would_be_enough(hexcpg_cli, tmp_path):
+    rc, so, se = hexcpg_cli("walk", "--duration", "1", "--no-video", "--no-viewer", "--out", tmp_path / "s")
+    assert rc == 0, se
+    line = next(l for l in so.splitlines() if "gait analysis" in l)
+    assert "too short" in line
+    enough = float(re.search(r"a walk of ([\d.]+) s or more", line).group(1))
+    # the claim holds: a walk that long has its gait analysed, for every preset
+    for gait in ("wave", "ripple", "tripod"):
+        freq = hexcpg.walk(gait=gait, duration=1, video=False).config.circuit["freq"]
+        r = hexcpg.walk(gait=gait, duration=round(enough_duration(freq) + 0.05, 2), video=False)
+        assert r.analysis.gait is not None, (gait, r.analysis.gait_error)
+    assert enough == pytest.approx(enough_duration(1.87), abs=0.1)
+
+
+def test_summaries_on_terrain_measure_height_above_the_ground_and_say_if_the_top_was_reached(hexcpg_cli, tmp_path):
+    rc, so, se = hexcpg_cli("walk", "--gait", "tripod", "--terrain", "ramp", "--slope", "10", "--terrain-start", "0.4",
+                            "--duration", "12", "--no-video", "--no-viewer", "--out", tmp_path / "r")
+    assert rc == 0, se
+    s = json.loads((tmp_path / "r" / "summary.json").read_text())
+    above, world = s["body_height_above_ground_m"], s["body_height_m"]
+    assert world["max"] - world["min"] > 0.05        # the body climbed
+    assert above["max"] - above["min"] < 0.03        # but stayed at its standing height over the ground
+    assert "m above the ground" in so
+    assert re.search(r"obstacle +(reached the top at [\d.]+ s|did not reach the top)", so), so
+
+
+def test_irregular_says_which_rule_made_it_so():
+    legs = {leg: {"phase_spread_deg": 5.0} for leg in ("LF", "LM", "LR", "RF", "RM", "RR")}
+    res = {"class": "irregular", "class_distances_deg": {"wave": 60.0, "tripod": 40.0}, "legs": legs}
+    why = irregular_reason(res)
+    assert "nearest table (tripod) is 40.0 deg away" in why and "25 deg" in why
+    assert irregular_reason({"class": "tripod"}) is None
+    assert set(GAIT_TABLES) >= {"wave", "ripple", "tripod"}
+
+
+def test_version_licence_and_changelog(hexcpg_cli):
+    from importlib.metadata import version
+    rc, so, se = hexcpg_cli("--version")
+    assert rc == 0 and so.strip() == f"hexcpg {version('hexcpg')}"
+    meta = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    assert meta["license"] == "MIT" and (ROOT / "LICENSE").read_text().startswith("MIT License")
+    assert f"## {meta['version']}" in (ROOT / "CHANGELOG.md").read_text()
+
+
+def test_every_argument_of_every_command_has_help_and_defaults_are_shown():
+    from hexcpg.cli import build_parser
+    p = build_parser()
+    sub = next(a for a in p._actions if a.__class__.__name__ == "_SubParsersAction")
+    for name, cmd in sub.choices.items():
+        for a in cmd._actions:
+            if a.dest == "help":
+                continue
+            assert a.help and a.help.strip(), (name, a.dest)
+    walk_help = sub.choices["walk"].format_help()
+    for flag in ("--hip-offset", "--foot-scale", "--foot-offset"):
+        block = walk_help[walk_help.index(f"\n  {flag} "):][:400]  # its entry, not the usage line
+        assert "default" in block, (flag, block)
+
+
+def test_notebook_sized_reprs():
+    r = hexcpg.walk(gait="tripod", duration=3, video=False)
+    assert len(repr(r)) < 300 and "tripod" in repr(r)
+    c = hexcpg.reference_circuit(gait="wave")
+    assert len(repr(c)) < 300 and "reference" in repr(c) and "states" in repr(c)
+
+
+def test_abbreviations_are_refused():
+    p = subprocess.run([sys.executable, "-m", "hexcpg.cli", "walk", "--dur", "1"], capture_output=True, text=True)
+    assert p.returncode == 2 and "unrecognized arguments: --dur" in p.stderr
