@@ -117,3 +117,23 @@ def test_notebook_sized_reprs():
 def test_abbreviations_are_refused():
     p = subprocess.run([sys.executable, "-m", "hexcpg.cli", "walk", "--dur", "1"], capture_output=True, text=True)
     assert p.returncode == 2 and "unrecognized arguments: --dur" in p.stderr
+
+
+def test_trajectory_columns_are_named_for_what_they_are_and_documented(tmp_path):
+    from hexcpg.core.files import read_csv
+    from hexcpg.core.trajectory import Trajectory
+    r = hexcpg.walk(tmp_path, gait="tripod", duration=2, video=False, viewer=False)
+    text = (tmp_path / "trajectory.csv").read_text()
+    assert text.startswith("# ") and "docs/trajectory.md" in text.splitlines()[0]
+    header, _ = read_csv(tmp_path / "trajectory.csv")
+    assert not any(h.startswith(("fx_", "fy_", "fz_")) for h in header) and "tip_x_LF" in header
+    doc = (ROOT / "docs" / "trajectory.md").read_text()
+    for h in header:  # every column is in the document (per-leg ones as name_LEG)
+        name = re.sub(r"_(LF|LM|LR|RF|RM|RR)$", "_LEG", h)
+        assert f"`{name}`" in doc, h
+    # a file in the old naming still reads
+    old = tmp_path / "old.csv"
+    old.write_text("\n".join(text.splitlines()[1:]).replace("tip_x_", "fx_").replace("tip_y_", "fy_")
+                   .replace("tip_z_", "fz_") + "\n")
+    np.testing.assert_array_equal(Trajectory.from_csv(old).foot_pos, Trajectory.from_csv(tmp_path / "trajectory.csv").foot_pos)
+    assert r.trajectory.foot_pos.shape[1:] == (6, 3)

@@ -226,6 +226,6 @@ def test_trajectories_only_when_asked(hexcpg_cli, tmp_path):
     assert not (tmp_path / "a" / "trajectories").exists()
     assert hexcpg_cli("sweep", exp, "--out", tmp_path / "b", "--workers", "1", "--keep-trajectories")[0] == 0
     kept = sorted((tmp_path / "b" / "trajectories").glob("*.csv"))
-    assert len(kept) == 2 and kept[0].read_text().startswith("t,x,y,z,roll,pitch,yaw")
+    assert len(kept) == 2 and kept[0].read_text().splitlines()[1].startswith("t,x,y,z,roll,pitch,yaw")
     rc, so, se = hexcpg_cli("results", tmp_path / "b")
     assert rc == 0 and "ripple" in so and "tripod" in so

@@ -57,14 +57,15 @@ def test_walk_cli_writes_everything(hexcpg_cli, tmp_path):
     rc, so, se = hexcpg_cli("walk", "--gait", "tripod", "--duration", "4", "--fps", "10", "--width", "160",
                             "--height", "120", "--out", out)
     assert rc == 0, se
-    for f in ("trajectory.csv", "summary.json", "path.png", "walk.mp4", "gait.json", "gait.png", "phases.png"):
+    for f in ("trajectory.csv", "config.toml", "summary.json", "path.png", "walk.mp4", "gait.json", "gait.png",
+              "phases.png", "viewer.html"):
         assert (out / f).exists(), f
     header, d = read_csv(out / "trajectory.csv")
     assert header[:10] == ["t", "x", "y", "z", "roll", "pitch", "yaw", "vx", "vy", "vz"]
     legs = ("LF", "LM", "LR", "RF", "RM", "RR")
     for prefix in ("hip", "foot", "contact"):
         assert [f"{prefix}_{l}" for l in legs] == header[header.index(f"{prefix}_LF"):header.index(f"{prefix}_LF") + 6]
-    assert all(f"f{a}_{l}" in header for l in legs for a in "xyz")
+    assert all(f"tip_{a}_{l}" in header for l in legs for a in "xyz")
     assert d.shape[0] == 4 * 100 + 1 and np.all(np.isfinite(d))
     s = json.loads((out / "summary.json").read_text())
     for key in ("mean_forward_speed_m_s", "distance_m", "lateral_drift_m", "final_heading_deg", "fell",

@@ -96,7 +96,7 @@ def write_json(path: Path, data: dict) -> None:
     atomic_write(path, lambda fh: json.dump(_clean(data), fh, indent=2))
 
 
-def save_figure(fig, path: Path, dpi: int = 110) -> None:
+def save_figure(fig, path: Path, dpi: int = 200) -> None:
     """A matplotlib figure written atomically; the format follows the suffix."""
     path = Path(path)
     fmt = path.suffix.lstrip(".").lower() or "png"

@@ -9,6 +9,10 @@ import numpy as np
 from .layout import LEGS
 from .files import read_csv, write_csv
 
+#: The first line of every trajectory.csv.
+CSV_COMMENT = ("hexcpg trajectory: one row per sample; every column (unit, frame) is described in "
+               "docs/trajectory.md of hexcpg")
+
 
 @dataclass
 class Trajectory:
@@ -17,7 +21,8 @@ class Trajectory:
     pos (T,3) body centre [m]; euler (T,3) roll, pitch, yaw [rad] (yaw
     unwrapped); vel (T,3) body velocity in the world frame [m/s]; hip (T,6)
     [rad]; foot (T,6) slide [m, +z lifted]; contact (T,6) debounced foot
-    contact flags; foot_pos (T,6,3) tip positions [m]; grf (T,6) normal force
+    contact flags; foot_pos (T,6,3) foot tip positions [m] (columns tip_x_LF ...);
+    grf (T,6) normal force
     on each foot [N]; body_contact (T,) torso touching anything; work (T,)
     cumulative mechanical work of the actuators sum |f v| dt [J]; hip_target,
     foot_target (T,6) the controls; qpos (T,nq) for replay.
@@ -42,7 +47,7 @@ class Trajectory:
     def columns(self) -> tuple[list[str], np.ndarray]:
         header = ["t", "x", "y", "z", "roll", "pitch", "yaw", "vx", "vy", "vz"]
         header += [f"hip_{l}" for l in LEGS] + [f"foot_{l}" for l in LEGS] + [f"contact_{l}" for l in LEGS]
-        header += [f"f{a}_{l}" for l in LEGS for a in "xyz"]
+        header += [f"tip_{a}_{l}" for l in LEGS for a in "xyz"]
         header += [f"grf_{l}" for l in LEGS] + ["body_contact", "work"]
         header += [f"hip_target_{l}" for l in LEGS] + [f"foot_target_{l}" for l in LEGS]
         table = np.column_stack([self.t, self.pos, self.euler, self.vel, self.hip, self.foot, self.contact,
@@ -52,14 +57,15 @@ class Trajectory:
 
     def to_csv(self, path: Path) -> None:
         header, table = self.columns()
-        write_csv(path, header, table)
+        write_csv(path, header, table, comment=CSV_COMMENT)
 
     @classmethod
     def from_csv(cls, path: Path) -> "Trajectory":
         header, d = read_csv(path)
         col = {h: i for i, h in enumerate(header)}
         g = lambda names: d[:, [col[n] for n in names]]  # noqa: E731
-        fp = np.stack([g([f"f{a}_{l}" for a in "xyz"]) for l in LEGS], axis=1)
+        tip = "tip_{a}_{l}" if "tip_x_LF" in col else "f{a}_{l}"  # f?_ : files written before 0.2
+        fp = np.stack([g([tip.format(a=a, l=l) for a in "xyz"]) for l in LEGS], axis=1)
         opt = lambda prefix: g([f"{prefix}_{l}" for l in LEGS]) if f"{prefix}_LF" in col else np.zeros((len(d), 6))  # noqa: E731
         return cls(t=d[:, 0], pos=g(["x", "y", "z"]), euler=g(["roll", "pitch", "yaw"]), vel=g(["vx", "vy", "vz"]),
                    hip=g([f"hip_{l}" for l in LEGS]), foot=g([f"foot_{l}" for l in LEGS]),

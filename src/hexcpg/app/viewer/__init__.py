@@ -21,7 +21,7 @@ import numpy as np
 
 from ...analysis.metrics import formatted
 from ...core.errors import HexcpgError
-from ...core.files import write_text
+from ...core.files import file_digest, write_text
 from ...core.layout import LEGS
 from ...core.trajectory import Trajectory
 from ...sim.config import WalkConfig, load_config_file, resolve
@@ -129,6 +129,11 @@ def viewer_data(folder: Path, summary: dict | None = None) -> dict:
         raise HexcpgError(f"{folder}/trajectory.csv is damaged: {e}") from None
     if traj.t.size < 2:
         raise HexcpgError(f"{folder}/trajectory.csv has fewer than two samples")
+    if summary is None:
+        for name, digest in ((_read_json(folder / "summary.json") or {}).get("files_sha256") or {}).items():
+            if (folder / name).exists() and file_digest(folder / name) != digest:
+                raise HexcpgError(f"{folder}/{name} does not belong to {folder}/summary.json (another run wrote "
+                                  "it); rerun the walk")
     cfg = resolve(**load_config_file(folder / "config.toml"))
     model = cached_model(cfg.robot, cfg.terrain, cfg.physics)
     rate = 1.0 / float(np.median(np.diff(traj.t)))
