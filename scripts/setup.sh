@@ -39,7 +39,7 @@ stamp=.venv/.hexcpg-installed
 want=$(cat pyproject.toml setup.py csrc/*.c csrc/*.h | sha256sum | cut -d' ' -f1)
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ] || ! .venv/bin/python -c 'import hexcpg._core' 2>/dev/null; then
   .venv/bin/python -m pip install -q --upgrade pip
-  .venv/bin/python -m pip install -q -e ".[test]"
+  .venv/bin/python -m pip install -q -e ".[test,dask]"
   echo "$want" > "$stamp"
 fi
 echo "setup: ready (.venv/bin/hexcpg)"

@@ -137,3 +137,14 @@ def test_trajectory_columns_are_named_for_what_they_are_and_documented(tmp_path)
                    .replace("tip_z_", "fz_") + "\n")
     np.testing.assert_array_equal(Trajectory.from_csv(old).foot_pos, Trajectory.from_csv(tmp_path / "trajectory.csv").foot_pos)
     assert r.trajectory.foot_pos.shape[1:] == (6, 3)
+
+
+def test_dask_is_an_extra_and_its_absence_is_one_line(monkeypatch):
+    deps = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    assert not any(d.startswith(("dask", "distributed")) for d in deps["dependencies"])
+    assert any(d.startswith("distributed") for d in deps["optional-dependencies"]["dask"])
+    from hexcpg.app.experiments import runner
+    from hexcpg.core.errors import HexcpgError
+    monkeypatch.setitem(sys.modules, "distributed", None)  # as if not installed
+    with pytest.raises(HexcpgError, match=r"pip install 'hexcpg\[dask\]'"):
+        runner.local_cluster(1)

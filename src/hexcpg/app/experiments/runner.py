@@ -153,8 +153,17 @@ QUIET_DASK = {"distributed.admin.tick.interval": "500ms", "distributed.worker.me
               "distributed.admin.system-monitor.interval": "5s", "distributed.worker.profile.enabled": False}
 
 
+def _need_dask() -> None:
+    try:
+        import dask  # noqa: F401
+        import distributed  # noqa: F401
+    except ImportError:
+        raise HexcpgError("--dask and --scheduler need Dask: pip install 'hexcpg[dask]'") from None
+
+
 def local_cluster(workers: int):
     """A local Dask cluster for sweeps: a process per worker, one thread each."""
+    _need_dask()
     import dask
     from distributed import LocalCluster
     with dask.config.set(QUIET_DASK):  # read when the workers start
@@ -162,6 +171,7 @@ def local_cluster(workers: int):
 
 
 def _run_dask(pending, store, bar, keep, scheduler, workers, cost: Cost) -> int:
+    _need_dask()
     from distributed import Client
     from distributed import as_completed as dask_completed
 
