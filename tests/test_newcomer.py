@@ -148,3 +148,53 @@ def test_dask_is_an_extra_and_its_absence_is_one_line(monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)  # as if not installed
     with pytest.raises(HexcpgError, match=r"pip install 'hexcpg\[dask\]'"):
         runner.local_cluster(1)
+
+
+def test_shipped_experiments_resolve_by_name(hexcpg_cli, tmp_path):
+    from hexcpg.app.experiments.spec import load_experiment, shipped_experiments
+    from hexcpg.core.errors import HexcpgError
+    assert {"gait-speeds", "oscillator-speed", "phase-scan", "turning-radius", "ramp", "steps"} <= set(shipped_experiments())
+    assert load_experiment("gait-speeds").name == "gait-speeds"
+    with pytest.raises(HexcpgError, match="neither an experiment file nor a shipped experiment"):
+        load_experiment("gait-speedz")
+
+
+def test_a_sweep_keeps_its_experiment_and_refuses_to_mix_software_versions(hexcpg_cli, tmp_path):
+    import sqlite3
+    exp = tmp_path / "tiny.toml"
+    exp.write_text('[experiment]\nname = "tiny"\n[base]\nduration = 2.0\n[grid]\nphase = [90.0, 180.0]\n')
+    out = tmp_path / "s"
+    assert hexcpg_cli("sweep", exp, "--workers", "1", "--out", out)[0] == 0
+    assert (out / "experiment.toml").read_text() == exp.read_text()
+    db = sqlite3.connect(out / "results.sqlite")
+    versions = json.loads(db.execute("SELECT value FROM experiment WHERE key = 'versions'").fetchone()[0])
+    assert versions["hexcpg"] and versions["mujoco"]
+    with db:  # as if an older MuJoCo had made these results
+        db.execute("UPDATE experiment SET value = ? WHERE key = 'versions'", (json.dumps({**versions, "mujoco": "3.0.0"}),))
+    db.close()
+    rc, so, se = hexcpg_cli("sweep", exp, "--workers", "1", "--out", out)
+    assert rc == 2 and "made with mujoco 3.0.0" in se and "not mixed" in se, se
+
+
+def test_the_shipped_experiments_come_with_an_installed_wheel(tmp_path):
+    # a wheel built from this tree, installed into a fresh virtual environment (its dependencies
+    # borrowed from this one's site-packages), finds a shipped experiment by name
+    import site
+    import venv
+    wheels = tmp_path / "wheels"
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(wheels),
+                    str(ROOT)], check=True, capture_output=True, timeout=600)
+    env_dir = tmp_path / "fresh"
+    venv.create(env_dir, with_pip=True)
+    py = env_dir / "bin" / "python"
+    purelib = subprocess.run([py, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                             capture_output=True, text=True, check=True).stdout.strip()
+    Path(purelib, "borrowed.pth").write_text("\n".join(site.getsitepackages()) + "\n")
+    subprocess.run([py, "-m", "pip", "install", "--no-deps", "-q", *map(str, wheels.glob("hexcpg-*.whl"))],
+                   check=True, capture_output=True, timeout=300)
+    out = subprocess.run([py, "-c", "import hexcpg, sys; from hexcpg.app.experiments.spec import load_experiment; "
+                          "e = load_experiment('gait-speeds'); print(hexcpg.__file__, len(e.points))"],
+                         capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert out.returncode == 0, out.stderr
+    where, n = out.stdout.split()
+    assert str(env_dir) in where and int(n) > 0  # the installed copy, not this source tree

@@ -13,15 +13,18 @@ the missing ones.
 from __future__ import annotations
 
 import ctypes
+import importlib.util
 import multiprocessing as mp
 import os
 import signal
+import sys
 import threading
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from ...core.errors import HexcpgError
+from ...core.files import write_text
 from ...core.progress import bar_disabled
 from .points import evaluate_batch, evaluate_point
 from .spec import Experiment
@@ -47,6 +50,8 @@ def run_sweep(exp: Experiment, out: Path, *, workers: int | None = None, schedul
     """Run every point of ``exp`` not yet in ``out``'s store."""
     store = ResultStore(out)
     store.attach(exp)
+    if exp.source_text is not None:  # the experiment as run, beside its results
+        write_text(Path(out) / "experiment.toml", exp.source_text)
     done = store.done_ids()
     ids = exp.point_ids
     pending = [(pid, p) for pid, p in zip(ids, exp.points) if pid not in done]
@@ -154,11 +159,13 @@ QUIET_DASK = {"distributed.admin.tick.interval": "500ms", "distributed.worker.me
 
 
 def _need_dask() -> None:
-    try:
-        import dask  # noqa: F401
-        import distributed  # noqa: F401
-    except ImportError:
-        raise HexcpgError("--dask and --scheduler need Dask: pip install 'hexcpg[dask]'") from None
+    for module in ("dask", "distributed"):
+        try:
+            found = importlib.util.find_spec(module) is not None and sys.modules.get(module, True) is not None
+        except (ImportError, ValueError):
+            found = False
+        if not found:
+            raise HexcpgError("--dask and --scheduler need Dask: pip install 'hexcpg[dask]'")
 
 
 def local_cluster(workers: int):

@@ -18,11 +18,13 @@ anything runs.
 """
 from __future__ import annotations
 
+from importlib import resources
+
 import hashlib
 import itertools
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +45,7 @@ class Experiment:
     points: tuple[dict, ...]        # full option dicts, in run order
     varied: tuple[str, ...]         # parameter names that differ between points
     source_hash: str
+    source_text: str | None = None  # the experiment file as read (kept in the sweep folder)
 
     @property
     def point_ids(self) -> list[str]:
@@ -199,9 +202,23 @@ def experiment_from_dict(data: dict, source: str = "experiment") -> Experiment:
     return Experiment(safe_name(meta.get("name", source)), str(meta.get("description", "")), tuple(points), varied, src)
 
 
+def shipped_experiments() -> dict[str, Path]:
+    """The experiments that come with hexcpg (the seed's investigations), by name."""
+    folder = resources.files(__package__).joinpath("shipped")
+    return {Path(str(f)).stem: Path(str(f)) for f in folder.iterdir() if str(f).endswith(".toml")}
+
+
 def load_experiment(path: str | Path) -> Experiment:
+    """An experiment file, or a shipped experiment by name (``gait-speeds``)."""
     p = Path(path)
+    if not p.exists() and p.suffix == "" and len(p.parts) == 1:
+        shipped = shipped_experiments()
+        if str(p) not in shipped:
+            raise HexcpgError(f"{str(p)!r} is neither an experiment file nor a shipped experiment "
+                              f"(shipped: {', '.join(sorted(shipped))})")
+        p = shipped[str(p)]
     data = read_toml(p, "experiment")
-    return experiment_from_dict(data, p.stem)
+    exp = experiment_from_dict(data, p.stem)
+    return replace(exp, source_text=p.read_text(encoding="utf-8"))
 
 

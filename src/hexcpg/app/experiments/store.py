@@ -20,6 +20,7 @@ from pathlib import Path
 from ...analysis.metrics import METRICS as REGISTRY
 from ...analysis.metrics import WALL
 from ...core.errors import HexcpgError
+from ..versions import software_versions
 from .spec import Experiment
 
 #: Scalar metric columns of ``results``, in order: the metric registry, then the wall time.
@@ -76,8 +77,20 @@ class ResultStore:
             raise HexcpgError(
                 f"the experiment changed since {self.path} was made ({len(new - old)} new points, "
                 f"{len(old - new)} removed); use a new --out folder or delete it")
+        made_with = m.get("versions")
+        now = json.dumps(software_versions(), sort_keys=True)
+        if made_with and self.count():
+            old, new = json.loads(made_with), json.loads(now)
+            changed = [k for k in ("hexcpg", "mujoco", "numpy") if old.get(k) != new.get(k)]
+            if changed:
+                raise HexcpgError(
+                    f"{self.path} holds results made with " + ", ".join(f"{k} {old.get(k)}" for k in changed)
+                    + "; this is " + ", ".join(f"{k} {new.get(k)}" for k in changed)
+                    + ": the new points could differ from the old ones, so they are not mixed; use a new --out "
+                      "folder (or delete this one)")
         with self.db:
             for k, v in (("name", exp.name), ("description", exp.description), ("points_hash", digest),
+                         ("versions", now),
                          ("n_points", str(len(ids))), ("varied", json.dumps(list(exp.varied)))):
                 self.db.execute("INSERT OR REPLACE INTO experiment VALUES (?, ?)", (k, v))
             self.db.executemany("INSERT OR IGNORE INTO points VALUES (?, ?, ?)",
