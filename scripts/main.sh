@@ -4,4 +4,4 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-.venv/bin/hexcpg walk --gait tripod --duration 10 --out runs/tripod "$@"
+.venv/bin/hexcpg walk --gait tripod --duration 10 --out runs/tripod --overwrite "$@"

@@ -156,7 +156,8 @@ def test_two_walks_into_one_folder_never_mix(tmp_path):
     out = tmp_path / "shared"
     env = {**os.environ, "TQDM_DISABLE": "1"}
     procs = [subprocess.Popen([sys.executable, "-m", "hexcpg.cli", "walk", "--gait", g, "--duration", "3",
-                               "--no-video", "--out", str(out)], stderr=subprocess.PIPE, text=True, env=env)
+                               "--no-video", "--overwrite", "--out", str(out)], stderr=subprocess.PIPE, text=True,
+                              env=env)
              for g in ("wave", "tripod")]
     for p in procs:
         p.wait(timeout=300)
@@ -173,9 +174,10 @@ def test_a_killed_walk_leaves_the_old_run_complete(tmp_path):
     hexcpg.walk(out, gait="tripod", duration=3, video=False)
     before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file() and not p.name.startswith(".")}
     p = subprocess.Popen([sys.executable, "-m", "hexcpg.cli", "walk", "--gait", "wave", "--duration", "20",
-                          "--fps", "10", "--out", str(out)], stderr=subprocess.DEVNULL,
+                          "--fps", "10", "--overwrite", "--out", str(out)], stderr=subprocess.DEVNULL,
                          env={**os.environ, "TQDM_DISABLE": "1"})
     time.sleep(4.0)  # inside the physics or the video, before anything is moved in
+    assert p.poll() is None, "the walk ended before it was killed: nothing was tested"
     p.send_signal(signal.SIGKILL)
     p.wait(timeout=30)
     after = {q.name: q.read_bytes() for q in out.iterdir() if q.is_file() and not q.name.startswith(".")}

@@ -198,3 +198,30 @@ def test_the_shipped_experiments_come_with_an_installed_wheel(tmp_path):
     assert out.returncode == 0, out.stderr
     where, n = out.stdout.split()
     assert str(env_dir) in where and int(n) > 0  # the installed copy, not this source tree
+
+
+def test_a_used_folder_is_refused_without_overwrite_and_foreign_files_survive(hexcpg_cli, tmp_path):
+    out = tmp_path / "run"
+    base = ("walk", "--duration", "2", "--no-video", "--no-viewer", "--out", out)
+    assert hexcpg_cli("--version")[0] == 0
+    rc, so, se = hexcpg_cli("walk", "--gait", "tripod", *base[1:])
+    assert rc == 0, se
+    (out / "notes.txt").write_text("mine")
+    rc, so, se = hexcpg_cli("walk", "--gait", "wave", *base[1:])
+    assert rc == 2 and "already holds a run (gait tripod" in se and "--overwrite" in se, se
+    assert json.loads((out / "summary.json").read_text())["parameters"]["circuit"]["gait"] == "tripod"
+    rc, so, se = hexcpg_cli("walk", "--gait", "wave", *base[1:], "--overwrite")
+    assert rc == 0, se
+    assert json.loads((out / "summary.json").read_text())["parameters"]["circuit"]["gait"] == "wave"
+    assert (out / "notes.txt").read_text() == "mine"
+    with pytest.raises(Exception, match="already holds a run"):
+        hexcpg.walk(out, duration=2, video=False)
+
+
+def test_default_folders_are_named_after_what_was_asked():
+    from hexcpg.cli.walk import default_out
+    assert default_out({"gait": "wave"}) == Path("runs/walk-wave")
+    assert default_out({}) == Path("runs/walk-tripod")
+    assert default_out({"phase": 120.0}) == Path("runs/walk-phase120")
+    assert default_out({"circuit": "my/own.toml"}) == Path("runs/walk-own")
+    assert default_out({"gait": "tripod", "turn": 0.5, "terrain": "ramp"}) == Path("runs/walk-tripod-turn0.5-ramp")

@@ -75,7 +75,7 @@ def test_sweep_metrics_equal_single_walks(hexcpg_cli, tmp_path):
     assert rc == 0, se
     for params, status, speed, slip, cls, _ in _rows(tmp_path / "sw"):
         p = json.loads(params)
-        args = ["walk", "--no-video", "--out", tmp_path / "one", "--seed", str(p["seed"]),
+        args = ["walk", "--no-video", "--overwrite", "--out", tmp_path / "one", "--seed", str(p["seed"]),
                 "--duration", str(p["duration"]), "--settle", str(p["settle"])]
         for k in ("gait", "freq", "phase"):
             if k in p:

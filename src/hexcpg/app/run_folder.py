@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
+import json
 import os
 import shutil
 import tempfile
@@ -77,17 +78,36 @@ def locked(out: Path):
         fh.close()
 
 
-def check_out(out: Path) -> Path:
-    """``out`` if a run folder can be written there, else a one-line error."""
+def holds_a_run(out: Path) -> str | None:
+    """What run ``out`` already holds (a short description), or None."""
+    if not (out / "summary.json").exists() and not (out / "trajectory.csv").exists():
+        return None
+    try:
+        s = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+        c = s["parameters"]["circuit"]
+        what = f"gait {c.get('gait') or '-'}, phase {c.get('phase')}, {s['parameters']['run']['duration']:g} s"
+    except (OSError, ValueError, KeyError, TypeError):
+        what = "files of an earlier walk"
+    return what
+
+
+def check_out(out: Path, overwrite: bool = True) -> Path:
+    """``out`` if a run folder can be written there, else a one-line error.
+    Without ``overwrite`` a folder that already holds a run is refused."""
     out = Path(out)
     if not str(out).strip():
         raise HexcpgError("--out must name a folder, got ''")
     if out.exists() and not out.is_dir():
         raise HexcpgError(f"--out {out} is a file, not a folder")
+    if not overwrite and out.is_dir():
+        held = holds_a_run(out)
+        if held:
+            raise HexcpgError(f"{out} already holds a run ({held}); give --overwrite to replace it (other files "
+                              "are kept) or choose another --out")
     return out
 
 
-def write_run(result: WalkResult, out: Path, progress: bool = False) -> dict:
+def write_run(result: WalkResult, out: Path, progress: bool = False, overwrite: bool = True) -> dict:
     """Write every file of the run into ``out`` as one unit: all files go to
     a temporary folder inside it first, then, under the folder's lock, the
     previous run's files are removed and the new ones moved in, summary.json
@@ -105,6 +125,9 @@ def write_run(result: WalkResult, out: Path, progress: bool = False) -> dict:
         summary["files_sha256"] = {name: file_digest(tmp / name) for name in CHECKED_FILES}
         write_json(tmp / "summary.json", summary)
         with locked(out):
+            if not overwrite and holds_a_run(out):  # another walk finished into it meanwhile
+                raise HexcpgError(f"{out} received another run while this one walked; nothing of this one was "
+                                  "written (give --overwrite to replace it)")
             for name in RUN_FILES:
                 if name not in files:
                     (out / name).unlink(missing_ok=True)

@@ -10,15 +10,17 @@ from .runs import WalkResult, run_walk
 __all__ = ["WalkResult", "walk"]
 
 
-def walk(out: str | Path | None = None, *, progress: bool = False, **options) -> WalkResult:
+def walk(out: str | Path | None = None, *, progress: bool = False, overwrite: bool = False,
+         **options) -> WalkResult:
     """Simulate the robot walking and analyse it; with ``out``, also write
     the run folder (trajectory.csv, config.toml, summary.json, path.png, the
-    gait analysis and, unless video=False, walk.mp4).  Options are those of
-    ``hexcpg walk`` (see :data:`hexcpg.sim.config.OPTIONS`)."""
+    gait analysis, viewer.html and, unless video=False, walk.mp4).  A folder
+    that already holds a run is refused unless ``overwrite``.  Options are
+    those of ``hexcpg walk`` (see :data:`hexcpg.sim.config.OPTIONS`)."""
     cfg = resolve(**options)
     if out is not None:
-        out = check_out(out)  # before the walk, not after it
+        out = check_out(out, overwrite)  # before the walk, not after it
     result = run_walk(cfg, progress=progress)
     if out is not None:
-        write_run(result, Path(out), progress=progress)
+        write_run(result, Path(out), progress=progress, overwrite=overwrite)
     return result

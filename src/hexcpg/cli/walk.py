@@ -9,7 +9,7 @@ from ..analysis.metrics import formatted, metric_values
 from ..app.runs import WalkResult
 from ..app.report import analyze_folder
 from ..app.walk import walk
-from ..core.files import write_text
+from ..core.files import safe_name, write_text
 from ..robot.builder import build_spec
 from ..sim.config import resolve
 from .flags import add_option_flags, gather_options, out_folder
@@ -62,10 +62,30 @@ def print_summary(r: WalkResult, out: Path) -> None:
     print(f"  wrote {out}/: {', '.join(s.get('files', []))}")
 
 
+def default_out(opts: dict) -> Path:
+    """runs/walk-WHAT: named after what was asked (gait or phase or circuit
+    file, then turn and terrain when given)."""
+    if opts.get("circuit") and str(opts["circuit"]).endswith(".toml"):
+        what = Path(str(opts["circuit"])).stem
+    elif opts.get("phase") is not None:
+        what = f"phase{opts['phase']:g}"
+    else:
+        what = opts.get("gait") or "tripod"
+    if opts.get("circuit") == "quadrature":
+        what += "-quadrature"
+    if opts.get("turn") or opts.get("turn_schedule"):
+        what += f"-turn{opts['turn']:g}" if opts.get("turn") else "-turning"
+    if opts.get("schedule"):
+        what += "-scheduled"
+    if opts.get("terrain") and opts["terrain"] != "flat":
+        what += f"-{opts['terrain']}"
+    return Path("runs") / safe_name(f"walk-{what}")
+
+
 def _cmd_walk(a: argparse.Namespace) -> int:
     opts = gather_options(a)
-    out = a.out or Path("runs") / f"walk-{opts.get('gait') or 'tripod'}"
-    r = walk(out, progress=True, **opts)
+    out = a.out or default_out(opts)
+    r = walk(out, progress=True, overwrite=a.overwrite, **opts)
     print_summary(r, out)
     return 0
 
@@ -91,7 +111,10 @@ def register(sub) -> None:
                        "analysis and walk.mp4. Units: s, m, rad unless a flag says degrees or Hz.",
                        allow_abbrev=False)
     add_option_flags(w, WALK_TABLES)
-    w.add_argument("--out", type=out_folder, help="output folder (default runs/walk-GAIT)")
+    w.add_argument("--out", type=out_folder, help="output folder (default runs/walk-WHAT, named after what was asked: "
+                   "the gait, phase or circuit file, turn and terrain)")
+    w.add_argument("--overwrite", action="store_true", help="replace a run already in --out (files that are not "
+                   "hexcpg's are kept)")
     w.set_defaults(func=_cmd_walk)
     m = sub.add_parser("model", help="save the compiled MuJoCo model as XML (for MuJoCo's viewer)",
                        allow_abbrev=False)
