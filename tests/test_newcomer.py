@@ -225,3 +225,11 @@ def test_default_folders_are_named_after_what_was_asked():
     assert default_out({"phase": 120.0}) == Path("runs/walk-phase120")
     assert default_out({"circuit": "my/own.toml"}) == Path("runs/walk-own")
     assert default_out({"gait": "tripod", "turn": 0.5, "terrain": "ramp"}) == Path("runs/walk-tripod-turn0.5-ramp")
+
+
+def test_the_single_neuron_figure_shows_the_chains_neuron():
+    from hexcpg.app.figures.cpg import neuron_figure_lag
+    # 300 deg is an inverting input plus 3 x 40; 180 is 3 x 60; 90 is 3 x 30
+    assert neuron_figure_lag(300.0) == pytest.approx(40.0)
+    assert neuron_figure_lag(180.0) == pytest.approx(60.0)
+    assert neuron_figure_lag(90.0) == pytest.approx(30.0)

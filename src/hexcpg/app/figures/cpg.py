@@ -111,6 +111,12 @@ def leg_outputs_figure(sol: CircuitSolution, periods: float = 4.0):
     return fig
 
 
+def neuron_figure_lag(phase: float | None) -> float:
+    """The lag [deg] of one neuron in the chains of a circuit with this
+    phase (what phase_shift_neuron.png shows); 60 when it has no phase."""
+    return chain_plan(phase)[1] if phase is not None else 60.0
+
+
 def write_cpg_figures(sol: CircuitSolution, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
     o = sol.circuit.spec.oscillator
@@ -119,7 +125,7 @@ def write_cpg_figures(sol: CircuitSolution, out_dir: Path) -> list[Path]:
         float(sol.t[-1] - sol.t[0]))
     figs = {
         "oscillator.png": oscillator_figure(o.mu, o.omega, alphas=(max(o.alpha, 1e-3), o.alpha / 5)),
-        "phase_shift_neuron.png": single_neuron_figure(o.omega, o.mu, 60.0),
+        "phase_shift_neuron.png": single_neuron_figure(o.omega, o.mu, neuron_figure_lag(sol.circuit.spec.phase)),
         "chain.png": chain_figure(chain_source),
         "leg_outputs.png": leg_outputs_figure(sol),
     }
