@@ -233,3 +233,21 @@ def test_the_single_neuron_figure_shows_the_chains_neuron():
     assert neuron_figure_lag(300.0) == pytest.approx(40.0)
     assert neuron_figure_lag(180.0) == pytest.approx(60.0)
     assert neuron_figure_lag(90.0) == pytest.approx(30.0)
+
+
+def test_sweep_plots_order_categories_and_name_missing_classes():
+    import matplotlib
+    matplotlib.use("Agg")
+    from hexcpg.app.figures.sweep import NO_CLASS, category_figure, line_figure
+    rows = [{"gait": g, "speed": v, "gait_class": c} for g, v, c in
+            [("tripod", 0.29, "tripod"), ("ripple", 0.11, "ripple"), ("wave", 0.10, None), ("ripple", 0.12, "ripple")]]
+    fig = line_figure(rows, "gait", "speed")
+    ax = fig.axes[0]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["wave", "ripple", "tripod"]  # not alphabetical
+    assert len(ax.patches) == 3  # bars, not a line joining categories
+    heights = [p.get_height() for p in ax.patches]
+    assert heights == pytest.approx([0.10, 0.115, 0.29])
+    assert "[m/s]" in ax.get_ylabel()
+    fig = category_figure(rows, "gait", "gait_class")
+    labels = [t.get_text() for t in fig.axes[0].get_yticklabels()]
+    assert "None" not in labels and NO_CLASS in labels and labels.index("ripple") < labels.index("tripod")

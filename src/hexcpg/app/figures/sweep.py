@@ -4,9 +4,31 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ...analysis.gait import GAIT_TABLES
 from ...analysis.metrics import BY_NAME as METRICS
 from ...core.errors import HexcpgError
 from ...sim.config import OPTIONS
+from ...sim.presets import GAITS
+
+#: Gait classes in the order of their phase lag (wave, ripple, tetrapod, tripod), then the rest.
+CLASS_ORDER = [*GAIT_TABLES, "irregular", "standing", "unknown"]
+#: What a point without a class means on a figure.
+NO_CLASS = "no gait (analysis failed)"
+
+
+def category_order(name: str, values) -> list:
+    """Categories in a meaningful order: gaits as wave, ripple, tripod; gait
+    classes by their phase tables; an option's declared choices; else sorted."""
+    vals = list(dict.fromkeys(values))
+    if name == "gait":
+        ref = list(GAITS)
+    elif name == "gait_class":
+        ref = CLASS_ORDER
+    elif name in OPTIONS and OPTIONS[name].choices:
+        ref = list(OPTIONS[name].choices)
+    else:
+        ref = []
+    return sorted(vals, key=lambda v: (ref.index(v) if v in ref else len(ref), str(v)))
 
 
 def axis_label(name: str) -> str:
@@ -34,6 +56,9 @@ def line_figure(rows: list[dict], x: str, y: str, hue: str | None = None, title:
     numeric_y = any(isinstance(r.get(y), (int, float)) and not isinstance(r.get(y), bool) for r in rows)
     if not numeric_y:
         return category_figure(rows, x, y, title)
+    categorical_x = any(np.isnan(_num(r.get(x))) for r in rows)
+    if categorical_x:
+        return bar_figure(rows, x, y, hue, hues, title, logy)
     for h in hues:
         sel = [r for r in rows if hue is None or r.get(hue) == h]
         xs = sorted({r.get(x) for r in sel}, key=lambda v: (_num(v), str(v)))
@@ -49,9 +74,6 @@ def line_figure(rows: list[dict], x: str, y: str, hue: str | None = None, title:
         if not xv:
             continue
         xp = np.array([_num(v) for v in xv])
-        if np.any(np.isnan(xp)):
-            xp = np.arange(len(xv))
-            ax.set_xticks(xp, [str(v) for v in xv])
         mean, sd = np.array(mean), np.array(sd)
         label = None if hue is None else f"{hue} = {h}"
         line, = ax.plot(xp, mean, "o-", ms=3, label=label if not also else f"{label or y}: {y}")
@@ -69,13 +91,49 @@ def line_figure(rows: list[dict], x: str, y: str, hue: str | None = None, title:
     return fig
 
 
+def bar_figure(rows, x, y, hue, hues, title="", logy=False):
+    """A metric against a categorical parameter (e.g. the gait): bars of the
+    mean with +- one standard deviation, categories in a meaningful order,
+    one bar per hue value side by side."""
+    cats = category_order(x, [r.get(x) for r in rows])
+    fig, ax = plt.subplots(figsize=(8, 4.8))
+    width = 0.8 / max(1, len(hues))
+    for k, h in enumerate(hues):
+        sel = [r for r in rows if hue is None or r.get(hue) == h]
+        stats = []
+        for c in cats:
+            vals = np.array([_num(r.get(y)) for r in sel if r.get(x) == c])
+            vals = vals[np.isfinite(vals)]
+            stats.append((vals.mean(), vals.std()) if vals.size else (np.nan, np.nan))
+        pos = np.arange(len(cats)) + (k - (len(hues) - 1) / 2) * width
+        ax.bar(pos, [m for m, _ in stats], width * 0.9, yerr=[sd for _, sd in stats], capsize=3,
+               label=None if hue is None else f"{hue} = {h}")
+    ax.set_xticks(np.arange(len(cats)), [str(c) for c in cats])
+    ax.set(xlabel=axis_label(x), ylabel=axis_label(y) + " (mean, bar: +- 1 sd)",
+           title=title or f"{y} by {x}" + (f" and {hue}" if hue else ""))
+    if logy:
+        ax.set_yscale("log")
+    if hue:
+        ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, axis="y")
+    fig.tight_layout()
+    return fig
+
+
 def category_figure(rows, x, y, title=""):
-    """A categorical metric (e.g. the gait class) against x: one marker row per category."""
+    """A categorical metric (e.g. the gait class) against x: one marker row
+    per category, in a meaningful order; a point without a class is named."""
     fig, ax = plt.subplots(figsize=(8, 3.5))
-    cats = sorted({str(r.get(y)) for r in rows})
+    label = lambda v: NO_CLASS if v is None else str(v)  # noqa: E731
+    cats = [label(c) for c in category_order(y, [r.get(y) for r in rows])]
+    numeric_x = not any(np.isnan(_num(r.get(x))) for r in rows)
+    xcats = None if numeric_x else category_order(x, [r.get(x) for r in rows])
     for r in rows:
-        ax.plot(_num(r.get(x)), cats.index(str(r.get(y))), "s", color="k", ms=4)
+        xv = _num(r.get(x)) if numeric_x else xcats.index(r.get(x))
+        ax.plot(xv, cats.index(label(r.get(y))), "s", color="k", ms=4)
     ax.set_yticks(range(len(cats)), cats)
+    if xcats is not None:
+        ax.set_xticks(range(len(xcats)), [str(c) for c in xcats])
     ax.set(xlabel=axis_label(x), ylabel=axis_label(y), title=title or f"{y} against {x}")
     ax.grid(alpha=0.3)
     fig.tight_layout()
