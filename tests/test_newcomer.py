@@ -251,3 +251,17 @@ def test_sweep_plots_order_categories_and_name_missing_classes():
     fig = category_figure(rows, "gait", "gait_class")
     labels = [t.get_text() for t in fig.axes[0].get_yticklabels()]
     assert "None" not in labels and NO_CLASS in labels and labels.index("ripple") < labels.index("tripod")
+
+
+def test_trajectories_and_sweeps_as_dataframes(hexcpg_cli, tmp_path):
+    pd = pytest.importorskip("pandas", reason="pandas comes with the test extra")
+    r = hexcpg.walk(gait="tripod", duration=2, video=False)
+    df = r.trajectory.to_dataframe()
+    assert isinstance(df, pd.DataFrame) and len(df) == r.trajectory.t.size and "tip_x_LF" in df.columns
+    np.testing.assert_array_equal(df["x"].to_numpy(), r.trajectory.pos[:, 0])
+    exp = tmp_path / "tiny.toml"
+    exp.write_text('[experiment]\nname = "tiny"\n[base]\nduration = 2.0\n[grid]\nphase = [90.0, 180.0]\n')
+    assert hexcpg_cli("sweep", exp, "--workers", "1", "--out", tmp_path / "s")[0] == 0
+    from hexcpg.app.experiments import sweep_dataframe
+    sd = sweep_dataframe(tmp_path / "s")
+    assert list(sd["phase"]) == [90.0, 180.0] and {"speed", "gait_class", "status"} <= set(sd.columns)

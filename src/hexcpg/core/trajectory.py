@@ -55,6 +55,16 @@ class Trajectory:
                                  self.work, self.hip_target, self.foot_target])
         return header, table
 
+    def to_dataframe(self):
+        """The trajectory as a pandas DataFrame with trajectory.csv's columns
+        (pip install 'hexcpg[notebook]' for pandas)."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError("to_dataframe needs pandas: pip install 'hexcpg[notebook]'") from None
+        header, table = self.columns()
+        return pd.DataFrame(table, columns=header)
+
     def to_csv(self, path: Path) -> None:
         header, table = self.columns()
         write_csv(path, header, table, comment=CSV_COMMENT)

@@ -140,6 +140,16 @@ class ResultStore:
             out.append(rec)
         return varied, out
 
+    def to_dataframe(self):
+        """One row per recorded point (its parameters, status and metrics) as a
+        pandas DataFrame (pip install 'hexcpg[notebook]' for pandas)."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError("to_dataframe needs pandas: pip install 'hexcpg[notebook]'") from None
+        varied, rows = self.rows()
+        return pd.DataFrame(rows, columns=[*varied, "status", "error", *METRICS])
+
     def full_metrics(self) -> list[tuple[dict, dict]]:
         """(parameters, every metric incl. series) per recorded point, in point order."""
         q = "SELECT p.params, r.metrics FROM points p JOIN results r USING (point_id) ORDER BY p.idx"
