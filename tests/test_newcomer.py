@@ -265,3 +265,18 @@ def test_trajectories_and_sweeps_as_dataframes(hexcpg_cli, tmp_path):
     from hexcpg.app.experiments import sweep_dataframe
     sd = sweep_dataframe(tmp_path / "s")
     assert list(sd["phase"]) == [90.0, 180.0] and {"speed", "gait_class", "status"} <= set(sd.columns)
+
+
+def test_the_video_draws_the_feet_pens_and_an_overlay(tmp_path):
+    import imageio
+    from hexcpg.app.video.render import stance_marks
+    r = hexcpg.walk(tmp_path, gait="tripod", duration=3, width=320, height=240, fps=10, viewer=False)
+    tr = r.trajectory
+    marks = stance_marks(tr, lambda x: np.zeros_like(x))
+    stances = sum(int(np.sum(np.diff(np.concatenate([[0], (tr.contact[:, l] > 0.5).astype(int)])) == 1))
+                  for l in range(6))
+    assert len(marks) == stances > 12  # one footprint per stance of each leg
+    assert all(abs(a[2] - 0.003) < 1e-9 for _t, _l, a, _b in marks)  # on the ground
+    frame = next(iter(imageio.get_reader(tmp_path / "walk.mp4")))
+    band = frame[8:26, 10:150].mean(axis=2)
+    assert band.mean() > 150 and (band < 80).mean() > 0.03  # a light band with dark text on it

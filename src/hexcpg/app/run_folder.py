@@ -142,6 +142,25 @@ def write_run(result: WalkResult, out: Path, progress: bool = False, overwrite: 
     return summary
 
 
+def video_label(cfg, traj):
+    """t -> the video's overlay line: time, gait (a schedule's at that time)
+    and the body's speed over the last second along its path."""
+    name = cfg.gait or f"phase {cfg.circuit.get('phase', '?'):g}"
+
+    def at(t: float) -> str:
+        gait = name
+        for f in cfg.schedule or []:
+            if t >= f.time:
+                gait = f.gait or f"phase {f.values.get('phase', 0):g}"
+        i1 = int(np.searchsorted(traj.t, t))
+        i0 = int(np.searchsorted(traj.t, t - 1.0))
+        i1 = min(i1, len(traj.t) - 1)
+        span = traj.t[i1] - traj.t[i0]
+        v = float(np.hypot(*(traj.pos[i1, :2] - traj.pos[i0, :2]))) / span if span > 0 else 0.0
+        return f"t {t:5.2f} s   {gait}   {v:.3f} m/s"
+    return at
+
+
 def _write_files(result: WalkResult, out: Path, progress: bool) -> tuple[dict, list[str]]:
     cfg, summary = result.config, result.summary
     result.trajectory.to_csv(out / "trajectory.csv")
@@ -155,7 +174,8 @@ def _write_files(result: WalkResult, out: Path, progress: bool) -> tuple[dict, l
                                         playback_speed=v.playback_speed,
                                         settings=RenderSettings(v.width, v.height, v.quality),
                                         ground_height=cfg.terrain.height_at, progress=progress,
-                                        body_rgba=schedule_colours(cfg.schedule) if cfg.schedule else None)
+                                        body_rgba=schedule_colours(cfg.schedule) if cfg.schedule else None,
+                                        label=video_label(cfg, result.trajectory))
         files.append("walk.mp4")
     if result.analysis.gait:
         files += write_gait_files(result.trajectory, result.analysis, out, summary)

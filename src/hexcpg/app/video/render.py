@@ -17,6 +17,7 @@ import numpy as np
 
 from ...core.errors import HexcpgError
 from ...core.progress import bar_disabled
+from .overlay import TextOverlay
 from ...core.trajectory import Trajectory
 
 
@@ -62,16 +63,47 @@ _RGBA = np.array((0.85, 0.1, 0.1, 1.0), dtype=np.float32)
 _Z3, _EYE = np.zeros(3), np.eye(3).ravel()
 
 
-def add_trail(scene: mujoco.MjvScene, points: np.ndarray, width: float = 4.0) -> None:
-    """The body's pen: line segments on the ground under its path so far
-    (lines, not capsules: they cost almost nothing to draw)."""
+#: The feet's pens, one colour per leg (LF, LM, LR, RF, RM, RR).
+FOOT_RGBA = np.array([(0.12, 0.47, 0.71, 1), (1.0, 0.5, 0.05, 1), (0.17, 0.63, 0.17, 1),
+                      (0.58, 0.4, 0.74, 1), (0.55, 0.34, 0.29, 1), (0.89, 0.47, 0.76, 1)], dtype=np.float32)
+
+
+def add_trail(scene: mujoco.MjvScene, points: np.ndarray, width: float = 4.0, rgba=_RGBA) -> None:
+    """A pen: line segments through ``points`` (lines, not capsules: they
+    cost almost nothing to draw)."""
     for a, b in zip(points[:-1], points[1:]):
-        if scene.ngeom >= scene.maxgeom:
-            return
-        g = scene.geoms[scene.ngeom]
-        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_LINE, _Z3, _Z3, _EYE, _RGBA)
-        mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_LINE, width, a, b)
-        scene.ngeom += 1
+        add_segment(scene, a, b, width, rgba)
+
+
+def add_segment(scene: mujoco.MjvScene, a, b, width: float, rgba) -> None:
+    if scene.ngeom >= scene.maxgeom:
+        return
+    g = scene.geoms[scene.ngeom]
+    mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_LINE, _Z3, _Z3, _EYE, rgba)
+    mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_LINE, width, a, b)
+    scene.ngeom += 1
+
+
+#: Half the length of a footprint's bar [m].
+MARK_HALF = 0.015
+
+
+def stance_marks(traj: Trajectory, ground_height) -> list[tuple[float, int, np.ndarray, np.ndarray]]:
+    """The feet's pens: a short bar across the path on the ground where each
+    stance (a run of contact) of each leg stood, from the moment it touched
+    down: the footprints that draw the gait pattern.  Items (time, leg, a,
+    b), one geom each (every geom costs Python time per frame)."""
+    marks = []
+    for leg in range(traj.contact.shape[1]):
+        c = traj.contact[:, leg] > 0.5
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], c.astype(int), [0]])))
+        for i0, i1 in zip(edges[::2], edges[1::2]):
+            centre = traj.foot_pos[i0:i1, leg].mean(axis=0)
+            centre[2] = float(ground_height(np.array([centre[0]]))[0]) + 0.003
+            d = np.array([0.0, MARK_HALF, 0.0])
+            marks.append((float(traj.t[i0]), leg, centre - d, centre + d))
+    marks.sort(key=lambda m: m[0])
+    return marks
 
 
 def trail_points(traj: Trajectory, ground_height, spacing: float = 0.02) -> np.ndarray:
@@ -122,9 +154,12 @@ class Encoder:
 
 def render_video(model: mujoco.MjModel, traj: Trajectory, path: Path, *, fps: float = 30.0,
                  playback_speed: float = 1.0, settings: RenderSettings = RenderSettings(),
-                 ground_height=lambda x: np.zeros_like(x), progress: bool = False, body_rgba=None) -> dict:
+                 ground_height=lambda x: np.zeros_like(x), progress: bool = False, body_rgba=None,
+                 label=None) -> dict:
     """Write ``path`` (H.264 MP4); returns frame count and ms per frame.
-    ``body_rgba(t)``, if given, colours the body over time (a schedule's gaits)."""
+    The body's pen and the feet's (a footprint per stance) grow as it walks.
+    ``body_rgba(t)``, if given, colours the body over time (a schedule's
+    gaits); ``label(t)``, if given, is a line of text drawn on each frame."""
     from tqdm import tqdm
 
     t_setup = time.perf_counter()
@@ -133,6 +168,9 @@ def render_video(model: mujoco.MjModel, traj: Trajectory, path: Path, *, fps: fl
     n_frames = int(round(duration / dt_frame)) + 1
     qs = frame_states(traj, n_frames, dt_frame)
     pts, pts_t = trail_points(traj, ground_height)
+    marks = stance_marks(traj, ground_height)
+    mark_t = np.array([m[0] for m in marks])
+    overlay = TextOverlay() if label is not None else None
     renderer = make_renderer(model, settings)
     settings.apply_scene(renderer.scene)
     data = mujoco.MjData(model)
@@ -171,7 +209,12 @@ def render_video(model: mujoco.MjModel, traj: Trajectory, path: Path, *, fps: fl
             renderer.update_scene(data, camera=follow_camera(qs[i, :3]))
             settings.apply_scene(renderer.scene)
             add_trail(renderer.scene, pts[pts_t <= i * dt_frame + 1e-9])
+            for k in range(int(np.searchsorted(mark_t, i * dt_frame + 1e-9, side="right"))):
+                _t, leg, a, b = marks[k]
+                add_segment(renderer.scene, a, b, 5.0, FOOT_RGBA[leg])
             frame = renderer.render()
+            if overlay is not None:
+                overlay.draw(frame, label(i * dt_frame))  # render() returns a new array
             render_s += time.perf_counter() - t0
             if failed:
                 break
