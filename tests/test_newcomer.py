@@ -280,3 +280,21 @@ def test_the_video_draws_the_feet_pens_and_an_overlay(tmp_path):
     frame = next(iter(imageio.get_reader(tmp_path / "walk.mp4")))
     band = frame[8:26, 10:150].mean(axis=2)
     assert band.mean() > 150 and (band < 80).mean() > 0.03  # a light band with dark text on it
+
+
+def test_figures_are_200_dpi_png_and_vector_on_request(hexcpg_cli, tmp_path):
+    import matplotlib.image as mpimg
+    out = tmp_path / "run"
+    rc, so, se = hexcpg_cli("walk", "--gait", "tripod", "--duration", "3", "--no-video", "--no-viewer",
+                            "--format", "svg", "--out", out)
+    assert rc == 0, se
+    for name in ("path", "gait", "phases"):
+        assert (out / f"{name}.svg").read_text().lstrip().startswith(("<?xml", "<svg")), name
+    assert "gait.svg" in so.splitlines()[-1]  # the "wrote ..." line lists them
+    # 200 dpi: the gait figure's PNG is at least 200 px per inch of its matplotlib size (>= 8 in wide)
+    assert mpimg.imread(out / "gait.png").shape[1] >= 1600
+    rc, so, se = hexcpg_cli("walk", "--gait", "tripod", "--duration", "3", "--no-video", "--no-viewer", "--overwrite",
+                            "--out", out)
+    assert rc == 0 and not (out / "gait.svg").exists(), se  # an older run's vector copies go with it
+    rc, so, se = hexcpg_cli("cpg", "--duration", "2", "--format", "pdf", "--out", tmp_path / "c")
+    assert rc == 0 and (tmp_path / "c" / "chain.pdf").read_bytes().startswith(b"%PDF"), se

@@ -147,8 +147,8 @@ def test_bad_folders_are_one_line_and_no_viewer_writes_none(hexcpg_cli, tmp_path
     run = tmp_path / "run"
     rc, so, se = hexcpg_cli("walk", "--duration", "2", "--no-video", "--no-viewer", "--out", run)
     assert rc == 0 and not (run / "viewer.html").exists(), se
-    s = json.loads((run / "summary.json").read_text())
-    assert "viewer.html" not in s.get("files", [])
+    wrote = next(l for l in so.splitlines() if "wrote" in l)
+    assert "summary.json" in wrote and "viewer.html" not in wrote
     (run / "trajectory.csv").write_text("t,x\n0,0\n")
     rc, so, se = hexcpg_cli("view", run)
     assert rc == 2 and "trajectory.csv is damaged" in se and len(se.strip().splitlines()) == 1, se

@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..core.errors import HexcpgError
-from ..core.files import file_digest, save_figure, write_json, write_text
+from ..core.files import VECTOR_FORMATS, file_digest, save_figure, write_json, write_text
 from .config_file import config_toml
 from .figures.path import path_figure
 from .report import write_gait_files
@@ -46,8 +46,9 @@ def schedule_colours(frames):
 
 
 #: Every file a walk may write; a new run removes those it did not write itself.
-RUN_FILES = ("trajectory.csv", CONFIG_FILE, "summary.json", "path.png", "walk.mp4", "gait.json", "gait.png",
-             "phases.png", "viewer.html")
+_FIGURES = ("path.png", "gait.png", "phases.png")
+RUN_FILES = ("trajectory.csv", CONFIG_FILE, "summary.json", "walk.mp4", "gait.json", "viewer.html", *_FIGURES,
+             *(f.replace(".png", "." + ext) for f in _FIGURES for ext in VECTOR_FORMATS))
 #: Files whose SHA-256 summary.json records, so that a folder mixing runs is detected.
 CHECKED_FILES = ("trajectory.csv", CONFIG_FILE)
 LOCK_FILE = ".hexcpg.lock"
@@ -122,6 +123,8 @@ def write_run(result: WalkResult, out: Path, progress: bool = False, overwrite: 
     tmp = Path(tempfile.mkdtemp(prefix=f"{TMP_PREFIX}{os.getpid()}-", dir=out))
     try:
         summary, files = _write_files(result, tmp, progress)
+        files += [p.name for p in sorted(tmp.iterdir()) if p.suffix.lstrip(".") in VECTOR_FORMATS
+                  and p.name not in files]  # the figures' vector copies (--format)
         summary["files_sha256"] = {name: file_digest(tmp / name) for name in CHECKED_FILES}
         write_json(tmp / "summary.json", summary)
         with locked(out):

@@ -12,6 +12,7 @@ import sys
 
 from ..core.errors import HexcpgError
 from ..app.versions import hexcpg_version
+from ..core.files import set_figure_format
 from ..core.progress import set_quiet
 from . import cpg, sweep, view, walk
 
@@ -46,6 +47,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="errors only: no warnings, no progress bars (results are still printed)")
         g.add_argument("-v", "--verbose", action="count", default=0,
                        help="more detail on stderr through Python logging (-v info, -vv debug)")
+        g.add_argument("--format", choices=("png", "pdf", "svg"), default="png",
+                       help="figures as PNG (200 dpi), or also as vector PDF or SVG beside each PNG (default png)")
     return p
 
 
@@ -77,6 +80,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 0
     configure_logging(a.quiet, a.verbose)
+    set_figure_format(a.format)
     try:
         return int(a.func(a) or 0)
     except HexcpgError as e:

@@ -96,11 +96,32 @@ def write_json(path: Path, data: dict) -> None:
     atomic_write(path, lambda fh: json.dump(_clean(data), fh, indent=2))
 
 
-def save_figure(fig, path: Path, dpi: int = 200) -> None:
-    """A matplotlib figure written atomically; the format follows the suffix."""
+#: Vector formats written beside every PNG figure (the CLI's --format).
+VECTOR_FORMATS = ("pdf", "svg")
+_extra_formats: list[str] = []
+
+
+def set_figure_format(fmt: str) -> None:
+    """'png' (the default) or also a vector copy of every figure: 'pdf' or 'svg'."""
+    if fmt not in ("png", *VECTOR_FORMATS):
+        raise HexcpgError(f"--format must be png, pdf or svg, got {fmt!r}")
+    _extra_formats[:] = [] if fmt == "png" else [fmt]
+
+
+def save_figure(fig, path: Path, dpi: int = 200) -> list[Path]:
+    """A matplotlib figure written atomically; the format follows the suffix.
+    A PNG gets a vector copy beside it when set_figure_format asked for one.
+    Returns every path written."""
     path = Path(path)
     fmt = path.suffix.lstrip(".").lower() or "png"
     atomic_write(path, lambda fh: fig.savefig(fh, format=fmt, dpi=dpi), mode="wb")
+    written = [path]
+    if fmt == "png":
+        for extra in _extra_formats:
+            vector = path.with_suffix("." + extra)
+            atomic_write(vector, lambda fh, e=extra: fig.savefig(fh, format=e), mode="wb")
+            written.append(vector)
+    return written
 
 
 def safe_name(name: str, fallback: str = "run") -> str:
