@@ -3,7 +3,6 @@ test set-up installs both; no browser is downloaded)."""
 from __future__ import annotations
 
 import io
-import json
 import shutil
 import time
 from pathlib import Path
