@@ -298,3 +298,11 @@ def test_figures_are_200_dpi_png_and_vector_on_request(hexcpg_cli, tmp_path):
     assert rc == 0 and not (out / "gait.svg").exists(), se  # an older run's vector copies go with it
     rc, so, se = hexcpg_cli("cpg", "--duration", "2", "--format", "pdf", "--out", tmp_path / "c")
     assert rc == 0 and (tmp_path / "c" / "chain.pdf").read_bytes().startswith(b"%PDF"), se
+
+
+def test_a_written_walk_displays_itself_in_a_notebook(tmp_path):
+    r = hexcpg.walk(tmp_path, gait="tripod", duration=3, fps=10, width=160, height=120)
+    h = r._repr_html_()
+    assert "mean forward speed" in h and "m/s" in h
+    assert h.count("data:image/png;base64,") == 2 and "data:video/mp4;base64," in h
+    assert "data:" not in hexcpg.walk(gait="tripod", duration=3, video=False)._repr_html_()  # nothing written

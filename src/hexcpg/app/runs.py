@@ -1,12 +1,16 @@
 """A finished walk as one object: simulation, analysis and summary."""
 from __future__ import annotations
 
+import base64
+import html
 import logging
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import mujoco
 
+from ..analysis.metrics import BY_NAME, formatted, metric_values
 from ..analysis.results import WalkAnalysis, analyze_walk
 from ..circuit import Circuit
 from ..circuit.spec import silent_legs
@@ -26,6 +30,30 @@ class WalkResult:
     config: WalkConfig
     model: mujoco.MjModel
     circuit: Circuit
+    folder: Path | None = None   # where its files went, when it was written
+
+    def _repr_html_(self) -> str:
+        """Jupyter's display: the headline metrics and, for a written walk,
+        its path and gait figures and its video, inline."""
+        m = metric_values(self.analysis)
+        names = ["speed", "path_speed", "distance", "heading_change", "fell", "gait_class", "slip", "duty", "cot",
+                 "radius", "yaw_rate"]
+        rows = "".join(f"<tr><th style='text-align:left'>{BY_NAME[n].label}</th><td>{formatted(n, m[n])}</td></tr>"
+                       for n in names if m.get(n) is not None)
+        parts = [f"<p><b>{html.escape(repr(self))}</b></p><table>{rows}</table>"]
+        if self.analysis.gait is None:
+            parts.append(f"<p>gait analysis: {html.escape(str(self.analysis.gait_error))}</p>")
+        if self.folder is not None:
+            for name in ("path.png", "gait.png"):
+                f = self.folder / name
+                if f.exists():
+                    parts.append(f"<img src='data:image/png;base64,{base64.b64encode(f.read_bytes()).decode()}' "
+                                 f"style='max-width:48%'>")
+            video = self.folder / "walk.mp4"
+            if video.exists():
+                parts.append("<br><video controls width='480' src='data:video/mp4;base64,"
+                             f"{base64.b64encode(video.read_bytes()).decode()}'></video>")
+        return "".join(parts)
 
     def __repr__(self) -> str:
         s = self.summary

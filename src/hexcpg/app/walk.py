@@ -23,4 +23,5 @@ def walk(out: str | Path | None = None, *, progress: bool = False, overwrite: bo
     result = run_walk(cfg, progress=progress)
     if out is not None:
         write_run(result, Path(out), progress=progress, overwrite=overwrite)
+        result.folder = Path(out)
     return result
