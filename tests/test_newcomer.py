@@ -306,3 +306,14 @@ def test_a_written_walk_displays_itself_in_a_notebook(tmp_path):
     assert "mean forward speed" in h and "m/s" in h
     assert h.count("data:image/png;base64,") == 2 and "data:video/mp4;base64," in h
     assert "data:" not in hexcpg.walk(gait="tripod", duration=3, video=False)._repr_html_()  # nothing written
+
+
+def test_the_footfall_diagram_says_what_black_means():
+    import matplotlib
+    matplotlib.use("Agg")
+    from hexcpg.app.figures.gait import gait_figure
+    t = np.arange(0, 4, 0.01)
+    contact = (np.sin(2 * np.pi * 1.5 * t)[:, None] + np.zeros(6) > 0).astype(float)
+    fig = gait_figure(t, contact, {"LF": 0.0}, 0.5, 1 / 1.5)
+    texts = [tx.get_text() for lg in fig.legends for tx in lg.get_texts()]
+    assert "foot raised (swing)" in texts and "foot down (stance)" in texts

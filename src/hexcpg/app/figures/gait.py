@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
+from matplotlib.patches import Patch
 import numpy as np
 
 from ...circuit.phases import wrap180
@@ -43,7 +44,12 @@ def gait_figure(t, contact, target_phases: dict, target_duty: float, period: flo
         ph = ((ti / period) - target_phases.get(leg, 0.0) / 360.0) % 1.0
         ideal[:, i] = ph < (1 - target_duty)   # swing right after its phase point
     _bars(a2, ti, ideal, f"Ideal: target phases, duty {target_duty:.2f}")
-    fig.tight_layout()
+    handles = [Patch(color="k", label="foot raised (swing)"), Patch(facecolor="w", edgecolor="0.5",
+                                                                   label="foot down (stance)")]
+    if schedule_marks:
+        handles.append(Patch(color="tab:red", alpha=0.25, label="schedule transition"))
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
     return fig
 
 
