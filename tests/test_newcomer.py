@@ -317,3 +317,7 @@ def test_the_footfall_diagram_says_what_black_means():
     fig = gait_figure(t, contact, {"LF": 0.0}, 0.5, 1 / 1.5)
     texts = [tx.get_text() for lg in fig.legends for tx in lg.get_texts()]
     assert "foot raised (swing)" in texts and "foot down (stance)" in texts
+    from hexcpg.app.figures.gait import phases_figure
+    fig = phases_figure({leg: 0.0 for leg in ("LF", "LM", "LR", "RF", "RM", "RR")}, {})
+    texts = [tx.get_text() for tx in fig.axes[0].get_legend().get_texts()]
+    assert any("phase behind LF" in t for t in texts) and any("phase difference" in t for t in texts)

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
+from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 import numpy as np
 
@@ -80,5 +81,9 @@ def phases_figure(measured: dict, target: dict, title: str = ""):
     ax.set(xlim=(-2, 2), ylim=(-1.7, 1.9), aspect="equal",
            title=title or "Phase of each leg behind LF [deg] (target)")
     ax.axis("off")
+    ax.legend(handles=[Line2D([], [], color="k", marker="o", ls="", mfc="w", label="leg: phase behind LF, measured "
+                              "(target) [deg]"),
+                       Line2D([], [], color="tab:red", label="neighbours: phase difference, measured (target) [deg]")],
+              loc="lower center", fontsize=8, frameon=False, bbox_to_anchor=(0.5, -0.02))
     fig.tight_layout()
     return fig
