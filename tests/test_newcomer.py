@@ -321,3 +321,48 @@ def test_the_footfall_diagram_says_what_black_means():
     fig = phases_figure({leg: 0.0 for leg in ("LF", "LM", "LR", "RF", "RM", "RR")}, {})
     texts = [tx.get_text() for tx in fig.axes[0].get_legend().get_texts()]
     assert any("phase behind LF" in t for t in texts) and any("phase difference" in t for t in texts)
+
+
+def _stderr_on_a_terminal(args, env_extra, tmp_path) -> str:
+    """Run the CLI with stderr on a pseudo-terminal (as a user at a shell sees it)."""
+    import fcntl
+    import os
+    import pty
+    import select
+    import struct
+    import termios
+    master, slave = pty.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 120, 0, 0))  # a terminal has a size
+    p = subprocess.Popen([sys.executable, "-m", "hexcpg.cli", *map(str, args)], stdout=subprocess.DEVNULL,
+                         stderr=slave, env={**os.environ, **env_extra}, cwd=tmp_path)
+    os.close(slave)
+    chunks = []
+    while True:
+        ready, _, _ = select.select([master], [], [], 0.2)
+        if ready:
+            try:
+                data = os.read(master, 65536)
+            except OSError:
+                break
+            if not data:
+                break
+            chunks.append(data)
+        elif p.poll() is not None:
+            break
+    p.wait(timeout=120)
+    os.close(master)
+    return b"".join(chunks).decode(errors="replace")
+
+
+def test_progress_bars_follow_the_terminal_the_environment_and_quiet(tmp_path, hexcpg_cli):
+    args = ["walk", "--gait", "tripod", "--duration", "60", "--no-video", "--no-viewer", "--out", tmp_path / "w"]
+    env = {"TQDM_DISABLE": ""}
+    shown = _stderr_on_a_terminal(args, env, tmp_path)
+    # the open-loop bar moves: some state past 0 of 60 simulated seconds is drawn
+    assert re.search(r"\b([1-9]\d*\.\d)/60\.0 sim s", shown), shown[-500:]
+    hidden = _stderr_on_a_terminal([*args, "--overwrite"], {"TQDM_DISABLE": "1"}, tmp_path)
+    assert "sim s" not in hidden and "\r" not in hidden, hidden
+    quiet = _stderr_on_a_terminal([*args, "--overwrite", "-q"], env, tmp_path)
+    assert "sim s" not in quiet, quiet
+    rc, so, se = hexcpg_cli(*args, "--overwrite")  # a pipe is not a terminal: no bar
+    assert rc == 0 and "\r" not in se and "sim s" not in se, se
