@@ -80,7 +80,7 @@ def run_warnings(cfg: WalkConfig, circuit: Circuit) -> list[str]:
     return out
 
 
-def build_summary(r: SimResult, a: WalkAnalysis) -> dict:
+def build_summary(r: SimResult, a: WalkAnalysis, warnings: list[str] | None = None) -> dict:
     """summary.json's content: the configuration, the software, the motion,
     falls, the gait's headline numbers, climbing and how the run went."""
     cfg = r.config
@@ -91,7 +91,7 @@ def build_summary(r: SimResult, a: WalkAnalysis) -> dict:
     if a.climb:
         s["climb"] = a.climb
     s["mujoco_warnings"] = r.trajectory.meta.get("mujoco_warnings", [])
-    s["warnings"] = run_warnings(cfg, r.circuit)
+    s["warnings"] = run_warnings(cfg, r.circuit) if warnings is None else warnings
     if "circuit_solver" in r.trajectory.meta:
         s["circuit_solver"] = r.trajectory.meta["circuit_solver"]
     wall = r.wall_time_s
@@ -102,7 +102,8 @@ def build_summary(r: SimResult, a: WalkAnalysis) -> dict:
 
 def run_walk(cfg: WalkConfig, progress: bool = False) -> WalkResult:
     r = simulate(cfg, progress=progress)
-    for w in run_warnings(cfg, r.circuit):
+    warnings = run_warnings(cfg, r.circuit)
+    for w in warnings:
         log.warning(w)
     a = analyze_walk(r.trajectory, cfg, r.circuit.targets, float(r.model.body_mass.sum()))
-    return WalkResult(r.trajectory, a, build_summary(r, a), cfg, r.model, r.circuit)
+    return WalkResult(r.trajectory, a, build_summary(r, a, warnings), cfg, r.model, r.circuit)
