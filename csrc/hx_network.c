@@ -23,7 +23,7 @@ void hx_network_rhs(double t, const double *y, double *dydt, const int *mode, vo
         int ix = n->hopf_idx[2 * h], iy = n->hopf_idx[2 * h + 1];
         const hx_hopf_par *p = &n->hopf_par[h];
         double a = p->alpha, mu = p->mu, w = p->omega;
-        double x = y[ix], v = y[iy], rad = a * (mu - (x * x + v * v));
+        double x = y[ix] - p->cx, v = y[iy] - p->cy, rad = a * (mu - (x * x + v * v));
         dydt[ix] = rad * x - w * v;
         dydt[iy] = w * x + rad * v;
     }

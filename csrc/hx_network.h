@@ -1,7 +1,8 @@
 /* hexcpg C core: a CPG network from a flat description.
  *
  * Three neuron kinds, each acting on named state slots:
- *  - Hopf pairs (x, y):   dx = a(mu - r^2)x - w y,  dy = w x + a(mu - r^2)y
+ *  - Hopf pairs (x, y):   dx = a(mu - r^2)u - w v,  dy = w u + a(mu - r^2)v,
+ *                         u = x - cx, v = y - cy, r^2 = u^2 + v^2 ((cx, cy): the limit cycle's centre)
  *  - phase-shift neurons: dy = (-y + k * I) / tau,  I = sum_j w_j y_src(j)
  *  - threshold neurons:   dy = (-y + gain * [I > thresh] + bias) / tau
  * The inputs of the last two are one CSR table (phase-shift rows first).
@@ -18,7 +19,7 @@ extern "C" {
 #endif
 
 /* Parameters of each neuron kind (one struct per neuron). */
-typedef struct { double alpha, mu, omega; } hx_hopf_par;   /* 1/s, unit^2, rad/s */
+typedef struct { double alpha, mu, omega, cx, cy; } hx_hopf_par;   /* 1/s, unit^2, rad/s, unit, unit */
 typedef struct { double tau, k; } hx_shift_par;            /* s, - */
 typedef struct { double tau, gain, thresh, bias; } hx_thresh_par; /* s, -, unit, - */
 

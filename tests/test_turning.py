@@ -125,3 +125,46 @@ def test_fall_detection_and_success_on_a_synthetic_fall():
     assert fell and when == pytest.approx(t[120]) and "tilted" in why
     c = climb_metrics(tr, make_arena("steps", step_height=0.02, terrain_start=1.0), 0.48)
     assert not c["reached_top"] and c["fell"]
+
+
+def test_oscillator_shift_moves_the_limit_cycle_and_leaves_the_leg_neurons_alike():
+    """Steering by the oscillator: its states differ from a straight walk's
+    (the limit cycle's centre moves by the shift, away from the left legs'
+    mean phase), while all six leg neurons keep identical parameters."""
+    from hexcpg.circuit.spec import ThresholdNeuron
+    straight = hexcpg.quadrature_circuit(gait="ripple")
+    shifted = hexcpg.quadrature_circuit(gait="ripple", osc_shift=0.2)
+    for c in (straight, shifted):
+        legs = [n for n in c.spec.neurons if isinstance(n, ThresholdNeuron)]
+        assert len({(n.tau, n.gain, n.thresh, n.bias) for n in legs}) == 1
+    a = straight.integrate(10.0, sample_rate=400)
+    b = shifted.integrate(10.0, sample_rate=400)
+    m = a.t >= 5.0
+    # ripple: the left legs' lags 0, 90, 180 sum to 90 degrees, so the centre moves to (0, -0.2)
+    def mid(y):
+        return 0.5 * (y.max() + y.min())
+    assert mid(a.y[0, m]) == pytest.approx(0.0, abs=0.01) and mid(a.y[1, m]) == pytest.approx(0.0, abs=0.01)
+    assert mid(b.y[0, m]) == pytest.approx(0.0, abs=0.01) and mid(b.y[1, m]) == pytest.approx(-0.2, abs=0.01)
+    # the radius about the new centre is still sqrt(mu)
+    assert np.hypot(b.y[0, m], b.y[1, m] + 0.2) == pytest.approx(1.5, abs=0.01)
+    assert np.max(np.abs(a.y[1, m] - b.y[1, m])) > 0.15
+
+
+@pytest.mark.parametrize("gait,left", [("wave", True), ("ripple", True), ("tripod", False)])
+def test_oscillator_shift_turns_to_the_documented_side_and_the_radius_falls(gait, left):
+    """Positive shifts turn the wave and ripple left and the tripod right (as
+    docs/experiments.md states); the radius falls as the shift grows over
+    the documented range (0.1-0.25 for the wave and ripple, to 0.4 for the
+    tripod); a negative shift turns the other way."""
+    def radius_and_yaw(shift):
+        r = hexcpg.walk(gait=gait, circuit="quadrature", osc_shift=shift, duration=20, video=False)
+        tr = r.analysis.gait["turning"]
+        return tr["radius_m"], tr["yaw_rate_deg_s"]
+    top = 0.4 if gait == "tripod" else 0.25
+    radii = []
+    for shift in (0.1, 0.5 * (0.1 + top), top):
+        radius, yaw = radius_and_yaw(shift)
+        assert (yaw > 0) == left, (shift, yaw)
+        radii.append(radius)
+    assert radii[0] > radii[1] > radii[2], radii
+    assert (radius_and_yaw(-top)[1] > 0) == (not left)

@@ -20,7 +20,7 @@ from .network import Circuit
 from .neurons import chain_plan, phase_shift_constants
 from .options import CircuitOptions
 from .spec import LEGS, CircuitSpec, Oscillator, PhaseShiftNeuron, ThresholdNeuron
-from .turning import spec_with_turn
+from .turning import spec_with_oscillator_shift, spec_with_turn
 
 
 def target_phases(phi: float) -> dict[str, float]:
@@ -81,7 +81,7 @@ def reference_circuit(**options) -> Circuit:
     omega [rad/s], thresh, tau1 [s], gain, turn, turn_mode (see
     :class:`CircuitOptions`; gait presets are applied above this layer)."""
     opts = CircuitOptions.from_kwargs(**options)
-    base = reference_spec(opts)
+    base = spec_with_oscillator_shift(reference_spec(opts), opts.osc_shift)
     return Circuit(spec_with_turn(base, opts.turn, opts.turn_mode), {"circuit": "reference", **_as_dict(opts)},
                    base_spec=base)
 
@@ -89,7 +89,7 @@ def reference_circuit(**options) -> Circuit:
 def quadrature_circuit(**options) -> Circuit:
     """The quadrature circuit (investigation 6); same options as the reference."""
     opts = CircuitOptions.from_kwargs(**options)
-    base = quadrature_spec(opts)
+    base = spec_with_oscillator_shift(quadrature_spec(opts), opts.osc_shift)
     return Circuit(spec_with_turn(base, opts.turn, opts.turn_mode), {"circuit": "quadrature", **_as_dict(opts)},
                    base_spec=base)
 

@@ -27,7 +27,7 @@ class FlatNetwork:
         o = spec.oscillator
         self.n_states = len(index)
         self.hopf_idx = np.array([index[o.states[0]], index[o.states[1]]], dtype=np.intc)
-        self.hopf_par = np.array([(o.alpha, o.mu, o.omega)], dtype=native.HOPF_PAR)
+        self.hopf_par = np.array([(o.alpha, o.mu, o.omega, *o.centre)], dtype=native.HOPF_PAR)
         shift = [n for n in spec.neurons if isinstance(n, PhaseShiftNeuron)]
         thresh = [n for n in spec.neurons if isinstance(n, ThresholdNeuron)]
         self.shift_names = [n.name for n in shift]
@@ -165,7 +165,7 @@ class Circuit:
             for p in range(net.in_ptr[r], net.in_ptr[r + 1]):
                 rows[r, net.in_src[p]] += net.in_w[p]
         ix, iy = net.hopf_idx
-        alpha, mu, omega = (float(net.hopf_par[0][k]) for k in ("alpha", "mu", "omega"))
+        alpha, mu, omega, cx, cy = (float(net.hopf_par[0][k]) for k in ("alpha", "mu", "omega", "cx", "cy"))
         si = net.shift_idx[:net.n_shift]
         tau_s, k_s = net.shift_par["tau"][:net.n_shift], net.shift_par["k"][:net.n_shift]
         ti = net.thresh_idx[:net.n_switch]
@@ -174,9 +174,10 @@ class Circuit:
 
         def f(t, y):
             d = np.zeros_like(y)
-            rad = alpha * (mu - (y[ix] ** 2 + y[iy] ** 2))
-            d[ix] = rad * y[ix] - omega * y[iy]
-            d[iy] = omega * y[ix] + rad * y[iy]
+            u, v = y[ix] - cx, y[iy] - cy
+            rad = alpha * (mu - (u ** 2 + v ** 2))
+            d[ix] = rad * u - omega * v
+            d[iy] = omega * u + rad * v
             if net.n_shift:
                 d[si] = (-y[si] + k_s * (w_shift @ y)) / tau_s
             if net.n_switch:
@@ -187,9 +188,12 @@ class Circuit:
         return f
 
     def initial_state(self) -> np.ndarray:
-        """Near rest: the oscillator at 10 % of its limit-cycle radius, all else 0."""
+        """Near rest: the oscillator at 10 % of its limit-cycle radius from
+        its centre, all else 0."""
+        o = self.spec.oscillator
         y0 = np.zeros(self.n_states)
-        y0[self.state_names.index(self.spec.oscillator.states[0])] = 0.1 * math.sqrt(self.spec.oscillator.mu)
+        y0[self.state_names.index(o.states[0])] = o.centre[0] + 0.1 * math.sqrt(o.mu)
+        y0[self.state_names.index(o.states[1])] = o.centre[1]
         return y0
 
     # -- running -----------------------------------------------------------

@@ -21,7 +21,7 @@ TURN_MODES = ("amplitude", "reverse")
 #: Highest stepping frequency [Hz] and rate of approach [1/s] accepted: the
 #: robot's hips (5 rad/s) cannot follow faster, and a stiffer oscillator
 #: only costs solver steps.
-MAX_FREQ, MAX_ALPHA, MAX_MU = 20.0, 1000.0, 100.0
+MAX_FREQ, MAX_ALPHA, MAX_MU, MAX_SHIFT = 20.0, 1000.0, 100.0, 10.0
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -39,6 +39,9 @@ class CircuitOptions:
                           low_open=True, high=MAX_ALPHA, affects="circuit")
     mu: float = option(2.25, unit="unit^2", help="Hopf squared limit-cycle radius", low=0.0, low_open=True,
                        high=MAX_MU, affects="circuit")
+    osc_shift: float = option(0.0, unit="unit", help="steering by the oscillator: moves the Hopf limit "
+                              "cycle's centre by this much away from the left legs' mean phase (> 0 turns left; "
+                              "quadrature circuit)", low=-MAX_SHIFT, high=MAX_SHIFT, affects="circuit")
     freq: float | None = option(None, unit="Hz", help="stepping frequency (omega = 2 pi freq)", low=0.0,
                                 low_open=True, high=MAX_FREQ, affects="circuit", schedule=True,
                                 default_text=f"the gait's, else {COMMON_FREQ:g}")
@@ -105,6 +108,7 @@ class CircuitOptions:
     def resolved(self) -> dict:
         """Every value used, for the record of a run."""
         return {"gait": self.gait, "phase": self.lag, "alpha": self.alpha, "mu": self.mu,
+                "osc_shift": self.osc_shift,
                 "freq": self.frequency, "omega": self.omega_used, "thresh": self.threshold, "tau1": self.tau1,
                 "gain": self.gain, "turn": self.turn, "turn_mode": self.turn_mode}
 

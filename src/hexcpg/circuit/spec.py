@@ -17,17 +17,21 @@ Terms = tuple[tuple[str, float], ...]
 
 @dataclass(frozen=True)
 class Oscillator:
-    """Hopf pair: ``dx = alpha(mu - r^2)x - omega*y``, ``dy = omega*x + alpha(mu - r^2)y``.
+    """Hopf pair: ``dx = alpha(mu - r^2)u - omega*v``, ``dy = omega*u + alpha(mu - r^2)v``
+    with ``(u, v) = (x - cx, y - cy)`` and ``r^2 = u^2 + v^2``.
 
     states: names of the (x, y) slots; alpha: rate of approach to the limit
     cycle [1/s per unit^2]; mu: squared limit-cycle radius [unit^2]; omega:
-    angular frequency [rad/s].
+    angular frequency [rad/s]; centre: the limit cycle's centre (cx, cy)
+    [state units] ((0, 0) in the seed; moving it steers, see
+    :mod:`hexcpg.circuit.turning`).
     """
 
     states: tuple[str, str]
     alpha: float
     mu: float
     omega: float
+    centre: tuple[float, float] = (0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -93,6 +97,8 @@ class CircuitSpec:
         for fld, v, unit in (("alpha", o.alpha, ""), ("mu", o.mu, ""), ("omega", o.omega, "rad/s")):
             if not (v > 0 and v < float("inf")):
                 raise HexcpgError(f"oscillator {fld} must be > 0{(' ' + unit) if unit else ''}, got {v:g}")
+        if not all(abs(c) < float("inf") for c in o.centre):
+            raise HexcpgError(f"oscillator centre must be finite, got {o.centre}")
         names = self.state_names
         seen: set[str] = set()
         for nm in names:
@@ -156,7 +162,7 @@ def silent_legs(spec: CircuitSpec) -> list[str]:
     o = spec.oscillator
     amp = o.mu ** 0.5
     # (centre, half-range) of each state's steady oscillation
-    bound: dict[str, tuple[float, float]] = {o.states[0]: (0.0, amp), o.states[1]: (0.0, amp)}
+    bound: dict[str, tuple[float, float]] = {o.states[0]: (o.centre[0], amp), o.states[1]: (o.centre[1], amp)}
 
     def input_range(terms: Terms) -> tuple[float, float] | None:
         if any(src not in bound for src, _ in terms):

@@ -4,6 +4,7 @@
     [oscillator]                 # the Hopf pair
     states = ["y0", "y1"]
     alpha = 5.0                  # 1/s
+    # centre = [0.0, 0.0]        # the limit cycle's centre (y0, y1); optional
     mu = 2.25                    # squared radius
     freq = 1.25                  # Hz (or omega in rad/s)
     [[neuron]]
@@ -36,7 +37,7 @@ from ..core.files import read_toml
 from ..core.layout import LEGS
 from .network import Circuit
 from .neurons import phase_shift_constants
-from .turning import spec_with_turn
+from .turning import spec_with_oscillator_shift, spec_with_turn
 from .options import TURN_MODES
 from .spec import CircuitSpec, Oscillator, PhaseShiftNeuron, ThresholdNeuron
 
@@ -69,7 +70,7 @@ def spec_from_dict(data: dict, source: str = "circuit") -> CircuitSpec:
     osc = data.get("oscillator")
     if not isinstance(osc, dict):
         raise HexcpgError(f"{source}: [oscillator] table is missing")
-    bad = set(osc) - {"states", "alpha", "mu", "freq", "omega"}
+    bad = set(osc) - {"states", "alpha", "mu", "freq", "omega", "centre"}
     if bad:
         raise HexcpgError(f"oscillator: unknown field {sorted(bad)[0]!r}")
     states = osc.get("states", ["y0", "y1"])
@@ -82,7 +83,8 @@ def spec_from_dict(data: dict, source: str = "circuit") -> CircuitSpec:
     else:
         omega = 2 * math.pi * _num("oscillator.freq", osc.get("freq", 1.25), positive=True)
     oscillator = Oscillator((states[0], states[1]), _num("oscillator.alpha", osc.get("alpha", 5.0), positive=True),
-                            _num("oscillator.mu", osc.get("mu", 2.25), positive=True), omega)
+                            _num("oscillator.mu", osc.get("mu", 2.25), positive=True), omega,
+                            _centre(osc.get("centre", [0.0, 0.0])))
     neurons = []
     raw = data.get("neuron", [])
     if not isinstance(raw, list):
@@ -146,12 +148,18 @@ def spec_from_dict(data: dict, source: str = "circuit") -> CircuitSpec:
                        targets).validate()
 
 
+def _centre(v) -> tuple[float, float]:
+    if not (isinstance(v, list) and len(v) == 2):
+        raise HexcpgError(f"oscillator.centre must be a list of two numbers [y0, y1], got {v!r}")
+    return (_num("oscillator.centre", v[0]), _num("oscillator.centre", v[1]))
+
+
 def apply_overrides(spec: CircuitSpec, **options) -> CircuitSpec:
     """Override oscillator and leg-neuron parameters of a file circuit."""
     for key in ("gait", "phase"):
         if options.get(key) is not None:
             raise HexcpgError(f"{key} applies to the built-in circuits; a circuit file sets its own wiring")
-    allowed = {"alpha", "mu", "freq", "omega", "thresh", "tau1", "gain", "gait", "phase", "turn", "turn_mode"}
+    allowed = {"alpha", "mu", "osc_shift", "freq", "omega", "thresh", "tau1", "gain", "gait", "phase", "turn", "turn_mode"}
     unknown = sorted(k for k, v in options.items() if k not in allowed and v is not None)
     if unknown:
         raise HexcpgError(f"unknown circuit option {unknown[0]!r}")
@@ -163,11 +171,13 @@ def apply_overrides(spec: CircuitSpec, **options) -> CircuitSpec:
         omega = 2 * math.pi * _num("freq", options["freq"], positive=True)
     if omega is not None:
         spec = spec.retuned(_num("omega", omega, positive=True))
-    if options.get("alpha") is not None or options.get("mu") is not None:
+    if any(options.get(k) is not None for k in ("alpha", "mu")):
         spec = replace(spec, oscillator=replace(
             spec.oscillator,
             alpha=_num("alpha", o.alpha if options.get("alpha") is None else options["alpha"], positive=True),
             mu=_num("mu", o.mu if options.get("mu") is None else options["mu"], positive=True)))
+    if options.get("osc_shift"):
+        spec = spec_with_oscillator_shift(spec, _num("osc_shift", options["osc_shift"]))
     new = []
     for n in spec.neurons:
         if isinstance(n, ThresholdNeuron):
@@ -194,7 +204,7 @@ def load_circuit(path: str | Path, **options) -> Circuit:
     spec = spec_with_turn(base, turn, mode)
     o = spec.oscillator
     thr = [n for n in spec.neurons if isinstance(n, ThresholdNeuron)]
-    return Circuit(spec, {"circuit": str(p), "alpha": o.alpha, "mu": o.mu, "omega": o.omega,
+    return Circuit(spec, {"circuit": str(p), "alpha": o.alpha, "mu": o.mu, "centre": list(o.centre), "omega": o.omega,
                           "freq": o.omega / (2 * math.pi), "turn": turn, "turn_mode": mode,
                           "thresh": thr[0].thresh if thr else None, "tau1": thr[0].tau if thr else None},
                    base_spec=base)
@@ -219,7 +229,8 @@ def spec_to_toml(spec: CircuitSpec) -> str:
     o = spec.oscillator
     lines = [f"name = {_fmt(spec.name)}", "", "[oscillator]",
              f"states = [{_fmt(o.states[0])}, {_fmt(o.states[1])}]",
-             f"alpha = {_fmt(o.alpha)}", f"mu = {_fmt(o.mu)}", f"omega = {_fmt(o.omega)}", ""]
+             f"alpha = {_fmt(o.alpha)}", f"mu = {_fmt(o.mu)}", f"omega = {_fmt(o.omega)}"]
+    lines += ([f"centre = [{_fmt(o.centre[0])}, {_fmt(o.centre[1])}]"] if any(o.centre) else []) + [""]
     for n in spec.neurons:
         lines += ["[[neuron]]", f"name = {_fmt(n.name)}"]
         if isinstance(n, PhaseShiftNeuron):

@@ -18,15 +18,33 @@ while the stroke's length scales by f:
 T > 0 turns left (counter-clockwise seen from above): the left side is the
 inner side.  As a differential drive with track width W (left to right
 feet) and stroke ratio f, the radius is R = (W/2)(1 + f)/(1 - f).
+
+Steering by the oscillator itself (``osc_shift`` s, the seed's
+investigation 7) moves the Hopf limit cycle's centre: the pair becomes
+``dy0 = a(mu - r^2)(y0 - cx) - w (y1 - cy)``,
+``dy1 = w (y0 - cx) + a(mu - r^2)(y1 - cy)``, ``r^2 = (y0 - cx)^2 + (y1 - cy)^2``,
+so y0 = cx + sqrt(mu) cos(wt), y1 = cy + sqrt(mu) sin(wt).  The centre
+moves by s away from the left legs' mean phase psi (the angle of the sum of
+exp(i theta) over the left legs' target lags theta): (cx, cy) = -s (cos psi,
+sin psi).  In the quadrature circuit a leg with lag theta reads
+cos(theta) y0 + sin(theta) y1, so its input gains the constant
+-s cos(theta - psi): the left legs' inputs drop (their swing windows, and
+with them their strokes, shrink) and their right partners' rise, and the
+robot turns left.  The seed's reference circuit reaches its legs through
+chains of phase-shift neurons, each passing a constant with gain k =
+1/cos(phi) (8 across a 180-degree chain), so there the shift reaches the
+rear right leg 512-fold in the tripod and does not steer.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import replace
 
+from ..core.errors import HexcpgError
 from .options import TURN_MODES
 
-__all__ = ["TURN_MODES", "side_factors", "spec_with_turn", "swing_fraction"]
+__all__ = ["TURN_MODES", "oscillator_centre", "side_factors", "spec_with_oscillator_shift", "spec_with_turn",
+           "swing_fraction"]
 
 
 def side_factors(turn: float, mode: str = "amplitude") -> tuple[float, float]:
@@ -58,3 +76,22 @@ def spec_with_turn(spec, turn: float, mode: str = "amplitude"):
             n = replace(n, gain=n.gain * f, bias=n.bias + n.gain * (1.0 - f) * swing_fraction(n, mu))
         neurons.append(n)
     return replace(spec, neurons=tuple(neurons))
+
+
+def oscillator_centre(targets: dict, shift: float) -> tuple[float, float]:
+    """The limit cycle's centre for an oscillator shift ``shift``: moved by
+    ``shift`` away from the left legs' mean phase (see the module's text)."""
+    z = sum(complex(math.cos(math.radians(v)), math.sin(math.radians(v)))
+            for leg, v in targets.items() if leg.startswith("L"))
+    if shift == 0 or abs(z) < 1e-9:
+        return (0.0, 0.0)
+    return (-shift * z.real / abs(z), -shift * z.imag / abs(z))
+
+
+def spec_with_oscillator_shift(spec, shift: float):
+    """``spec`` with its oscillator's limit cycle moved for ``shift``."""
+    if not shift:
+        return spec
+    if not spec.targets:
+        raise HexcpgError("osc_shift needs the circuit's [targets] (the left legs' phases) to know its direction")
+    return replace(spec, oscillator=replace(spec.oscillator, centre=oscillator_centre(spec.targets, shift)))

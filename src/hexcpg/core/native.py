@@ -69,7 +69,7 @@ class LegMapping(C.Structure):
 
 
 #: numpy mirrors of the neuron parameter structs (hx_network.h).
-HOPF_PAR = np.dtype([("alpha", "f8"), ("mu", "f8"), ("omega", "f8")])
+HOPF_PAR = np.dtype([("alpha", "f8"), ("mu", "f8"), ("omega", "f8"), ("cx", "f8"), ("cy", "f8")])
 SHIFT_PAR = np.dtype([("tau", "f8"), ("k", "f8")])
 THRESH_PAR = np.dtype([("tau", "f8"), ("gain", "f8"), ("thresh", "f8"), ("bias", "f8")])
 
