@@ -130,3 +130,39 @@ def test_analyze_cli_rewrites_the_analysis(walks, hexcpg_cli):
 def test_analyze_missing_folder(hexcpg_cli, tmp_path):
     rc, so, se = hexcpg_cli("analyze", tmp_path)
     assert rc == 2 and "has no trajectory.csv" in se
+
+
+def test_double_steps_are_reported_and_make_the_gait_irregular():
+    """Synthetic tripod contacts in which LM and RR touch down twice per cycle
+    (each stance broken by a 40 ms lift): the analysis counts the touchdowns
+    against the hip's commanded cycles, names those legs, and does not call
+    the pattern a tripod; a clean copy stays a tripod with one per cycle."""
+    freq = 1.5
+    clean = synthetic(GAIT_TABLES["tripod"], 0.5, freq=freq, drop=(9, 9))
+    t = clean.t
+    targets = np.column_stack([np.sin(2 * np.pi * freq * t - np.radians(p)) for p in GAIT_TABLES["tripod"]])
+    clean.hip_target = targets
+    double = synthetic(GAIT_TABLES["tripod"], 0.5, freq=freq, drop=(9, 9))
+    double.hip_target = targets
+    for leg in (1, 5):
+        mid = ((t * freq - GAIT_TABLES["tripod"][leg] / 360.0) % 1.0 > 0.23) & \
+              ((t * freq - GAIT_TABLES["tripod"][leg] / 360.0) % 1.0 < 0.23 + 0.04 * freq)
+        double.contact[mid, leg] = 0.0
+    ga = analyze(clean, settle=1.0, mass=2.6, body_length=0.48)
+    assert ga.gait_class == "tripod" and ga.body["multiple_touchdown_legs"] == []
+    assert all(abs(ga.per_leg[l]["touchdowns_per_cycle"] - 1.0) < 0.1 for l in LEGS)
+    gd = analyze(double, settle=1.0, mass=2.6, body_length=0.48)
+    assert gd.body["multiple_touchdown_legs"] == ["LM", "RR"]
+    assert gd.per_leg["LM"]["touchdowns_per_cycle"] == pytest.approx(2.0, abs=0.1)
+    assert gd.gait_class == "irregular"
+
+
+def test_a_robot_that_does_not_move_is_standing():
+    """At mu 1.5 the wave's leg neurons never switch (sqrt(mu) < its
+    threshold): the robot stands still, and that is no wave."""
+    import hexcpg
+    from hexcpg.analysis.gait import STANDING_SPEED, irregular_reason
+    r = hexcpg.walk(gait="wave", mu=1.5, duration=10, video=False)
+    assert r.analysis.gait["path_speed_m_s"] < STANDING_SPEED
+    assert r.analysis.gait_class == "standing"
+    assert "standing" in irregular_reason(r.analysis.gait)

@@ -28,6 +28,12 @@ GAIT_TABLES: dict[str, tuple[float, ...]] = {
 #: A pattern further than this (RMS over the five legs) from every table,
 #: or whose phases spread more than this, is "irregular" [degrees].
 IRREGULAR_DEG = 25.0
+#: A leg that touches down this many times per commanded cycle or more
+#: double-steps: its phase is not a gait's, and the gait is irregular.
+MULTI_TOUCHDOWN = 1.5
+#: Below this speed along the path [m/s] (1 % of the reference body length
+#: per second), turning less than STANDING_YAW_DEG_S, the robot stands: no gait.
+STANDING_SPEED, STANDING_YAW_DEG_S = 0.005, 1.0
 G = 9.81
 
 
@@ -83,6 +89,23 @@ def leg_phases(touchdowns: list[np.ndarray], period: float) -> list[tuple[float,
     return out
 
 
+def command_cycles(target: np.ndarray) -> int:
+    """How many cycles a hip's commanded angle goes through: its rising
+    crossings of the middle of its range, with a hysteresis of a quarter of
+    the range (0 for a hip that is not commanded to move)."""
+    lo, hi = float(np.min(target)), float(np.max(target))
+    if hi - lo < 1e-6:
+        return 0
+    mid, band = 0.5 * (lo + hi), 0.25 * (hi - lo)
+    n, armed = 0, bool(target[0] < mid)
+    for v in target:
+        if armed and v > mid + band:
+            n, armed = n + 1, False
+        elif not armed and v < mid - band:
+            armed = True
+    return n
+
+
 def duty_factor(contact: np.ndarray, t: np.ndarray, touchdowns: np.ndarray) -> float:
     """Fraction of time on the ground over whole strides (first to last touchdown)."""
     if len(touchdowns) < 2:
@@ -106,7 +129,10 @@ def classify(phases: np.ndarray, spreads: np.ndarray | None = None) -> tuple[str
 
 
 def irregular_reason(res: dict) -> str | None:
-    """Why a gait analysis says 'irregular' (None when it does not)."""
+    """Why a gait analysis says 'irregular' or 'standing' (None otherwise)."""
+    if res.get("class") == "standing":
+        return (f"standing means moving slower than {STANDING_SPEED:g} m/s along the path and turning less "
+                f"than {STANDING_YAW_DEG_S:g} deg/s: no gait to classify")
     if res.get("class") != "irregular":
         return None
     dists = res["class_distances_deg"]
@@ -117,6 +143,11 @@ def irregular_reason(res: dict) -> str | None:
         why.append(f"the nearest table ({best}) is {dists[best]:.1f} deg away")
     if spread > IRREGULAR_DEG:
         why.append(f"a leg's phase wanders by {spread:.1f} deg (circular spread)")
+    multi = res.get("multiple_touchdown_legs") or []
+    if multi:
+        rates = ", ".join(f"{leg} {res['legs'][leg]['touchdowns_per_cycle']:.2f}" for leg in multi)
+        why.append(f"legs touch down more than once per commanded cycle (double steps: {rates} per cycle), "
+                   "so their phases are not a gait's")
     return (f"irregular means no gait table within {IRREGULAR_DEG:g} deg or a phase spread above "
             f"{IRREGULAR_DEG:g} deg: " + ("; ".join(why) or "a phase could not be measured"))
 
@@ -177,9 +208,13 @@ def analyze(traj, *, settle: float, mass: float, body_length: float,
     spread = np.array([p[1] for p in phases])
     speed_span = tt[-1] - tt[0]
     speed = float((traj.pos[m][-1, 0] - traj.pos[m][0, 0]) / speed_span)
-    per_leg, vkin = {}, []
+    per_leg, vkin, multi = {}, [], []
     for i, leg in enumerate(LEGS):
         td = tds[i]
+        cycles = command_cycles(traj.hip_target[m][:, i]) if traj.hip_target is not None else 0
+        per_cycle = len(td) / cycles if cycles else None
+        if per_cycle is not None and per_cycle >= MULTI_TOUCHDOWN:
+            multi.append(leg)
         f = 1.0 / float(np.median(np.diff(td)))
         duty = duty_factor(contact[:, i], tt, td)
         bx = body_frame_x(traj, i)[m]
@@ -199,13 +234,15 @@ def analyze(traj, *, settle: float, mass: float, body_length: float,
             "target_phase_deg": tgt,
             "phase_error_deg": None if tgt is None else float(wrap180(ph[i] - tgt)),
             "stride_length_m": speed / f, "stance_stroke_m": stroke,
-            "strides": int(len(td) - 1)}
+            "strides": int(len(td) - 1), "touchdowns_per_cycle": per_cycle}
     v_kin = float(np.mean(vkin)) if vkin else float("nan")
     work = float(traj.work[m][-1] - traj.work[m][0])
     dist = float(traj.pos[m][-1, 0] - traj.pos[m][0, 0])
     cot = work / (mass * G * dist) if dist > 1e-6 else float("inf")
     cls, d, dists = classify(ph, spread)
-    body = {"mean_forward_speed_m_s": speed,
+    if multi:
+        cls = "irregular"
+    body = {"multiple_touchdown_legs": multi,"mean_forward_speed_m_s": speed,
             "mean_forward_speed_body_lengths_s": speed / body_length,
             "kinematic_speed_m_s": v_kin,
             "slip_ratio": speed / v_kin if v_kin > 0 else None,
@@ -214,7 +251,6 @@ def analyze(traj, *, settle: float, mass: float, body_length: float,
             "cost_of_transport_definition": "sum |actuator force x velocity| dt / (mass g distance)",
             "mechanical_work_J": work, "distance_m": dist,
             "lateral_drift_m": float(traj.pos[m][-1, 1] - traj.pos[m][0, 1]),
-            "heading_change_deg": math.degrees(traj.euler[m][-1, 2] - traj.euler[m][0, 2]),
             "stride_period_s": period, "duty_factor_mean": float(np.mean(
                 [per_leg[l]["duty_factor"] for l in LEGS]))}
     return GaitAnalysis(per_leg, body, cls, d, dists, (float(tt[0]), float(tt[-1])))

@@ -55,11 +55,14 @@ METRICS: list[Metric] = [
     Metric("drift", "m", "REAL", "lateral drift", lambda a: a.motion["lateral_drift_m"], "+.3f",
            definition="world y displacement from the start to the end"),
     Metric("heading_change", "deg", "REAL", "heading change", lambda a: a.motion["heading_change_deg"], "+.2f",
-           definition="yaw at the end minus yaw at the start"),
+           definition="yaw at the end of the run minus yaw at its start (t = 0; yaw unwrapped, > 0 is left)"),
     Metric("fell", "-", "INTEGER", "fell", lambda a: int(bool(a.fell)), "d"),
     Metric("fall_time", "s", "REAL", "fall time", lambda a: a.fall_time_s),
     Metric("body_height_min", "m", "REAL", "lowest body height", lambda a: a.motion["body_height_m"]["min"]),
     Metric("gait_class", "", "TEXT", "gait class", _g("class"), "s"),
+    Metric("multiple_touchdowns", "-", "TEXT", "legs that double-step", lambda a: None if not a.gait else
+           " ".join(a.gait["multiple_touchdown_legs"]) or None, "s",
+           definition="legs with 1.5 or more touchdowns per commanded cycle"),
     Metric("class_distance", "deg", "REAL", "distance to the class's table", _g("class_distance_deg"), ".1f"),
     Metric("stride_period", "s", "REAL", "stride period of LF", _g("stride_period_s")),
     Metric("no_slip_speed", "m/s", "REAL", "no-slip speed", _g("kinematic_speed_m_s"), ".4f",
@@ -111,6 +114,12 @@ LEG_METRICS: list[LegMetric] = [
     LegMetric("stance_stroke_m", "m", "stroke", ".4f", "median backward travel of the foot relative to the body "
                                                         "in stance"),
     LegMetric("strides", "-", "strides", "d", "touchdowns - 1 in the steady window"),
+    LegMetric("swing_contact_fraction", "-", "drag", ".2f", "fraction of the forward swing (hip command rising) "
+              "with the foot loaded above 0.05 N"),
+    LegMetric("swing_load_N", "N", "drag load", ".2f", "mean normal load on the foot while it drags in swing"),
+    LegMetric("stance_load_N", "N", "load", ".2f", "mean normal load on the foot outside its forward swing"),
+    LegMetric("touchdowns_per_cycle", "-", "td/cycle", ".2f", "touchdowns / cycles of the hip's commanded angle "
+              "in the steady window; 1.5 or more is a double step"),
 ]
 
 
@@ -156,12 +165,22 @@ def gait_document(a: WalkAnalysis) -> dict:
 
 
 def leg_table(a: WalkAnalysis) -> list[str]:
-    """The per-leg table as printed, one line per leg under a header."""
-    def cell(lm: LegMetric, v) -> str:
-        return "-" if v is None or (isinstance(v, float) and v != v) else f"{v:{lm.fmt}}"
+    """The per-leg table as printed, one line per leg under a header.  A leg
+    that double-steps has no phase to show (its lag is not a gait's): its
+    phase columns print '-' and a line below says why."""
+    multi = set(a.gait.get("multiple_touchdown_legs") or [])
+    phase_keys = {"phase_deg", "phase_error_deg", "phase_spread_deg"}
+
+    def cell(leg: str, lm: LegMetric, v) -> str:
+        if v is None or (isinstance(v, float) and v != v) or (leg in multi and lm.key in phase_keys):
+            return "-"
+        return f"{v:{lm.fmt}}"
     widths = [max(len(lm.header) + (len(lm.unit) + 3 if lm.unit != "-" else 0), 7) + 1 for lm in LEG_METRICS]
     head = "leg " + "".join(f"{lm.header + (f' [{lm.unit}]' if lm.unit != '-' else ''):>{w}}"
                             for lm, w in zip(LEG_METRICS, widths))
-    rows = [f"{leg:<4}" + "".join(f"{cell(lm, a.gait['legs'][leg][lm.key]):>{w}}"
+    rows = [f"{leg:<4}" + "".join(f"{cell(leg, lm, a.gait['legs'][leg][lm.key]):>{w}}"
                                   for lm, w in zip(LEG_METRICS, widths)) for leg in LEGS]
+    if multi:
+        rows.append(f"legs {' '.join(l for l in LEGS if l in multi)} touch down more than once per cycle "
+                    "(double steps): no phase is shown for them")
     return [head, *rows]

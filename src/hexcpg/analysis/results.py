@@ -10,9 +10,11 @@ from typing import Callable
 from ..core.errors import HexcpgError
 from ..core.trajectory import Trajectory
 from ..sim.config import WalkConfig
-from .gait import analyze, class_over_time, commanded_duty, enough_duration
+from .gait import (STANDING_SPEED, STANDING_YAW_DEG_S, analyze, class_over_time, commanded_duty,
+                   enough_duration)
 from .motion import FALL_TILT_DEG, fall_state, motion_summary
 from .gait import G
+from .loads import leg_loads
 from .turning import climb_metrics, curvature_over_time, path_length, turning_metrics
 
 
@@ -75,10 +77,15 @@ def gait_analysis(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float)
     ga = analyze(traj, settle=settle, mass=mass, body_length=cfg.robot.body_length, target_phases=targets)
     res = ga.as_dict()
     period = ga.body["stride_period_s"]
+    for leg, loads in leg_loads(traj, traj.t >= settle - 1e-9).items():
+        res["legs"][leg].update(loads)
     res["turning"] = turning_metrics(traj, settle, period, ga.per_leg, cfg.robot.track_width)
     length, span = path_length(traj, settle, period)
     res["path_length_m"], res["path_speed_m_s"] = length, length / span if span > 0 else float("nan")
     _turning_slip_and_cost(res, cfg.robot.track_width, mass)
+    yaw = res["turning"]["yaw_rate_deg_s"]
+    if res["path_speed_m_s"] < STANDING_SPEED and abs(yaw or 0.0) < STANDING_YAW_DEG_S:
+        res["class"] = "standing"   # feet that tap in place are no gait
     climb = climb_metrics(traj, cfg.terrain, cfg.robot.body_length)
     if climb:
         res["climb"] = climb

@@ -14,9 +14,9 @@ from ..core.errors import HexcpgError
 from ..app.versions import hexcpg_version
 from ..core.files import set_figure_format
 from ..core.progress import set_quiet
-from . import cpg, sweep, view, walk
+from . import cpg, limit, sweep, view, walk
 
-COMMANDS = (cpg, walk, sweep, view)
+COMMANDS = (cpg, walk, sweep, view, limit)
 
 
 class Parser(argparse.ArgumentParser):

@@ -190,7 +190,7 @@ def over_time_figure(params: dict, series: list[dict], title: str | None = None)
     t = np.array([r["t"] for r in series])
     v = np.array([r["speed_m_s"] for r in series], dtype=float)
     cls = [r["class"] for r in series]
-    names = ["wave", "ripple", "tetrapod", "tripod", "irregular", "unknown"]
+    names = CLASS_ORDER
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True, gridspec_kw={"height_ratios": [3, 2]})
     a1.plot(t, v, "k-")
     a2.plot(t, [names.index(c) for c in cls], "s", color="tab:blue", ms=4)
