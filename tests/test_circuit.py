@@ -208,3 +208,32 @@ def test_bad_integration_options():
         c.integrate(-1)
     with pytest.raises(HexcpgError, match="sample_rate must be > 0 Hz"):
         c.integrate(1, sample_rate=0)
+
+
+def test_lock_by_zero_crossings_separates_phase_from_amplitude():
+    """Signals at their exact target lags whose amplitude grows from zero:
+    the zero-crossing error is nil at every crossing (a one-period fit would
+    see the growth as a phase error), so they lock at their first crossings;
+    the quadrature circuit does exactly that, the reference chains later."""
+    from types import SimpleNamespace
+
+    import hexcpg
+    from hexcpg.app.studies.compare_circuits import crossing_errors, lock_time
+    from hexcpg.circuit.builders import target_phases
+    w = 2 * np.pi * 1.5
+    t = np.linspace(0, 6, 6001)
+    targets = target_phases(90.0)
+    lags = np.radians([targets[leg] for leg in ("LF", "LM", "LR", "RF", "RM", "RR")])
+    out = (1 - np.exp(-t / 1.5)) * np.cos(w * t[None, :] - lags[:, None])
+    sol = SimpleNamespace(t=t, outputs=out, circuit=SimpleNamespace(omega=w))
+    times, errs, legs = crossing_errors(sol, targets)
+    assert errs.max() < 0.05
+    first = max(times[legs == i][0] for i in range(6))
+    assert lock_time(times, errs, legs) == pytest.approx(first)
+    for gait in ("ripple", "tripod"):
+        q, r = hexcpg.quadrature_circuit(gait=gait), hexcpg.reference_circuit(gait=gait)
+        qs, rs = q.integrate(12.0, sample_rate=1000), r.integrate(12.0, sample_rate=1000)
+        qt, qe, ql = crossing_errors(qs, q.targets)
+        assert qe.max() < 0.05
+        assert lock_time(qt, qe, ql) == pytest.approx(max(qt[ql == i][0] for i in range(6)))
+        assert lock_time(*crossing_errors(rs, r.targets)) > lock_time(qt, qe, ql) + 0.5

@@ -78,7 +78,7 @@ def run_compare(a: argparse.Namespace) -> int:
     kinds = list(BUILT_IN) + [str(p) for p in a.circuits]
     out = a.out
     out.mkdir(parents=True, exist_ok=True)
-    cols = ("circuit", "gait", "neurons", "lock_time_s", "steady_error_deg", "error_at_0.5x_deg",
+    cols = ("circuit", "gait", "neurons", "lock_time_s", "first_crossings_s", "steady_error_deg", "error_at_0.5x_deg",
             "error_at_2x_deg", "walk_speed_m_s", "walk_class")
     print("  ".join(f"{c:>16}" for c in cols))
     res = compare_circuits(kinds, tuple(a.gaits), a.walk_duration,
@@ -89,8 +89,10 @@ def run_compare(a: argparse.Namespace) -> int:
     w.writerows(res["rows"])
     write_text(out / "circuits.csv", buf.getvalue())
     write_json(out / "circuits.json", {"rows": res["rows"],
-                                       "lock_rule": "first time after which the max phase error over the legs, "
-                                                    "fitted in one-period windows, stays below 2 degrees"})
+                                       "lock_rule": "per leg, its first upward zero crossing after the last one "
+                                                    "whose lag behind LF's latest crossing was off its target by 2 "
+                                                    "degrees or more; the latest over the legs (zero crossings do "
+                                                    "not move with the amplitude)"})
     for name, fig in (("lock_in.png", lock_figure(res["curves"])), ("frequency_mismatch.png",
                                                                       mismatch_figure(res["curves"]))):
         save_figure(fig, out / name)

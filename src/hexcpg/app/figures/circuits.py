@@ -16,10 +16,10 @@ def lock_figure(curves: dict):
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for (name, gait), (ends, errs, _m) in curves.items():
         ax.semilogy(ends, np.maximum(errs, 1e-4), label=f"{name} {gait or ''}".strip(),
-                    ls="-" if name == "reference" else "--")
+                    ls="-" if name == "reference" else "--", drawstyle="steps-post")
     ax.axhline(2.0, color="k", lw=0.8, ls=":", label="2 degrees")
     ax.set(xlabel="time from rest [s]", ylabel="max phase error over legs [deg]",
-           title="Locking to the target phases from rest (one-period windows)")
+           title="Locking to the target phases from rest (zero crossings)")
     return _finish(fig, ax)
 
 

@@ -17,34 +17,59 @@ from ...sim.presets import quadrature_circuit, reference_circuit
 from ..walk import walk
 
 
-def windowed_errors(sol, targets: dict, step_fraction: float = 0.1):
-    """(window end times, max |phase error| over legs) in one-period windows."""
-    omega = sol.circuit.omega
-    period = 2 * math.pi / omega
-    t, out = sol.t, sol.outputs
-    ends, errs = [], []
-    te = t[0] + period
-    while te <= t[-1] + 1e-9:
-        m = (t >= te - period - 1e-12) & (t <= te + 1e-12)
-        amp, lag = fundamental(t[m], out[:, m], omega)
-        rel = (lag - lag[0]) % 360.0
-        e = max(abs(float(wrap180(rel[i] - targets[leg]))) for i, leg in enumerate(LEGS))
-        if np.min(amp) < 1e-3:
-            e = 180.0
-        ends.append(te)
-        errs.append(e)
-        te += step_fraction * period
-    return np.array(ends), np.array(errs)
+def upward_crossings(t: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Times [s] where y crosses zero going up (linear between samples)."""
+    i = np.flatnonzero((y[:-1] < 0) & (y[1:] >= 0))
+    return t[i] - y[i] * (t[i + 1] - t[i]) / (y[i + 1] - y[i])
 
 
-def lock_time(ends: np.ndarray, errs: np.ndarray, tol: float = 2.0) -> float | None:
-    """First time after which every window's error stays below tol [s]."""
-    bad = np.flatnonzero(errs >= tol)
-    if bad.size == 0:
-        return float(ends[0])
-    if bad[-1] == len(errs) - 1:
-        return None
-    return float(ends[bad[-1] + 1])
+def crossing_errors(sol, targets: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each leg's phase error at each of its upward zero crossings: its lag
+    behind LF's latest upward crossing, in periods of the oscillator, minus
+    its target.  A zero crossing does not move when the amplitude grows (a
+    signal A(t) cos(wt - phi) crosses zero where wt - phi = -pi/2, whatever
+    A is), so this separates phase from amplitude; a one-period fit does
+    not.  Returns (times [s], errors [deg], leg index) over all legs."""
+    period = 2 * math.pi / sol.circuit.omega
+    ref = upward_crossings(sol.t, sol.outputs[0])
+    times, errs, legs = [], [], []
+    for i, leg in enumerate(LEGS):
+        tc = upward_crossings(sol.t, sol.outputs[i])
+        k = np.searchsorted(ref, tc + 1e-12, side="right") - 1
+        ok = k >= 0
+        lag = (tc[ok] - ref[k[ok]]) / period * 360.0
+        times.append(tc[ok])
+        errs.append(np.abs(wrap180(lag - targets[leg])))
+        legs.append(np.full(ok.sum(), i))
+    order = np.argsort(np.concatenate(times))
+    return np.concatenate(times)[order], np.concatenate(errs)[order], np.concatenate(legs)[order]
+
+
+def lock_time(times: np.ndarray, errs: np.ndarray, legs: np.ndarray, tol: float = 2.0) -> float | None:
+    """When every leg has crossed zero within tol of its target phase and
+    stays there: per leg, its first crossing after its last one off by tol
+    or more; the latest of these over the legs [s] (None if a leg never
+    locks).  A circuit in phase from the start locks at its legs' first
+    crossings."""
+    out = 0.0
+    for i in np.unique(legs):
+        m = legs == i
+        t, e = times[m], errs[m]
+        bad = np.flatnonzero(e >= tol)
+        if bad.size and bad[-1] == len(e) - 1:
+            return None
+        out = max(out, float(t[bad[-1] + 1] if bad.size else t[0]))
+    return out
+
+
+def error_series(times: np.ndarray, errs: np.ndarray, legs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The max over legs of each leg's latest crossing error, at every crossing."""
+    latest = {}
+    out = []
+    for t, e, i in zip(times, errs, legs):
+        latest[int(i)] = e
+        out.append(max(latest.values()) if len(latest) == len(LEGS) else np.nan)
+    return times, np.array(out)
 
 
 def steady_error(sol) -> float:
@@ -129,7 +154,9 @@ def compare_circuits(kinds, gaits=("wave", "ripple", "tripod"), walk_duration: f
                                   f"lacks {', '.join(missing)} (give each leg's intended lag behind LF in degrees)")
             f0 = c.omega / (2 * math.pi)
             sol = c.integrate(20.0, sample_rate=100)
-            ends, errs = windowed_errors(sol, c.targets)
+            crossings = crossing_errors(sol, c.targets)
+            lock = lock_time(*crossings)
+            ends, errs = error_series(*crossings)
             mism = {r: round(mismatch_error(make, f0, r), 3) for r in RATIOS}
             kw = {"circuit": kind, "duration": walk_duration, "video": False}
             if gait:
@@ -139,7 +166,9 @@ def compare_circuits(kinds, gaits=("wave", "ripple", "tripod"), walk_duration: f
             cls = w.analysis.gait_class or f"n/a ({w.analysis.gait_error})"
             name = c.name if kind in ("reference", "quadrature") else kind
             row = {"circuit": name, "gait": gait or "-", "neurons": c.n_states,
-                   "lock_time_s": None if lock_time(ends, errs) is None else round(lock_time(ends, errs), 3),
+                   "lock_time_s": None if lock is None else round(lock, 3),
+                   # the earliest a zero-crossing measure can tell: every leg has crossed once
+                   "first_crossings_s": round(max(float(crossings[0][crossings[2] == i][0]) for i in range(len(LEGS))), 3),
                    "steady_error_deg": round(steady_error(sol), 4),
                    **{f"error_at_{r:g}x_deg": v for r, v in mism.items()},
                    "walk_speed_m_s": s["mean_forward_speed_m_s"], "walk_class": cls, "fell": s["fell"]}
