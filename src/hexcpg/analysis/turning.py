@@ -108,6 +108,20 @@ def turning_metrics(traj, settle: float, stride_period: float, per_leg: dict | N
         pred = None if abs(outer - inner) < 1e-6 else track_width / 2 * (outer + inner) / (outer - inner)
         out["stroke_left_m"], out["stroke_right_m"] = float(left), float(right)
         out["predicted_radius_m"] = None if pred is None or not math.isfinite(pred) else float(pred)
+    # the hips' achieved strokes: what the servos did (joint) and what they
+    # were sent after the 5 rad/s rate limit (ctrl); their inner/outer ratio
+    # against the command's says where the rate limit swallows a turn
+    for key, angles in (("hip", traj.hip), ("hip_ctrl", traj.hip_target)):
+        if angles is None or not np.any(angles[m]):
+            continue
+        a = angles[m]
+        stroke = np.percentile(a, 99, axis=0) - np.percentile(a, 1, axis=0)
+        left, right = float(stroke[:3].mean()), float(stroke[3:].mean())
+        outer, inner = (right, left) if yaw_rate > 0 else (left, right)
+        out[f"{key}_stroke_left_rad"], out[f"{key}_stroke_right_rad"] = left, right
+        out[f"{key}_stroke_ratio"] = inner / outer if outer > 0 else None
+        if key == "hip" and outer > inner:
+            out["predicted_radius_hip_m"] = float(track_width / 2 * (outer + inner) / (outer - inner))
     return out
 
 

@@ -16,7 +16,7 @@ import numpy as np
 _here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 #: Must equal HX_ABI_VERSION in csrc/hx_abi.h.
-ABI_VERSION = 2
+ABI_VERSION = 3
 
 
 def _load() -> C.CDLL:

@@ -1,0 +1,174 @@
+"""Recompute the findings that docs/experiments.md and the README publish,
+from the shipped sweeps' stores and a few direct walks, and write them to
+docs/data/findings.json (the numbers the docs quote, each with how it was
+measured).  Run the sweeps first (docs/experiments.md lists the commands):
+
+    for e in gait-speeds gait-ranking oscillator-speed phase-scan mapping turning-radius oscillator-turning; do
+        hexcpg sweep $e --out runs/$e -q; done
+    .venv/bin/python scripts/findings.py --runs runs --out docs/data/findings.json
+
+An outside check can rerun exactly this and compare.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import math
+import sqlite3
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+import hexcpg
+from hexcpg.app.studies.limits import climb_limit
+from hexcpg.core.layout import LEGS
+
+
+def rows(runs: Path, name: str) -> list[dict]:
+    db = sqlite3.connect(runs / name / "results.sqlite")
+    db.row_factory = sqlite3.Row
+    try:
+        return [dict(r) for r in db.execute("select * from runs")]
+    finally:
+        db.close()
+
+
+def presets() -> dict:
+    """The README's gait table: 20 s preset walks, analysis from 2 s."""
+    out = {}
+    for gait in ("wave", "ripple", "tripod"):
+        for duration in (14.0, 20.0):
+            r = hexcpg.walk(gait=gait, duration=duration, video=False)
+            g = r.analysis.gait
+            out[f"{gait}_{duration:g}s"] = {
+                "speed_m_s": r.summary["mean_forward_speed_m_s"], "slip": g["slip_ratio"], "class": g["class"],
+                "cot": g["cost_of_transport"], "duty": [g["legs"][leg]["duty_factor"] for leg in LEGS],
+                "phase_deg": [g["legs"][leg]["phase_deg"] for leg in LEGS],
+                "worst_phase_error_deg": max(abs(g["legs"][leg]["phase_error_deg"]) for leg in LEGS),
+                "heading_change_deg": r.summary["heading_change_deg"],
+                "touchdowns_per_cycle": [g["legs"][leg]["touchdowns_per_cycle"] for leg in LEGS]}
+    return out
+
+
+def gait_speeds(runs: Path) -> dict:
+    out = {}
+    for gait in ("wave", "ripple", "tripod"):
+        v = np.array([r["speed"] for r in rows(runs, "gait-speeds") if r["gait"] == gait])
+        cls = sorted({r["gait_class"] for r in rows(runs, "gait-speeds") if r["gait"] == gait})
+        out[gait] = {"mean_m_s": float(v.mean()), "spread_m_s": float(v.max() - v.min()), "n": int(v.size),
+                     "classes": cls}
+    return out
+
+
+def gait_ranking(runs: Path) -> list[dict]:
+    """Mean speed over seeds of each (phase, settings) point."""
+    cells: dict = {}
+    for r in rows(runs, "gait-ranking"):
+        key = (r["phase"], r["freq"], r["thresh"], r["hip_scale"])
+        cells.setdefault(key, []).append(r)
+    out = []
+    for (phase, freq, thresh, hip_scale), rs in sorted(cells.items()):
+        out.append({"phase": phase, "freq": freq, "thresh": thresh, "hip_scale": hip_scale,
+                    "speed_m_s": float(np.mean([r["speed"] for r in rs])),
+                    "classes": sorted({r["gait_class"] or "-" for r in rs}), "n": len(rs)})
+    return out
+
+
+def radius_law(runs: Path) -> dict:
+    """log-log fit of radius against the command per gait (amplitude
+    mechanism), with the slope's 95 % interval and the local slopes; the
+    hip-stroke ratios and the prediction from the achieved hip strokes."""
+    out = {}
+    rs = [r for r in rows(runs, "turning-radius") if r["turn_mode"] == "amplitude"]
+    for gait in ("wave", "ripple", "tripod"):
+        g = sorted((r for r in rs if r["gait"] == gait and r["radius"]), key=lambda r: r["turn"])
+        T = np.array([r["turn"] for r in g])
+        R = np.array([r["radius"] for r in g])
+        fit = stats.linregress(np.log(T), np.log(R))
+        half = stats.t.ppf(0.975, len(T) - 2) * fit.stderr
+        local = np.diff(np.log(R)) / np.diff(np.log(T))
+        out[gait] = {"turn": T.tolist(), "radius_m": R.tolist(), "slope": fit.slope,
+                     "slope_95": [fit.slope - half, fit.slope + half], "local_slopes": local.tolist(),
+                     "commanded_ratio": (1 - T).tolist(),
+                     "ctrl_ratio": [r["ctrl_stroke_ratio"] for r in g],
+                     "hip_ratio": [r["hip_stroke_ratio"] for r in g],
+                     "predicted_hip_m": [r["predicted_radius_hip"] for r in g],
+                     "predicted_stance_m": [r["predicted_radius"] for r in g],
+                     "ratio_to_hip_prediction": [r["radius"] / r["predicted_radius_hip"]
+                                                 if r["predicted_radius_hip"] else None for r in g]}
+    rev = sorted((r for r in rows(runs, "turning-radius") if r["turn_mode"] == "reverse"), key=lambda r: r["turn"])
+    out["tripod_reverse"] = [{"turn": r["turn"], "radius_m": r["radius"], "yaw_rate": r["yaw_rate"]} for r in rev]
+    return out
+
+
+def oscillator_turning(runs: Path) -> dict:
+    out = {}
+    for gait in ("wave", "ripple", "tripod"):
+        g = sorted((r for r in rows(runs, "oscillator-turning") if r["gait"] == gait), key=lambda r: r["osc_shift"])
+        out[gait] = [{"osc_shift": r["osc_shift"], "radius_m": r["radius"], "yaw_rate_deg_s": r["yaw_rate"],
+                      "class": r["gait_class"], "speed_m_s": r["path_speed"], "double_steps": r["multiple_touchdowns"]}
+                     for r in g]
+    return out
+
+
+def phase_scan(runs: Path) -> list[dict]:
+    g = sorted(rows(runs, "phase-scan"), key=lambda r: r["phase"])
+    by: dict = {}
+    for r in g:
+        by.setdefault(r["phase"], []).append(r)
+    return [{"phase": p, "speed_m_s": float(np.mean([r["speed"] for r in rs])),
+             "classes": sorted({r["gait_class"] or "-" for r in rs}),
+             "double_steps": sorted({r["multiple_touchdowns"] or "" for r in rs})} for p, rs in by.items()]
+
+
+def mapping(runs: Path) -> dict:
+    rs = rows(runs, "mapping")
+    cls = {}
+    for gait in ("wave", "ripple", "tripod"):
+        g = [r for r in rs if r["gait"] == gait]
+        cls[gait] = {c: sum(1 for r in g if r["gait_class"] == c) for c in sorted({r["gait_class"] or "-" for r in g})}
+    return {"classes_per_gait": cls, "points": len(rs)}
+
+
+def limits() -> dict:
+    out = {}
+    for gait in ("wave", "ripple", "tripod"):
+        for param in ("slope", "step_height"):
+            res = climb_limit(param, gait=gait)
+            res.pop("evaluations")
+            out[f"{gait}_{param}"] = res
+    flat = hexcpg.walk(gait="tripod", duration=20, video=False).analysis.gait["legs"]
+    out["tripod_flat_loads"] = {leg: {k: flat[leg][k] for k in ("swing_contact_fraction", "swing_load_N",
+                                                                  "stance_load_N")} for leg in LEGS}
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=Path, default=Path("runs"))
+    ap.add_argument("--out", type=Path, default=Path("docs/data/findings.json"))
+    ap.add_argument("--only", nargs="*", help="recompute only these parts (the rest is kept from --out)")
+    a = ap.parse_args()
+    logging.getLogger("hexcpg").setLevel(logging.ERROR)
+    parts = {"presets": presets, "gait_speeds": lambda: gait_speeds(a.runs), "gait_ranking": lambda: gait_ranking(a.runs),
+             "radius_law": lambda: radius_law(a.runs), "oscillator_turning": lambda: oscillator_turning(a.runs),
+             "phase_scan": lambda: phase_scan(a.runs), "mapping": lambda: mapping(a.runs), "limits": limits}
+    old = json.loads(a.out.read_text()) if a.out.exists() else {}
+    res = dict(old)
+    for name, fn in parts.items():
+        if a.only and name not in a.only:
+            continue
+        try:
+            res[name] = fn()
+        except (sqlite3.OperationalError, FileNotFoundError) as e:
+            print(f"{name}: skipped ({e})")
+    a.out.parent.mkdir(parents=True, exist_ok=True)
+    a.out.write_text(json.dumps(res, indent=1, default=lambda v: None if isinstance(v, float) and math.isnan(v) else v)
+                     + "\n")
+    print(f"wrote {a.out}")
+
+
+if __name__ == "__main__":
+    main()
