@@ -82,6 +82,7 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--duration", type=float, default=14.0)
     ap.add_argument("--out", type=Path, help="write the study's result (JSON)")
+    ap.add_argument("--start", type=Path, help="an earlier result (JSON) whose best setting is tried first")
     a = ap.parse_args()
     import optuna   # the tuning script's own dependency, not hexcpg's
     optuna.logging.set_verbosity(optuna.logging.WARNING)
@@ -104,6 +105,8 @@ def main() -> None:
                 "foot_lift": 0.028 * (1.5 - 0.02 / 0.028)}
     thresh_keys = [f"thresh_{p}" for p in a.patterns] if a.thresh == "per-pattern" else ["thresh"]
     study.enqueue_trial({**seed_set, **{k: 1.22 for k in thresh_keys}})
+    if a.start:
+        study.enqueue_trial(json.loads(a.start.read_text())["best_params"])
     study.optimize(objective, n_trials=a.trials)
     trials = [t for t in study.trials if t.value is not None]
     feasible = [t for t in trials if all(c <= 0 for c in t.user_attrs["constraints"])]
@@ -116,7 +119,13 @@ def main() -> None:
            "duration_s": a.duration, "optuna": optuna.__version__, "feasible_trials": len(feasible),
            "found": bool(feasible), "best_params": best.params, "best_mapping": best.user_attrs["mapping"], "best_slowest_speed_m_s": best.value,
            "best_walks": best.user_attrs["walks"], "best_violation": violation(best),
-           "trials_failing_each_constraint": binding}
+           "trials_failing_each_constraint": binding,
+           # how close any trial came on each constraint (<= 0 passes; the scale is in walk_pattern)
+           "closest_per_constraint": {c: min(t.user_attrs["constraints"][i] for t in trials)
+                                      for i, c in enumerate(CONSTRAINTS)},
+           "smallest_worst_phase_error_deg": min(
+               (max(w.get("worst_phase_error_deg", float("inf")) for w in t.user_attrs["walks"].values())
+                for t in trials), default=None)}
     # the constraints the best near-misses fail, when nothing passes
     if not feasible:
         near = sorted(trials, key=violation)[:10]

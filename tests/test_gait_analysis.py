@@ -158,11 +158,22 @@ def test_double_steps_are_reported_and_make_the_gait_irregular():
 
 
 def test_a_robot_that_does_not_move_is_standing():
-    """At mu 1.5 the wave's leg neurons never switch (sqrt(mu) < its
-    threshold): the robot stands still, and that is no wave."""
+    """At mu 1.2 the wave's leg neurons never switch (sqrt(mu) = 1.095 is
+    below its threshold 1.125): the robot stands still, and that is no wave."""
     import hexcpg
     from hexcpg.analysis.gait import STANDING_SPEED, irregular_reason
-    r = hexcpg.walk(gait="wave", mu=1.5, duration=10, video=False)
+    r = hexcpg.walk(gait="wave", mu=1.2, duration=10, video=False)
     assert r.analysis.gait["path_speed_m_s"] < STANDING_SPEED
     assert r.analysis.gait_class == "standing"
     assert "standing" in irregular_reason(r.analysis.gait)
+
+
+def test_an_unnamed_pattern_that_keeps_its_targets_is_regular():
+    """The circuit at a 150-degree lag (LM 150, LR 300, right side 180 more):
+    no gait table fits, but every leg keeps its target, so it is 'regular';
+    without the targets the same contacts are 'irregular'."""
+    table = (0, 150, 300, 180, 330, 120)
+    targets = dict(zip(LEGS, table))
+    traj = synthetic(table, 0.6, drop=(9, 9))
+    assert analyze(traj, settle=1.0, mass=2.6, body_length=0.48, target_phases=targets).gait_class == "regular"
+    assert analyze(traj, settle=1.0, mass=2.6, body_length=0.48).gait_class == "irregular"

@@ -25,6 +25,9 @@ GAIT_TABLES: dict[str, tuple[float, ...]] = {
     "tetrapod": (0, 120, 240, 240, 0, 120),   # diagonal pairs {LF,RM} {LM,RR} {LR,RF}
     "tripod": (0, 180, 0, 180, 0, 180),       # {LF, LR, RM} against {LM, RR, RF}
 }
+#: Besides the tables: "regular" (no table fits, but every leg keeps the
+#: circuit's own target pattern within IRREGULAR_DEG, once per cycle),
+#: "irregular" and "standing" (see analysis.results).
 #: A pattern further than this (RMS over the five legs) from every table,
 #: or whose phases spread more than this, is "irregular" [degrees].
 IRREGULAR_DEG = 25.0
@@ -240,9 +243,15 @@ def analyze(traj, *, settle: float, mass: float, body_length: float,
     dist = float(traj.pos[m][-1, 0] - traj.pos[m][0, 0])
     cot = work / (mass * G * dist) if dist > 1e-6 else float("inf")
     cls, d, dists = classify(ph, spread)
+    if cls == "irregular" and target_phases and not multi:
+        # no named gait, but the legs keep the circuit's own pattern: a regular, unnamed gait
+        own = np.array([target_phases.get(leg, np.nan) for leg in LEGS], dtype=float)
+        own_d = float(np.sqrt(np.mean(wrap180(ph[1:] - own[1:]) ** 2)))
+        if own_d <= IRREGULAR_DEG and np.nanmax(spread[1:]) <= IRREGULAR_DEG:
+            cls, d = "regular", own_d
     if multi:
         cls = "irregular"
-    body = {"multiple_touchdown_legs": multi,"mean_forward_speed_m_s": speed,
+    body = {"multiple_touchdown_legs": multi, "mean_forward_speed_m_s": speed,
             "mean_forward_speed_body_lengths_s": speed / body_length,
             "kinematic_speed_m_s": v_kin,
             "slip_ratio": speed / v_kin if v_kin > 0 else None,

@@ -2,8 +2,9 @@
 threshold, frequency) and a mapping.  Above the circuit and control
 layers, which know no gaits.
 
-Each preset walked the reference robot fastest under constraints (a random
-search of 300 settings per gait, see the README): the foot-lift window
+Each preset walked the reference robot fastest under constraints (ripple
+and tripod: a random search of 300 settings per gait; wave: an Optuna search
+of 400, see the README): the foot-lift window
 brackets the swing window, straight (heading < 2 deg in 14 s), classified as
 that gait with every leg within 10 deg of its target phase, slip ratio
 0.6-1.1 (no dragged feet), at least three feet down.  Without a gait, a
@@ -35,8 +36,10 @@ class GaitPreset:
 
 
 GAITS: dict[str, GaitPreset] = {
-    "wave": GaitPreset(60.0, 1.227, 1.919, {"hip_scale": 0.326, "hip_offset": 0.683, "foot_scale": 0.0366,
-                                            "foot_offset": -0.0549}, "metachronal wave: left legs 60 degrees apart"),
+    # the wave: Optuna's best of 400 (scripts/tune_shared_mapping.py --patterns wave --thresh per-pattern
+    # --trials 400 --seed 1); the earlier random-search preset broke the constraints over 14 s
+    "wave": GaitPreset(60.0, 1.125, 2.138, {"hip_scale": 0.266, "hip_offset": 0.457, "foot_scale": 0.0470,
+                                            "foot_offset": -0.0659}, "metachronal wave: left legs 60 degrees apart"),
     "ripple": GaitPreset(90.0, 1.208, 1.41, {"hip_scale": 0.287, "hip_offset": 0.953, "foot_scale": 0.0423,
                                              "foot_offset": -0.0594}, "ripple: left legs 90 degrees apart"),
     "tripod": GaitPreset(180.0, 0.548, 1.873, {"hip_scale": 0.477, "hip_offset": 1.690, "foot_scale": 0.0226,

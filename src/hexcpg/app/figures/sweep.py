@@ -11,7 +11,7 @@ from ...sim.config import OPTIONS
 from ...sim.presets import GAITS
 
 #: Gait classes in the order of their phase lag (wave, ripple, tetrapod, tripod), then the rest.
-CLASS_ORDER = [*GAIT_TABLES, "irregular", "standing", "unknown"]
+CLASS_ORDER = [*GAIT_TABLES, "regular", "irregular", "standing", "unknown"]
 #: What a point without a class means on a figure.
 NO_CLASS = "no gait (analysis failed)"
 
