@@ -162,7 +162,12 @@ def test_a_robot_that_does_not_move_is_standing():
     below its threshold 1.125): the robot stands still, and that is no wave."""
     import hexcpg
     from hexcpg.analysis.gait import STANDING_SPEED, irregular_reason
+    from hexcpg.analysis.metrics import metric_values
     r = hexcpg.walk(gait="wave", mu=1.2, duration=10, video=False)
+    assert abs(r.summary["mean_forward_speed_m_s"]) < STANDING_SPEED
+    assert r.analysis.gait_class == "standing" == metric_values(r.analysis)["gait_class"]
+    # a robot that steps in place without moving is standing too
+    r = hexcpg.walk(gait="wave", duration=10, video=False, hip_scale=0.001)
     assert r.analysis.gait["path_speed_m_s"] < STANDING_SPEED
     assert r.analysis.gait_class == "standing"
     assert "standing" in irregular_reason(r.analysis.gait)

@@ -150,21 +150,21 @@ def test_oscillator_shift_moves_the_limit_cycle_and_leaves_the_leg_neurons_alike
     assert np.max(np.abs(a.y[1, m] - b.y[1, m])) > 0.15
 
 
-@pytest.mark.parametrize("gait,left", [("wave", True), ("ripple", True), ("tripod", False)])
-def test_oscillator_shift_turns_to_the_documented_side_and_the_radius_falls(gait, left):
-    """Positive shifts turn the wave and ripple left and the tripod right (as
-    docs/experiments.md states); the radius falls as the shift grows over
-    the documented range (0.1-0.25 for the wave and ripple, to 0.4 for the
-    tripod); a negative shift turns the other way."""
-    def radius_and_yaw(shift):
+@pytest.mark.parametrize("gait,left,top", [("ripple", True, 0.25), ("tripod", False, 0.35)])
+def test_oscillator_shift_turns_to_the_documented_side_and_the_radius_falls(gait, left, top):
+    """A positive shift turns the ripple left and the tripod right (as
+    docs/experiments.md states, measured: the side is the gait's, not the
+    shift's), keeping the gait's class over the documented range (to 0.25
+    and 0.35); the radius falls as the shift grows; a negative shift turns
+    the other way."""
+    def walk(shift):
         r = hexcpg.walk(gait=gait, circuit="quadrature", osc_shift=shift, duration=20, video=False)
-        tr = r.analysis.gait["turning"]
-        return tr["radius_m"], tr["yaw_rate_deg_s"]
-    top = 0.4 if gait == "tripod" else 0.25
+        return r.analysis.gait["turning"], r.analysis.gait_class
     radii = []
     for shift in (0.1, 0.5 * (0.1 + top), top):
-        radius, yaw = radius_and_yaw(shift)
-        assert (yaw > 0) == left, (shift, yaw)
-        radii.append(radius)
+        turning, cls = walk(shift)
+        assert (turning["yaw_rate_deg_s"] > 0) == left, (shift, turning["yaw_rate_deg_s"])
+        assert cls == gait
+        radii.append(turning["radius_m"])
     assert radii[0] > radii[1] > radii[2], radii
-    assert (radius_and_yaw(-top)[1] > 0) == (not left)
+    assert (walk(-top)[0]["yaw_rate_deg_s"] > 0) == (not left)

@@ -59,7 +59,7 @@ METRICS: list[Metric] = [
     Metric("fell", "-", "INTEGER", "fell", lambda a: int(bool(a.fell)), "d"),
     Metric("fall_time", "s", "REAL", "fall time", lambda a: a.fall_time_s),
     Metric("body_height_min", "m", "REAL", "lowest body height", lambda a: a.motion["body_height_m"]["min"]),
-    Metric("gait_class", "", "TEXT", "gait class", _g("class"), "s"),
+    Metric("gait_class", "", "TEXT", "gait class", lambda a: a.gait_class, "s"),
     Metric("multiple_touchdowns", "-", "TEXT", "legs that double-step", lambda a: None if not a.gait else
            " ".join(a.gait["multiple_touchdown_legs"]) or None, "s",
            definition="legs with 1.5 or more touchdowns per commanded cycle"),

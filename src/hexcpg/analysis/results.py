@@ -52,7 +52,11 @@ class WalkAnalysis:
 
     @property
     def gait_class(self) -> str | None:
-        return self.gait["class"] if self.gait else None
+        """The gait's class; 'standing' also for a robot that neither moves
+        nor steps (no touchdowns to analyse); None when there is no gait."""
+        if self.gait:
+            return self.gait["class"]
+        return "standing" if self.gait_error and self.gait_error.startswith("standing") else None
 
     def short(self) -> dict:
         """The summary's gait block (a few headline numbers)."""
@@ -124,6 +128,8 @@ def analyze_walk(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float) 
         gait = gait_analysis(traj, cfg, targets, mass)
     except HexcpgError as e:  # a walk that fell or is too short still has its motion
         error = str(e)
+        if not fell and "never touches down" in error and abs(motion["mean_forward_speed_m_s"]) < STANDING_SPEED:
+            error = f"standing: the robot moves at {motion['mean_forward_speed_m_s']:.2g} m/s and {error}"
         freq = cfg.circuit.get("freq")
         if "too short" in error and freq and not cfg.schedule:
             error += f"; a walk of {enough_duration(freq):.2g} s or more at {freq:.3g} Hz has enough strides"

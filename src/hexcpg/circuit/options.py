@@ -40,8 +40,8 @@ class CircuitOptions:
     mu: float = option(2.25, unit="unit^2", help="Hopf squared limit-cycle radius", low=0.0, low_open=True,
                        high=MAX_MU, affects="circuit")
     osc_shift: float = option(0.0, unit="unit", help="steering by the oscillator: moves the Hopf limit "
-                              "cycle's centre by this much away from the left legs' mean phase (> 0 turns left; "
-                              "quadrature circuit)", low=-MAX_SHIFT, high=MAX_SHIFT, affects="circuit")
+                              "cycle's centre by this much away from the left legs' mean phase (quadrature "
+                              "circuit; the side it turns to depends on the gait, see the turning docs)", low=-MAX_SHIFT, high=MAX_SHIFT, affects="circuit")
     freq: float | None = option(None, unit="Hz", help="stepping frequency (omega = 2 pi freq)", low=0.0,
                                 low_open=True, high=MAX_FREQ, affects="circuit", schedule=True,
                                 default_text=f"the gait's, else {COMMON_FREQ:g}")

@@ -29,8 +29,10 @@ exp(i theta) over the left legs' target lags theta): (cx, cy) = -s (cos psi,
 sin psi).  In the quadrature circuit a leg with lag theta reads
 cos(theta) y0 + sin(theta) y1, so its input gains the constant
 -s cos(theta - psi): the left legs' inputs drop (their swing windows, and
-with them their strokes, shrink) and their right partners' rise, and the
-robot turns left.  The seed's reference circuit reaches its legs through
+with them their strokes, shrink) and their right partners' rise.  Which way
+the robot then turns is measured, not implied: the ripple turns left, the
+tripod right (its legs' strokes change by tripod group, not by side).
+The seed's reference circuit reaches its legs through
 chains of phase-shift neurons, each passing a constant with gain k =
 1/cos(phi) (8 across a 180-degree chain), so there the shift reaches the
 rear right leg 512-fold in the tripod and does not steer.
