@@ -103,13 +103,25 @@ def radius_law(runs: Path) -> dict:
     return out
 
 
+#: The shifts over which each gait keeps its class (docs/experiments.md); the wave loses it at once.
+OSC_RANGE = {"wave": 0.25, "ripple": 0.25, "tripod": 0.35}
+
+
 def oscillator_turning(runs: Path) -> dict:
+    """Radius against the oscillator's centre shift per gait, and the
+    log-log slope (95 % interval) over the documented range."""
     out = {}
     for gait in ("wave", "ripple", "tripod"):
         g = sorted((r for r in rows(runs, "oscillator-turning") if r["gait"] == gait), key=lambda r: r["osc_shift"])
-        out[gait] = [{"osc_shift": r["osc_shift"], "radius_m": r["radius"], "yaw_rate_deg_s": r["yaw_rate"],
-                      "class": r["gait_class"], "speed_m_s": r["path_speed"], "double_steps": r["multiple_touchdowns"]}
-                     for r in g]
+        pts = [{"osc_shift": r["osc_shift"], "radius_m": r["radius"], "yaw_rate_deg_s": r["yaw_rate"],
+                "class": r["gait_class"], "speed_m_s": r["path_speed"], "double_steps": r["multiple_touchdowns"]}
+               for r in g]
+        fit_pts = [p for p in pts if p["radius_m"] and p["osc_shift"] <= OSC_RANGE[gait]]
+        s = np.log([p["osc_shift"] for p in fit_pts])
+        f = stats.linregress(s, np.log([p["radius_m"] for p in fit_pts]))
+        half = stats.t.ppf(0.975, len(fit_pts) - 2) * f.stderr
+        out[gait] = {"points": pts, "fit_range": [fit_pts[0]["osc_shift"], fit_pts[-1]["osc_shift"]],
+                     "slope": f.slope, "slope_95": [f.slope - half, f.slope + half]}
     return out
 
 

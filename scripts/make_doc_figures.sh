@@ -39,7 +39,7 @@ $H walk --gait tripod --turn 0.4 --duration 30 --no-video --no-viewer --out "$R/
 cp "$R/circle/path.png" "$I/circle-path.png"
 $H walk --gait tripod --turn-schedule 0:0.45,11:0.45,12:-0.45 --duration 26 --no-video --no-viewer --out "$R/slalom" --overwrite -q
 cp "$R/slalom/path.png" "$I/figure-eight.png"
-$H walk --duration 36 --schedule "0:gait=wave,freq=1.6;12:gait=ripple,freq=1.8;24:gait=tripod,freq=2.2" --transition 3 \
+$H walk --duration 36 --schedule "0:gait=wave,freq=2.0;12:gait=ripple,freq=1.8;24:gait=tripod,freq=2.2" --transition 3 \
   --no-video --no-viewer --out "$R/transition" --overwrite -q
 cp "$R/transition/gait.png" "$I/transition.png"
 $H compare-circuits --out "$R/circuits" -q

@@ -92,20 +92,32 @@ def leg_phases(touchdowns: list[np.ndarray], period: float) -> list[tuple[float,
     return out
 
 
-def command_cycles(target: np.ndarray) -> int:
+def command_cycles(target: np.ndarray, t: np.ndarray | None = None, window: float = 4.0) -> int:
     """How many cycles a hip's commanded angle goes through: its rising
     crossings of the middle of its range, with a hysteresis of a quarter of
-    the range (0 for a hip that is not commanded to move)."""
-    lo, hi = float(np.min(target)), float(np.max(target))
-    if hi - lo < 1e-6:
-        return 0
-    mid, band = 0.5 * (lo + hi), 0.25 * (hi - lo)
-    n, armed = 0, bool(target[0] < mid)
-    for v in target:
-        if armed and v > mid + band:
-            n, armed = n + 1, False
-        elif not armed and v < mid - band:
-            armed = True
+    the range (0 for a hip that is not commanded to move).  The range is
+    taken in windows of ``window`` seconds (with ``t``), so a command whose
+    amplitude or centre changes during a scheduled walk is still counted."""
+    target = np.asarray(target, dtype=float)
+    if t is None or t[-1] - t[0] <= window:
+        bounds = [(0, target.size)]
+    else:
+        edges = np.searchsorted(t, np.arange(t[0], t[-1], window))
+        bounds = list(zip(edges, list(edges[1:]) + [target.size]))
+    n, armed = 0, None
+    for a, b in bounds:
+        seg = target[a:b]
+        lo, hi = float(np.min(seg)), float(np.max(seg))
+        if hi - lo < 1e-6:
+            continue
+        mid, band = 0.5 * (lo + hi), 0.25 * (hi - lo)
+        if armed is None:
+            armed = bool(seg[0] < mid)
+        for v in seg:
+            if armed and v > mid + band:
+                n, armed = n + 1, False
+            elif not armed and v < mid - band:
+                armed = True
     return n
 
 
@@ -214,7 +226,7 @@ def analyze(traj, *, settle: float, mass: float, body_length: float,
     per_leg, vkin, multi = {}, [], []
     for i, leg in enumerate(LEGS):
         td = tds[i]
-        cycles = command_cycles(traj.hip_target[m][:, i]) if traj.hip_target is not None else 0
+        cycles = command_cycles(traj.hip_target[m][:, i], tt) if traj.hip_target is not None else 0
         per_cycle = len(td) / cycles if cycles else None
         if per_cycle is not None and per_cycle >= MULTI_TOUCHDOWN:
             multi.append(leg)
