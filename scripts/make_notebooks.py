@@ -99,18 +99,28 @@ axes[0].set_ylabel("speed [m/s]");""",
 r""",
     ],
     "07-turning": [
-        "# 7. Turning\nThe steering command changes the inner side's legs; the radius of the circular track falls "
-        "as the command grows.",
+        "# 7. Turning\nThe seed asks for turning by modifying the oscillator. `osc_shift` moves the Hopf limit "
+        "cycle's centre (the quadrature circuit's legs read the oscillator directly); the radius of the circular "
+        "track falls as the shift grows. The ripple turns left, the tripod right.",
         SETUP,
+        """shifts = [0.1, 0.2, 0.25]
+osc = []
+for s in shifts:
+    a = hexcpg.walk(gait="ripple", circuit="quadrature", osc_shift=s, duration=15, video=False).analysis
+    osc.append((s, a.gait["turning"]["radius_m"]))
+    print(f"shift {s}: radius {osc[-1][1]:.2f} m, class {a.gait_class}, yaw rate {a.gait['turning']['yaw_rate_deg_s']:+.2f} deg/s")""",
+        "MD The leg-neuron mechanism (`turn`) shrinks the inner side's strokes instead, leaving the oscillator alone.",
         """turns = [0.2, 0.4, 0.6]
 res = []
 for turn in turns:
     a = hexcpg.walk(gait="tripod", turn=turn, duration=15, video=False).analysis
     res.append((turn, a.gait["turning"]["radius_m"], a.gait["path_speed_m_s"]))
     print(f"turn {turn}: radius {res[-1][1]:.2f} m, speed along the path {res[-1][2]:.3f} m/s")""",
-        """fig, ax = plt.subplots(figsize=(4, 3))
-ax.plot([t for t, _, _ in res], [r for _, r, _ in res], "o-")
-ax.set(xlabel="turn command", ylabel="radius [m]", yscale="log");""",
+        """fig, (a1, a2) = plt.subplots(1, 2, figsize=(8, 3))
+a1.plot([s for s, _ in osc], [r for _, r in osc], "o-")
+a1.set(xlabel="oscillator shift (ripple)", ylabel="radius [m]", yscale="log")
+a2.plot([t for t, _, _ in res], [r for _, r, _ in res], "o-")
+a2.set(xlabel="turn command (tripod)", ylabel="radius [m]", yscale="log");""",
     ],
 }
 
@@ -124,6 +134,8 @@ def main() -> None:
                                  else new_code_cell(c) for c in cells],
                           metadata={"kernelspec": {"name": "python3", "display_name": "Python 3",
                                                    "language": "python"}})
+        for i, cell in enumerate(nb.cells):  # stable ids, so a rerun changes only what changed
+            cell["id"] = f"{name[:2]}-cell-{i:02d}"
         nbformat.write(nb, out / f"{name}.ipynb")
         print(f"wrote examples/{name}.ipynb")
 
