@@ -28,7 +28,7 @@ def test_quadrature_keeps_phases_when_omega_changes_and_chains_do_not():
 
 
 def test_scheduled_wave_to_tripod_transition(tmp_path):
-    sched = [{"time": 0.0, "gait": "wave", "freq": 1.6}, {"time": 10.0, "gait": "tripod", "freq": 2.2, "transition": 3.0}]
+    sched = [{"time": 0.0, "gait": "wave", "freq": 2.0}, {"time": 10.0, "gait": "tripod", "freq": 2.2, "transition": 3.0}]
     r = hexcpg.walk(tmp_path, duration=22, video=False, schedule=sched)
     tr = r.trajectory
     cot = class_over_time(tr, window=3.0, step=0.5, settle=1.0)

@@ -104,21 +104,22 @@ def command_cycles(target: np.ndarray, t: np.ndarray | None = None, window: floa
     else:
         edges = np.searchsorted(t, np.arange(t[0], t[-1], window))
         bounds = list(zip(edges, list(edges[1:]) + [target.size]))
-    n, armed = 0, None
+    codes, first = [], None   # +1 above the band, -1 below it, in time order over all windows
     for a, b in bounds:
         seg = target[a:b]
         lo, hi = float(np.min(seg)), float(np.max(seg))
         if hi - lo < 1e-6:
             continue
         mid, band = 0.5 * (lo + hi), 0.25 * (hi - lo)
-        if armed is None:
-            armed = bool(seg[0] < mid)
-        for v in seg:
-            if armed and v > mid + band:
-                n, armed = n + 1, False
-            elif not armed and v < mid - band:
-                armed = True
-    return n
+        if first is None:
+            first = -1 if seg[0] < mid else 1
+        c = np.where(seg > mid + band, 1, np.where(seg < mid - band, -1, 0))
+        codes.append(c[c != 0])
+    if first is None:
+        return 0
+    seq = np.concatenate([[first], *codes])
+    seq = seq[np.r_[True, seq[1:] != seq[:-1]]]   # drop repeats: what is left alternates
+    return int(np.count_nonzero((seq[:-1] == -1) & (seq[1:] == 1)))
 
 
 def duty_factor(contact: np.ndarray, t: np.ndarray, touchdowns: np.ndarray) -> float:
