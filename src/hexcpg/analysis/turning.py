@@ -21,6 +21,8 @@ from .motion import fall_state
 
 #: A path straighter than this radius [m] is reported as straight.
 STRAIGHT_RADIUS = 50.0
+#: The circle fit uses at most this many samples of the path.
+FIT_POINTS = 500
 
 
 def fit_circle(x: np.ndarray, y: np.ndarray) -> dict:
@@ -94,7 +96,12 @@ def turning_metrics(traj, settle: float, stride_period: float, per_leg: dict | N
     t, x, y = traj.t[m], traj.pos[m, 0], traj.pos[m, 1]
     yaw = traj.euler[m, 2]
     yaw_rate = float(np.degrees(np.polyfit(t, yaw, 1)[0])) if len(t) > 2 else 0.0
-    fit = fit_circle(x, y)
+    # the circle through at most FIT_POINTS samples evenly spaced in time: as
+    # good a fit of a path sampled at hundreds of hertz, at a fraction of the cost
+    every = max(1, -(-len(t) // FIT_POINTS))
+    fit = fit_circle(x[::every], y[::every])
+    if every > 1:
+        fit["residual_rms"] = float(np.sqrt(np.mean((np.hypot(x - fit["cx"], y - fit["cy"]) - fit["radius"]) ** 2)))
     straight = fit["radius"] > STRAIGHT_RADIUS
     out = {"yaw_rate_deg_s": yaw_rate, "direction": "straight" if straight else
            ("left" if yaw_rate > 0 else "right"),
