@@ -30,7 +30,10 @@ CONTEXT = {"transition": {"schedule": "0:gait=tripod;1.05:gait=ripple"}, "terrai
            "terrain_start": {"terrain": "steps"}, "steps": {"step_depth": 0.05},
            "landing": {"terrain": "steps", "steps": 1, "terrain_start": 0.3, "step_depth": 0.05},
            "retune": {"schedule": "0:gait=tripod,freq=1.6;1.05:freq=2.2"}, "turn_mode": {"turn": 0.6},
-           "hip_max_speed": {"gait": "wave"}}
+           "hip_max_speed": {"gait": "wave"},
+           # the rough heightfield's every height depends on the field's size
+           "field_length": {"terrain": "rough", "terrain_start": 0.3},
+           "field_width": {"terrain": "rough", "terrain_start": 0.3}}
 SHORT = dict(duration=1.2, warmup=0.5, video=False)
 
 

@@ -14,12 +14,13 @@ FALL_TILT_DEG = 60.0
 
 def fall_state(traj: Trajectory, ground_height=None) -> tuple[bool, float | None, str | None]:
     """(fell, when [s], why): the body touched anything, tipped past
-    FALL_TILT_DEG, or (with ``ground_height(x)``) its centre went below the
+    FALL_TILT_DEG, or (with ``ground_height(x, y)``) its centre went below the
     ground's surface, as a body falling through the floor does."""
     tilt = np.degrees(np.maximum(np.abs(traj.euler[:, 0]), np.abs(traj.euler[:, 1])))
     touched = traj.body_contact > 0.5
     tipped = tilt > FALL_TILT_DEG
-    below = traj.pos[:, 2] < ground_height(traj.pos[:, 0]) if ground_height is not None else np.zeros_like(tipped)
+    below = (traj.pos[:, 2] < ground_height(traj.pos[:, 0], traj.pos[:, 1]) if ground_height is not None
+             else np.zeros_like(tipped))
     bad = touched | tipped | below
     if not np.any(bad):
         return False, None, None
@@ -31,7 +32,7 @@ def fall_state(traj: Trajectory, ground_height=None) -> tuple[bool, float | None
 
 def motion_summary(traj: Trajectory, settle: float, body_length: float, ground_height=None) -> dict:
     """Speed, distance, drift, heading, body height (world z, and above the
-    ground under the body when ``ground_height(x)`` is given) and work."""
+    ground under the body when ``ground_height(x, y)`` is given) and work."""
     t, p = traj.t, traj.pos
     m = t >= settle - 1e-9
     i0 = int(np.argmax(m))
@@ -52,7 +53,7 @@ def motion_summary(traj: Trajectory, settle: float, body_length: float, ground_h
         "heading_change_deg": heading_change,
         "body_height_m": {"mean": float(z.mean()), "min": float(z.min()),
                           "max": float(z.max())},
-        "body_height_above_ground_m": None if ground_height is None else _stats(z - ground_height(p[m, 0])),
+        "body_height_above_ground_m": None if ground_height is None else _stats(z - ground_height(p[m, 0], p[m, 1])),
         "mechanical_work_J": float(traj.work[-1]),
     }
 

@@ -48,7 +48,7 @@ def make_trajectory(t, qpos, qvel, sensordata, work, ctrl, sensor_slices: dict, 
     s = sensor_slices
     touch = sensordata[:, s["touch"]]
     tips = sensordata[:, s["tippos"]].reshape(len(t), 6, 3)
-    ground = ground_height(tips[:, :, 0]) if ground_height is not None else 0.0
+    ground = ground_height(tips[:, :, 0], tips[:, :, 1]) if ground_height is not None else 0.0
     clearance = tips[:, :, 2] - tip_radius - ground
     contact_raw = ((touch > CONTACT_FORCE) | (clearance < CONTACT_CLEARANCE)).astype(float)
     contact = debounce(contact_raw, max(1, int(round(CONTACT_DEBOUNCE * sample_rate))))

@@ -13,6 +13,12 @@ def path_figure(traj: Trajectory, terrain=None, title: str = "", circle=None):
     side = terrain is not None and terrain.kind != "flat"
     fig, axes = plt.subplots(2 if side else 1, 1, figsize=(9, 7.5 if side else 5), squeeze=False)
     ax = axes[0, 0]
+    view = terrain.top_view() if hasattr(terrain, "top_view") else None
+    if view is not None:   # a rough field: its heights from above, under the pens
+        heights, extent = view
+        im = ax.imshow(heights, extent=extent, origin="lower", cmap="Greys", alpha=0.55, aspect="auto",
+                       interpolation="nearest")
+        fig.colorbar(im, ax=ax, fraction=0.03, pad=0.01, label="ground height [m]")
     for i, leg in enumerate(LEGS):
         on = traj.contact[:, i] > 0.5
         ax.scatter(traj.foot_pos[on, i, 0], traj.foot_pos[on, i, 1], s=3, color=LEG_COLOURS[leg],
@@ -30,9 +36,10 @@ def path_figure(traj: Trajectory, terrain=None, title: str = "", circle=None):
     if side:
         ax2 = axes[1, 0]
         xs = np.linspace(min(traj.pos[:, 0].min(), 0) - 0.2, max(traj.pos[:, 0].max(), terrain.top_start) + 0.5, 800)
-        ax2.fill_between(xs, terrain.height_at(xs), -0.02, color="0.7", step="mid", label=f"{terrain.kind}")
+        ground = terrain.height_at(xs)
+        ax2.fill_between(xs, ground, min(-0.02, float(ground.min())), color="0.7", step="mid", label=f"{terrain.kind}")
         ax2.plot(traj.pos[:, 0], traj.pos[:, 2], color="k", lw=1.2, label="body height")
-        ax2.set(xlabel="x [m]", ylabel="z [m]", title="Side view")
+        ax2.set(xlabel="x [m]", ylabel="z [m]", title="Side view" + (" (ground along y = 0)" if view is not None else ""))
         ax2.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
     return fig

@@ -8,11 +8,12 @@ from __future__ import annotations
 from ...core.errors import HexcpgError
 from ...core.options import Option, options_of
 from .base import Arena
+from .field import Blocks, Gaps, Mixed, Rough
 from .flat import Flat
 from .ramp import Ramp
 from .steps import Steps
 
-ARENAS: dict[str, type[Arena]] = {cls.name: cls for cls in (Flat, Ramp, Steps)}
+ARENAS: dict[str, type[Arena]] = {cls.name: cls for cls in (Flat, Ramp, Steps, Gaps, Blocks, Mixed, Rough)}
 
 #: Every [terrain] option: the arena's name, then each arena's own fields
 #: (shared ones once), with the arena that owns each.

@@ -66,8 +66,9 @@ class Arena:
         spec.worldbody.add_geom(name=name, type=G.mjGEOM_BOX, size=list(half_size), pos=list(centre),
                                 rgba=list(rgba), **kw, **self.surface(**contact))
 
-    def height_at(self, x) -> np.ndarray:
-        """Ground height under x [m] (vectorised)."""
+    def height_at(self, x, y=None) -> np.ndarray:
+        """Ground height under (x, y) [m] (vectorised; y is ignored where the
+        ground does not vary across the path)."""
         return np.zeros_like(np.asarray(x, dtype=float))
 
     # -- goal ----------------------------------------------------------------

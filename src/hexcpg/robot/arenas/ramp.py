@@ -54,7 +54,7 @@ class Ramp(Arena):
     def has_goal(self) -> bool:
         return True
 
-    def height_at(self, x) -> np.ndarray:
+    def height_at(self, x, y=None) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         t = math.tan(math.radians(self.slope))
         return np.clip((x - self.terrain_start) * t, 0.0, self.top_height) * (x <= self.top_start + self.landing)

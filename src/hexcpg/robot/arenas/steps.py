@@ -42,7 +42,7 @@ class Steps(Arena):
     def has_goal(self) -> bool:
         return True
 
-    def height_at(self, x) -> np.ndarray:
+    def height_at(self, x, y=None) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         k = np.floor((x - self.terrain_start) / self.step_depth) + 1
         h = np.clip(k, 0, self.steps) * self.step_height

@@ -1,0 +1,71 @@
+"""Seeded rough arenas: gaps, blocks, mixed and rough ground (issue: rough ground)."""
+import numpy as np
+import pytest
+
+import hexcpg
+from hexcpg.core.errors import HexcpgError
+from hexcpg.robot.arenas import make_arena
+from hexcpg.robot.arenas.field import PIT_DEPTH
+
+TERRAINS = ("gaps", "blocks", "mixed", "rough")
+
+
+def _geoms(model):
+    return np.concatenate([model.geom_pos.ravel(), model.geom_size.ravel(), model.hfield_data.ravel()])
+
+
+@pytest.mark.parametrize("terrain", TERRAINS)
+def test_an_arena_is_the_same_for_a_seed_and_differs_between_seeds(terrain):
+    a = hexcpg.build_model(terrain=terrain, terrain_seed=4)
+    b = hexcpg.build_model(terrain=terrain, terrain_seed=4)
+    c = hexcpg.build_model(terrain=terrain, terrain_seed=5)
+    assert np.array_equal(_geoms(a), _geoms(b))
+    assert a.ngeom != c.ngeom or not np.array_equal(_geoms(a), _geoms(c))
+    arena = make_arena(terrain, terrain_seed=4)
+    x = np.linspace(arena.terrain_start, arena.field_end, 500)
+    y = np.linspace(-0.4, 0.4, 500)
+    other = make_arena(terrain, terrain_seed=5)
+    assert not np.array_equal(arena.height_at(x, y), other.height_at(x, y))
+    assert np.all(arena.height_at(np.array([0.0, -1.0]), np.array([0.0, 0.0])) == 0.0)  # the run-up is flat
+
+
+def test_height_at_matches_the_built_geometry():
+    """Where height_at says a gap or a block is, MuJoCo's ground is there:
+    a ray cast straight down from above finds the surface at that height."""
+    import mujoco
+    for terrain in TERRAINS:
+        arena = make_arena(terrain, terrain_seed=2)
+        model = hexcpg.build_model(terrain=terrain, terrain_seed=2)
+        data = mujoco.MjData(model)
+        mujoco.mj_forward(model, data)
+        rng = np.random.default_rng(0)
+        geomid = np.zeros(1, dtype=np.int32)
+        for _ in range(60):
+            x = rng.uniform(arena.terrain_start + 0.05, arena.field_end - 0.05)
+            y = rng.uniform(-0.4, 0.4)
+            # the robot stands at x = 0, away from these rays
+            d = mujoco.mj_ray(model, data, np.array([x, y, 1.0]), np.array([0.0, 0.0, -1.0]), None, 1, -1, geomid)
+            want = float(arena.height_at(np.array([x]), np.array([y]))[0])
+            assert 1.0 - d == pytest.approx(want, abs=2e-3 if terrain == "rough" else 1e-6), (terrain, x, y)
+    assert make_arena("gaps").height_at(np.array([make_arena("gaps").gaps[0][0] + 1e-3]))[0] == -PIT_DEPTH
+
+
+def test_a_walk_on_rough_ground_replays_identically(tmp_path):
+    r1 = hexcpg.walk(gait="tripod", terrain="mixed", terrain_seed=7, duration=6, video=False)
+    r2 = hexcpg.walk(gait="tripod", terrain="mixed", terrain_seed=7, duration=6, video=False)
+    assert np.array_equal(r1.trajectory.pos, r2.trajectory.pos)
+    r3 = hexcpg.walk(gait="tripod", terrain="mixed", terrain_seed=8, duration=6, video=False)
+    assert not np.array_equal(r1.trajectory.pos, r3.trajectory.pos)
+
+
+@pytest.mark.parametrize("options,match", [
+    (dict(terrain="gaps", gap_width=-0.1), "gap_width must satisfy 0 < gap_width"),
+    (dict(terrain="blocks", block_height=-0.01), "block_height must satisfy"),
+    (dict(terrain="rough", terrain_seed=-1), "terrain_seed must satisfy"),
+    (dict(terrain="flat", gap_width=0.1), "gap_width is an option of terrain"),
+    (dict(terrain="lava"), "terrain must be one of"),
+])
+def test_bad_terrain_options_get_one_line_errors(options, match):
+    with pytest.raises(HexcpgError, match=match) as e:
+        hexcpg.walk(duration=1, video=False, **options)
+    assert "\n" not in str(e.value)
