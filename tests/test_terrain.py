@@ -69,3 +69,21 @@ def test_bad_terrain_options_get_one_line_errors(options, match):
     with pytest.raises(HexcpgError, match=match) as e:
         hexcpg.walk(duration=1, video=False, **options)
     assert "\n" not in str(e.value)
+
+
+def test_sensing_records_a_stumble_on_a_step_and_none_on_flat_ground(tmp_path):
+    """The shins' touch sensors: a tripod walked into a 4.5 cm step strikes
+    the riser with its front shins (the step is above its 3.4 cm foot
+    lift); on flat ground no shin is ever touched.  The sensing columns
+    survive the CSV round trip, and they leave the physics as it was."""
+    from hexcpg.core.trajectory import Trajectory
+    flat = hexcpg.walk(tmp_path / "flat", gait="tripod", duration=6, video=False, viewer=False)
+    assert flat.trajectory.stumble.max() == 0.0
+    assert np.abs(flat.trajectory.hip_vel).max() <= 5.0 + 0.1     # the hips' rate limit, with servo overshoot
+    step = hexcpg.walk(gait="tripod", duration=15, video=False, terrain="steps", step_height=0.045,
+                       terrain_start=0.6)
+    hits = (step.trajectory.stumble > 0.05).any(axis=0)
+    assert hits[0] and hits[3]   # LF and RF
+    back = Trajectory.from_csv(tmp_path / "flat" / "trajectory.csv")
+    assert np.allclose(back.foot_below_body, flat.trajectory.foot_below_body, atol=1e-6)
+    assert np.allclose(back.hip_vel, flat.trajectory.hip_vel, atol=1e-6)

@@ -55,7 +55,8 @@ class CircuitOptions:
                          affects="circuit")
     gain: float = option(5.0, unit="-", help="leg-neuron drive level (5 in the seed)", low=0.0, low_open=True,
                          high=1000.0, affects="circuit")
-    turn: float = option(0.0, unit="-", help="steering command: 0 straight, > 0 turns left "
+    turn: float = option(0.0, unit="-", help="steering by the leg neurons (the inner side's "
+                         "drive is scaled; the oscillator is untouched): 0 straight, > 0 turns left "
                          "(counter-clockwise), < 0 right", low=-1.0, high=1.0, affects="circuit", schedule=True)
     turn_mode: str = option("amplitude", help="amplitude (inner legs' strokes shrink) or reverse (inner legs "
                             "step backwards beyond |turn| = 0.5)", choices=TURN_MODES, affects="circuit")

@@ -25,7 +25,11 @@ class Trajectory:
     grf (T,6) normal force
     on each foot [N]; body_contact (T,) torso touching anything; work (T,)
     cumulative mechanical work of the actuators sum |f v| dt [J]; hip_target,
-    foot_target (T,6) the controls; qpos (T,nq) for replay.
+    foot_target (T,6) the controls; qpos (T,nq) for replay.  Sensing:
+    stumble (T,6) normal force on each shin (the tibia above the foot's
+    tip) [N], > 0 when a leg strikes something other than with its foot;
+    hip_vel, foot_vel (T,6) joint velocities [rad/s, m/s]; foot_below_body
+    (T,6) the body centre's height above each foot tip [m].
     """
 
     t: np.ndarray
@@ -42,7 +46,19 @@ class Trajectory:
     hip_target: np.ndarray
     foot_target: np.ndarray
     qpos: np.ndarray | None = None
+    stumble: np.ndarray | None = None
+    hip_vel: np.ndarray | None = None
+    foot_vel: np.ndarray | None = None
     meta: dict = field(default_factory=dict)
+
+    @property
+    def foot_below_body(self) -> np.ndarray:
+        """The body centre's height above each foot tip [m] (T, 6)."""
+        return self.pos[:, 2:3] - self.foot_pos[:, :, 2]
+
+    def _sensing(self) -> list[np.ndarray]:
+        n = len(self.t)
+        return [np.zeros((n, 6)) if a is None else a for a in (self.stumble, self.hip_vel, self.foot_vel)]
 
     def columns(self) -> tuple[list[str], np.ndarray]:
         header = ["t", "x", "y", "z", "roll", "pitch", "yaw", "vx", "vy", "vz"]
@@ -50,9 +66,11 @@ class Trajectory:
         header += [f"tip_{a}_{l}" for l in LEGS for a in "xyz"]
         header += [f"grf_{l}" for l in LEGS] + ["body_contact", "work"]
         header += [f"hip_target_{l}" for l in LEGS] + [f"foot_target_{l}" for l in LEGS]
+        header += [f"{k}_{l}" for k in ("stumble", "hip_vel", "foot_vel", "foot_below_body") for l in LEGS]
         table = np.column_stack([self.t, self.pos, self.euler, self.vel, self.hip, self.foot, self.contact,
                                  self.foot_pos.reshape(len(self.t), 18), self.grf, self.body_contact,
-                                 self.work, self.hip_target, self.foot_target])
+                                 self.work, self.hip_target, self.foot_target, *self._sensing(),
+                                 self.foot_below_body])
         return header, table
 
     def to_dataframe(self):
@@ -82,4 +100,5 @@ class Trajectory:
                    contact=g([f"contact_{l}" for l in LEGS]), foot_pos=fp, grf=opt("grf"),
                    body_contact=d[:, col["body_contact"]] if "body_contact" in col else np.zeros(len(d)),
                    work=d[:, col["work"]] if "work" in col else np.zeros(len(d)),
-                   hip_target=opt("hip_target"), foot_target=opt("foot_target"))
+                   hip_target=opt("hip_target"), foot_target=opt("foot_target"), stumble=opt("stumble"),
+                   hip_vel=opt("hip_vel"), foot_vel=opt("foot_vel"))

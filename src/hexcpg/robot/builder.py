@@ -76,6 +76,11 @@ def add_robot(spec: mujoco.MjSpec, robot: RobotConfig, spawn_z: float, contact: 
                       rgba=[0.85, 0.85, 0.85, 1], **contact)
         foot.add_site(name=f"tip_{leg}", type=G.mjGEOM_SPHERE, size=[r.tibia_radius * 1.3, 0, 0],
                       pos=[0, 0, -r.tibia_length], rgba=[0, 0, 0, 0])
+        # the shin: the tibia from its top cap down to the foot's tip site; a contact here is a stumble
+        top, bottom = r.tibia_radius, -(r.tibia_length - 1.3 * r.tibia_radius)
+        foot.add_site(name=f"shin_{leg}", type=G.mjGEOM_BOX,
+                      size=[1.5 * r.tibia_radius, 1.5 * r.tibia_radius, 0.5 * (top - bottom)],
+                      pos=[0, 0, 0.5 * (top + bottom)], rgba=[0, 0, 0, 0])
     for leg in LEGS:
         _position_servo(spec, f"hip_{leg}", r.hip_kp, r.hip_kv, r.hip_range, r.hip_torque)
     for leg in LEGS:
@@ -86,6 +91,8 @@ def add_robot(spec: mujoco.MjSpec, robot: RobotConfig, spawn_z: float, contact: 
     for leg in LEGS:
         spec.add_sensor(name=f"tippos_{leg}", type=S.mjSENS_FRAMEPOS, objtype=O.mjOBJ_SITE, objname=f"tip_{leg}")
     spec.add_sensor(name="torso_touch", type=S.mjSENS_TOUCH, objtype=O.mjOBJ_SITE, objname="torso_touch")
+    for leg in LEGS:
+        spec.add_sensor(name=f"shin_{leg}", type=S.mjSENS_TOUCH, objtype=O.mjOBJ_SITE, objname=f"shin_{leg}")
     for kind in ("hip", "foot"):
         for leg in LEGS:
             spec.add_sensor(name=f"frc_{kind}_{leg}", type=S.mjSENS_ACTUATORFRC, objtype=O.mjOBJ_ACTUATOR,

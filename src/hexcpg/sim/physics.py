@@ -84,7 +84,7 @@ def sensor_slices(model: mujoco.MjModel) -> dict[str, np.ndarray]:
         return np.array(idx)
 
     return {"touch": cols([f"touch_{l}" for l in LEGS]), "tippos": cols([f"tippos_{l}" for l in LEGS]),
-            "torso_touch": cols(["torso_touch"]),
+            "torso_touch": cols(["torso_touch"]), "shin": cols([f"shin_{l}" for l in LEGS]),
             "frc": cols([f"frc_{k}_{l}" for k in ("hip", "foot") for l in LEGS]),
             "vel": cols([f"vel_{k}_{l}" for k in ("hip", "foot") for l in LEGS])}
 

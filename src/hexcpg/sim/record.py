@@ -57,4 +57,6 @@ def make_trajectory(t, qpos, qvel, sensordata, work, ctrl, sensor_slices: dict, 
                       vel=qvel[:, 0:3].copy(), hip=qpos[:, 7:19:2].copy(), foot=qpos[:, 8:19:2].copy(),
                       contact=contact, foot_pos=tips, grf=touch.copy(), body_contact=body_touch,
                       work=np.asarray(work, dtype=float), hip_target=ctrl[:, :6].copy(),
-                      foot_target=ctrl[:, 6:].copy(), qpos=qpos.copy())
+                      foot_target=ctrl[:, 6:].copy(), qpos=qpos.copy(),
+                      stumble=sensordata[:, s["shin"]].copy(), hip_vel=sensordata[:, s["vel"]][:, :6].copy(),
+                      foot_vel=sensordata[:, s["vel"]][:, 6:].copy())
