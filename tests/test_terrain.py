@@ -63,6 +63,7 @@ def test_a_walk_on_rough_ground_replays_identically(tmp_path):
     (dict(terrain="blocks", block_height=-0.01), "block_height must satisfy"),
     (dict(terrain="rough", terrain_seed=-1), "terrain_seed must satisfy"),
     (dict(terrain="flat", gap_width=0.1), "gap_width is an option of terrain"),
+    (dict(terrain="gaps", gap_width=0.3, gap_spacing=0.5), "gap_width must be at most 0.4 x gap_spacing"),
     (dict(terrain="lava"), "terrain must be one of"),
 ])
 def test_bad_terrain_options_get_one_line_errors(options, match):
@@ -87,3 +88,27 @@ def test_sensing_records_a_stumble_on_a_step_and_none_on_flat_ground(tmp_path):
     back = Trajectory.from_csv(tmp_path / "flat" / "trajectory.csv")
     assert np.allclose(back.foot_below_body, flat.trajectory.foot_below_body, atol=1e-6)
     assert np.allclose(back.hip_vel, flat.trajectory.hip_vel, atol=1e-6)
+
+
+def test_the_crossing_criterion_and_stuck_detection_on_a_synthetic_and_a_failing_walk():
+    """Synthetic: a body that walks 0.1 m/s for 8 s, stands 5 s, then walks
+    on: not crossed within 20 s, stuck where it stopped.  Real: a tripod
+    that meets 22 cm gaps fails (falls in or stalls), one on low blocks crosses."""
+    from hexcpg.analysis.motion import crossing_metrics
+    from tests.test_gait_analysis import synthetic
+    tr = synthetic((0, 180, 0, 180, 0, 180), 0.5, duration=22.0)
+    t = tr.t
+    tr.pos[:, 0] = np.where(t < 8, 0.1 * t, np.where(t < 13, 0.8, 0.8 + 0.1 * (t - 13)))
+    c = crossing_metrics(tr)
+    assert not c["crossed"] and c["stuck"] and 7.4 <= c["stuck_time_s"] <= 8.1   # the 3 s window that stalls
+    assert c["stuck_x_m"] == pytest.approx(0.78, abs=0.04)
+    tr.pos[:, 0] = 0.15 * t
+    c = crossing_metrics(tr)
+    assert c["crossed"] and c["crossing_time_s"] == pytest.approx(2.0 / 0.15, abs=0.02) and not c["stuck"]
+    fail = hexcpg.walk(gait="tripod", terrain="gaps", gap_width=0.22, gap_spacing=0.6, duration=20, video=False)
+    assert fail.analysis.crossing["crossed"] is False
+    assert fail.analysis.crossing["fell"] or fail.analysis.crossing["stuck"]
+    ok = hexcpg.walk(gait="tripod", terrain="blocks", block_height=0.005, duration=20, video=False)
+    assert ok.analysis.crossing["crossed"] is True
+    from hexcpg.analysis.metrics import metric_values
+    assert metric_values(ok.analysis)["crossed"] == 1 and metric_values(fail.analysis)["crossed"] == 0

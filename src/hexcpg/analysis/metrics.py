@@ -40,6 +40,11 @@ def _g(*keys):
     return get
 
 
+def _x(key):
+    return lambda a: None if not a.crossing else (int(a.crossing[key]) if isinstance(a.crossing[key], bool)
+                                                    else a.crossing[key])
+
+
 def _c(key):
     return lambda a: None if not a.climb else (int(a.climb[key]) if isinstance(a.climb[key], bool) else a.climb[key])
 
@@ -94,6 +99,13 @@ METRICS: list[Metric] = [
     Metric("reached_top", "-", "INTEGER", "reached the top", _c("reached_top"), "d"),
     Metric("time_to_top", "s", "REAL", "time to the top", _c("time_to_top_s")),
     Metric("incline_speed", "m/s", "REAL", "speed on the obstacle", _c("incline_speed_m_s")),
+    Metric("crossed", "-", "INTEGER", "crossed the rough field", _x("crossed"), "d",
+           definition="at least 2 m forward within 20 s without a fall before it (rough fields only)"),
+    Metric("crossing_time", "s", "REAL", "time to 2 m forward", _x("crossing_time_s")),
+    Metric("progress", "m", "REAL", "furthest forward in 20 s", _x("progress_m"), ".3f"),
+    Metric("stuck", "-", "INTEGER", "got stuck", _x("stuck"), "d",
+           definition="less than 0.05 m forward in some 3 s, from 1 s to success or the end"),
+    Metric("stuck_x", "m", "REAL", "where it got stuck", _x("stuck_x_m"), ".3f"),
 ]
 #: Recorded with every sweep point beside the metrics (not a function of the trajectory).
 WALL = Metric("wall_s", "s", "REAL", "wall time per point", lambda a: None)

@@ -60,3 +60,37 @@ def motion_summary(traj: Trajectory, settle: float, body_length: float, ground_h
 
 def _stats(v: np.ndarray) -> dict:
     return {"mean": float(v.mean()), "min": float(v.min()), "max": float(v.max())}
+
+
+#: The rough-ground benchmark's success criterion: at least CROSS_DISTANCE
+#: forward within CROSS_TIME, without a fall.  A walk is stuck when it
+#: gains less than STUCK_PROGRESS in some STUCK_WINDOW before that.
+CROSS_DISTANCE, CROSS_TIME = 2.0, 20.0
+STUCK_WINDOW, STUCK_PROGRESS = 3.0, 0.05
+
+
+def crossing_metrics(traj: Trajectory, ground_height=None, *, distance: float = CROSS_DISTANCE,
+                     within: float = CROSS_TIME, window: float = STUCK_WINDOW,
+                     progress: float = STUCK_PROGRESS) -> dict:
+    """Whether the walk got ``distance`` forward within ``within`` seconds
+    without falling first, when, and whether (and where) it got stuck: a
+    ``window``-second stretch with less than ``progress`` forward, from
+    t = 1 s (after the spawn settles) to success or the end."""
+    t, x = traj.t, traj.pos[:, 0] - traj.pos[0, 0]
+    fell, fall_t, _ = fall_state(traj, ground_height)
+    hit = np.flatnonzero((x >= distance) & (t <= within + 1e-9))
+    t_goal = float(t[hit[0]]) if hit.size else None
+    crossed = t_goal is not None and not (fell and fall_t <= t_goal)
+    end = t_goal if crossed else float(t[-1])
+    stuck_t = stuck_x = None
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    k = int(round(window / dt)) if dt > 0 else 0
+    if k > 0:
+        i = np.flatnonzero((t[:-k] >= 1.0) & (t[k:] <= end + 1e-9) & (x[k:] - x[:-k] < progress))
+        if i.size:
+            stuck_t, stuck_x = float(t[i[0]]), float(traj.pos[i[0], 0])
+    return {"crossed": bool(crossed), "crossing_time_s": t_goal if crossed else None,
+            "progress_m": float(x[t <= within + 1e-9].max()), "fell": fell, "fall_time_s": fall_t,
+            "stuck": stuck_t is not None, "stuck_time_s": stuck_t, "stuck_x_m": stuck_x,
+            "criterion": f"at least {distance:g} m forward within {within:g} s, no fall before it; stuck: "
+                         f"less than {progress:g} m forward in some {window:g} s"}

@@ -12,7 +12,7 @@ from ..core.trajectory import Trajectory
 from ..sim.config import WalkConfig
 from .gait import (STANDING_SPEED, STANDING_YAW_DEG_S, analyze, class_over_time, commanded_duty,
                    enough_duration)
-from .motion import FALL_TILT_DEG, fall_state, motion_summary
+from .motion import FALL_TILT_DEG, crossing_metrics, fall_state, motion_summary
 from .gait import G
 from .loads import leg_loads
 from .turning import climb_metrics, curvature_over_time, path_length, turning_metrics
@@ -32,6 +32,8 @@ class WalkAnalysis:
     gait: dict | None
     gait_error: str | None
     climb: dict | None
+    #: on a rough field (gaps, blocks, mixed, rough): the crossing criterion
+    crossing: dict | None = None
     #: computes the series over time when first asked for (gait.json and
     #: scheduled sweeps use them; a plain sweep point need not pay for them)
     _series: Callable[[], dict] | None = field(default=None, repr=False, compare=False)
@@ -135,8 +137,9 @@ def analyze_walk(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float) 
             error += f"; a walk of {enough_duration(freq):.2g} s or more at {freq:.3g} Hz has enough strides"
     # climbing needs no gait: computed once, inside the gait analysis when there is one
     climb = gait.get("climb") if gait else climb_metrics(traj, cfg.terrain, cfg.robot.body_length)
-    return WalkAnalysis(motion, fell, when, why, gait, error, climb,
-                        (lambda: _series(traj, cfg.run.settle, gait["stride_period_s"])) if gait else None)
+    crossing = crossing_metrics(traj, cfg.terrain.height_at) if hasattr(cfg.terrain, "field_end") else None
+    return WalkAnalysis(motion, fell, when, why, gait, error, climb, crossing=crossing,
+                        _series=(lambda: _series(traj, cfg.run.settle, gait["stride_period_s"])) if gait else None)
 
 
 def _series(traj: Trajectory, settle: float, period: float) -> dict:

@@ -18,6 +18,7 @@ import mujoco
 import numpy as np
 from scipy.ndimage import gaussian_filter
 
+from ...core.errors import HexcpgError
 from ...core.options import option
 from .base import HALF_WIDTH, OBSTACLE_RGBA, OBSTACLE_RGBA_ALT, Arena, G
 
@@ -77,6 +78,13 @@ class Gaps(FieldArena):
     gap_width: float = option(0.06, unit="m", help="width of each gap along the path", low=0.0, low_open=True,
                               high=1.0)
     gap_spacing: float = option(0.5, unit="m", help="distance from one gap to the next", low=0.05, high=10.0)
+
+    def validated(self) -> "Gaps":
+        super().validated()
+        if self.gap_width > 0.4 * self.gap_spacing:
+            raise HexcpgError(f"gap_width must be at most 0.4 x gap_spacing = {0.4 * self.gap_spacing:g} m "
+                              f"(jittered gaps would merge), got {self.gap_width:g} m")
+        return self
 
     @cached_property
     def gaps(self) -> list[tuple[float, float]]:
