@@ -3,7 +3,7 @@ from the shipped sweeps' stores and a few direct walks, and write them to
 docs/data/findings.json (the numbers the docs quote, each with how it was
 measured).  Run the sweeps first (docs/experiments.md lists the commands):
 
-    for e in gait-speeds gait-ranking oscillator-speed phase-scan mapping turning-radius oscillator-turning; do
+    for e in gait-speeds gait-ranking oscillator-speed phase-scan mapping turning-radius oscillator-turning terrain; do
         hexcpg sweep $e --out runs/$e -q; done
     .venv/bin/python scripts/findings.py --runs runs --out docs/data/findings.json
 
@@ -144,6 +144,17 @@ def mapping(runs: Path) -> dict:
     return {"classes_per_gait": cls, "points": len(rs)}
 
 
+def terrain(runs: Path) -> dict:
+    """Per terrain of the rough-ground benchmark: crossings, falls, stuck runs, progress, speed, slip."""
+    out = {}
+    for r in rows(runs, "terrain"):
+        out.setdefault(r["terrain"], []).append(r)
+    return {t: {"n": len(rs), "crossed": sum(r["crossed"] or 0 for r in rs), "fell": sum(r["fell"] or 0 for r in rs),
+                "stuck": sum(r["stuck"] or 0 for r in rs), "progress_m": float(np.mean([r["progress"] for r in rs])),
+                "speed_m_s": float(np.mean([r["speed"] for r in rs])),
+                "slip": float(np.mean([r["slip"] for r in rs if r["slip"] is not None]))} for t, rs in out.items()}
+
+
 def limits() -> dict:
     out = {}
     for gait in ("wave", "ripple", "tripod"):
@@ -166,7 +177,8 @@ def main() -> None:
     logging.getLogger("hexcpg").setLevel(logging.ERROR)
     parts = {"presets": presets, "gait_speeds": lambda: gait_speeds(a.runs), "gait_ranking": lambda: gait_ranking(a.runs),
              "radius_law": lambda: radius_law(a.runs), "oscillator_turning": lambda: oscillator_turning(a.runs),
-             "phase_scan": lambda: phase_scan(a.runs), "mapping": lambda: mapping(a.runs), "limits": limits}
+             "phase_scan": lambda: phase_scan(a.runs), "mapping": lambda: mapping(a.runs), "limits": limits,
+             "terrain": lambda: terrain(a.runs)}
     old = json.loads(a.out.read_text()) if a.out.exists() else {}
     res = dict(old)
     for name, fn in parts.items():

@@ -8,7 +8,7 @@ H=.venv/bin/hexcpg
 R=runs/docs
 I=docs/img
 mkdir -p "$R" "$I"
-for e in gait-speeds gait-ranking oscillator-speed phase-scan mapping turning-radius oscillator-turning ramp steps gait-transition; do
+for e in gait-speeds gait-ranking oscillator-speed phase-scan mapping turning-radius oscillator-turning ramp steps gait-transition terrain; do
   $H sweep "$e" --out "$R/$e" -q
 done
 $H plot "$R/gait-speeds" --x gait --y speed --out "$I/gait-speeds.png"
@@ -27,6 +27,7 @@ for e in ramp steps; do
   $H plot "$R/$e" --x $x --y reached_top --hue gait --out "$I/$e-success.png"
   $H plot "$R/$e" --x $x --y incline_speed --hue gait --out "$I/$e-speed.png"
 done
+$H plot "$R/terrain" --x terrain --y crossed --out "$I/terrain-crossed.png"
 $H plot "$R/gait-transition" --x speed --y cot --hue gait --out "$I/cot-speed.png"
 $H plot "$R/gait-transition" --x freq --y cot --hue gait --out "$I/cot-freq.png"
 for g in wave ripple tripod; do
@@ -35,6 +36,8 @@ for g in wave ripple tripod; do
 done
 cp "$R/walk-tripod/path.png" "$I/path-tripod.png"
 cp "$R/walk-tripod/phases.png" "$I/phases-tripod.png"
+$H walk --gait tripod --terrain mixed --terrain-seed 3 --duration 20 --no-video --no-viewer --out "$R/mixed" --overwrite -q
+cp "$R/mixed/path.png" "$I/mixed-path.png"
 $H walk --gait tripod --turn 0.4 --duration 30 --no-video --no-viewer --out "$R/circle" --overwrite -q
 cp "$R/circle/path.png" "$I/circle-path.png"
 $H walk --gait tripod --turn-schedule 0:0.45,11:0.45,12:-0.45 --duration 26 --no-video --no-viewer --out "$R/slalom" --overwrite -q

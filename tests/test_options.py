@@ -33,7 +33,8 @@ CONTEXT = {"transition": {"schedule": "0:gait=tripod;1.05:gait=ripple"}, "terrai
            "hip_max_speed": {"gait": "wave"},
            # the rough heightfield's every height depends on the field's size
            "field_length": {"terrain": "rough", "terrain_start": 0.3},
-           "field_width": {"terrain": "rough", "terrain_start": 0.3}}
+           "field_width": {"terrain": "rough", "terrain_start": 0.3},
+           "gap_width": {"terrain": "gaps", "terrain_start": 0.3, "gap_spacing": 0.1}}
 SHORT = dict(duration=1.2, warmup=0.5, video=False)
 
 

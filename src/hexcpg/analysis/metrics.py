@@ -100,7 +100,8 @@ METRICS: list[Metric] = [
     Metric("time_to_top", "s", "REAL", "time to the top", _c("time_to_top_s")),
     Metric("incline_speed", "m/s", "REAL", "speed on the obstacle", _c("incline_speed_m_s")),
     Metric("crossed", "-", "INTEGER", "crossed the rough field", _x("crossed"), "d",
-           definition="at least 2 m forward within 20 s without a fall before it (rough fields only)"),
+           definition="at least 2 m forward within 20 s without a fall before it (flat ground and the rough "
+                      "fields)"),
     Metric("crossing_time", "s", "REAL", "time to 2 m forward", _x("crossing_time_s")),
     Metric("progress", "m", "REAL", "furthest forward in 20 s", _x("progress_m"), ".3f"),
     Metric("stuck", "-", "INTEGER", "got stuck", _x("stuck"), "d",

@@ -32,7 +32,7 @@ class WalkAnalysis:
     gait: dict | None
     gait_error: str | None
     climb: dict | None
-    #: on a rough field (gaps, blocks, mixed, rough): the crossing criterion
+    #: on flat ground and the rough fields (gaps, blocks, mixed, rough): the crossing criterion
     crossing: dict | None = None
     #: computes the series over time when first asked for (gait.json and
     #: scheduled sweeps use them; a plain sweep point need not pay for them)
@@ -137,7 +137,9 @@ def analyze_walk(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float) 
             error += f"; a walk of {enough_duration(freq):.2g} s or more at {freq:.3g} Hz has enough strides"
     # climbing needs no gait: computed once, inside the gait analysis when there is one
     climb = gait.get("climb") if gait else climb_metrics(traj, cfg.terrain, cfg.robot.body_length)
-    crossing = crossing_metrics(traj, cfg.terrain.height_at) if hasattr(cfg.terrain, "field_end") else None
+    # the rough-ground benchmark's criterion, on its arenas: flat ground and the rough fields
+    rough = hasattr(cfg.terrain, "field_end") or cfg.terrain.kind == "flat"
+    crossing = crossing_metrics(traj, cfg.terrain.height_at) if rough else None
     return WalkAnalysis(motion, fell, when, why, gait, error, climb, crossing=crossing,
                         _series=(lambda: _series(traj, cfg.run.settle, gait["stride_period_s"])) if gait else None)
 

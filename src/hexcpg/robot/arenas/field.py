@@ -1,6 +1,13 @@
 """Rough ground laid out from a seed: gaps across the path, a grid of blocks
 of random heights, both mixed, and a smooth random heightfield.
 
+Default difficulties: where the open-loop tripod (tripod preset) crosses the
+field (2 m in 20 s, no fall) on half of 20 seeds or fewer, found by
+bisection on that success rate (scripts/calibrate_terrain.py): gaps 3.4 cm
+wide (40 %; 55 % at 3.1 cm), blocks up to 5.4 cm (35 %; 60 % at 5.25 cm),
+mixed 2.2 cm gaps with blocks up to 4.0 cm (35 %; 60 % at 3.9 cm), rough
+bumps up to 13.3 cm (45 %; 55 % at 13.2 cm).
+
 Each arena covers a field ``field_length`` long from terrain_start and
 ``field_width`` wide, centred on the path; before it is the flat run-up the
 robot spawns on, after it a flat landing.  Everything random comes from
@@ -75,7 +82,8 @@ class Gaps(FieldArena):
     name = "gaps"
     description = "gaps across the path, over a pit"
 
-    gap_width: float = option(0.06, unit="m", help="width of each gap along the path", low=0.0, low_open=True,
+    gap_width: float = option(0.034, unit="m", help="width of each gap along the path (mixed: 0.022 by "
+                              "default)", low=0.0, low_open=True,
                               high=1.0)
     gap_spacing: float = option(0.5, unit="m", help="distance from one gap to the next", low=0.05, high=10.0)
 
@@ -114,7 +122,8 @@ class Blocks(FieldArena):
     description = "a grid of blocks of random heights"
 
     block_size: float = option(0.1, unit="m", help="side of each square block", low=0.02, high=1.0)
-    block_height: float = option(0.03, unit="m", help="blocks' heights are uniform in [0, this]", low=0.0,
+    block_height: float = option(0.054, unit="m", help="blocks' heights are uniform in [0, this] (mixed: 0.040 "
+                                 "by default)", low=0.0,
                                  high=0.3)
 
     @cached_property
@@ -152,6 +161,12 @@ class Mixed(Blocks, Gaps):
     name = "mixed"
     description = "blocks of random heights with gaps across the path, over a pit"
 
+    # narrower gaps and lower blocks than alone: together they are as hard (scripts/calibrate_terrain.py)
+    gap_width: float = option(0.022, unit="m", help="width of each gap along the path", low=0.0, low_open=True,
+                              high=1.0)
+    block_height: float = option(0.040, unit="m", help="blocks' heights are uniform in [0, this]", low=0.0,
+                                 high=0.3)
+
     def build(self, spec: mujoco.MjSpec, contact: dict) -> None:
         Gaps.build(self, spec, contact)
         self.add_obstacles(spec, contact)
@@ -183,7 +198,7 @@ class Rough(FieldArena):
     name = "rough"
     description = "a smooth random heightfield"
 
-    amplitude: float = option(0.03, unit="m", help="height of the highest bump above the flat ground", low=0.0,
+    amplitude: float = option(0.133, unit="m", help="height of the highest bump above the flat ground", low=0.0,
                               high=0.3)
     feature_size: float = option(0.15, unit="m", help="typical width of a bump (the smoothing length)",
                                  low=HFIELD_STEP, high=2.0)
