@@ -7,8 +7,21 @@ int hx_closed_loop(hx_network_stepper *st, hx_controller *c, hx_physics_step_fn 
                    const void *model, void *data, double *ctrl, const double *act_force,
                    const double *act_vel, int n_act, const double *qpos, int nq,
                    double t0, double dt, int n_steps, double *work, double *t_fail) {
+    return hx_closed_loop_sensed(st, c, step, model, data, ctrl, act_force, act_vel, n_act, qpos, nq,
+                                 t0, dt, n_steps, work, t_fail, NULL);
+}
+
+int hx_closed_loop_sensed(hx_network_stepper *st, hx_controller *c, hx_physics_step_fn step,
+                          const void *model, void *data, double *ctrl, const double *act_force,
+                          const double *act_vel, int n_act, const double *qpos, int nq,
+                          double t0, double dt, int n_steps, double *work, double *t_fail,
+                          const hx_sensing *sense) {
     for (int k = 0; k < n_steps; ++k) {
         double t = t0 + (double)k * dt;
+        if (sense && sense->n > 0) {  /* what the physics senses now feeds the circuit up to t */
+            for (int i = 0; i < sense->n; ++i) sense->values[i] = *sense->src[i] * sense->scale[i];
+            hx_stepper_set_slots(st, sense->n, sense->slot, sense->values);
+        }
         int rc = hx_stepper_advance(st, t, NULL, 0, NULL);
         if (rc != HX_OK) {
             hx_stats s;

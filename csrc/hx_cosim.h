@@ -20,6 +20,23 @@ typedef void (*hx_physics_step_fn)(const void *model, void *data);
  * may be NULL) is checked after every step: a non-finite value stops the
  * loop with HX_ERR_NONFINITE and *t_fail the time of that step.
  * Returns HX_OK or the solver's error code (then *t_fail is set). */
+/* Sensor inputs of a circuit: before each step, state slot slot[i] is set
+ * to *src[i] * scale[i] (src points into the physics' sensordata or qpos). */
+typedef struct {
+    int n;
+    const int *slot;
+    const double *const *src;
+    const double *scale;
+    double *values; /* n doubles of scratch */
+} hx_sensing;
+
+/* hx_closed_loop with sensor inputs (sense may be NULL: none). */
+int hx_closed_loop_sensed(hx_network_stepper *st, hx_controller *c, hx_physics_step_fn step,
+                          const void *model, void *data, double *ctrl, const double *act_force,
+                          const double *act_vel, int n_act, const double *qpos, int nq,
+                          double t0, double dt, int n_steps, double *work, double *t_fail,
+                          const hx_sensing *sense);
+
 int hx_closed_loop(hx_network_stepper *st, hx_controller *c, hx_physics_step_fn step,
                    const void *model, void *data, double *ctrl, const double *act_force,
                    const double *act_vel, int n_act, const double *qpos, int nq,

@@ -136,6 +136,17 @@ double hx_stepper_time(const hx_network_stepper *st) { return st->solver->t; }
 void hx_stepper_stats(const hx_network_stepper *st, hx_stats *stats) { *stats = st->solver->stats; }
 void hx_stepper_params_changed(hx_network_stepper *st) { hx_solver_reset_modes(st->solver); }
 
+void hx_stepper_set_slots(hx_network_stepper *st, int n, const int *idx, const double *values) {
+    int changed = 0;
+    for (int i = 0; i < n; ++i) {
+        if (st->solver->y[idx[i]] != values[i]) {
+            st->solver->y[idx[i]] = values[i];
+            changed = 1;
+        }
+    }
+    if (changed) hx_solver_reset_modes(st->solver);
+}
+
 void hx_stepper_free(hx_network_stepper *st) {
     if (!st) return;
     hx_solver_free(st->solver);

@@ -73,6 +73,9 @@ void hx_stepper_stats(const hx_network_stepper *st, hx_stats *stats);
 /* Parameters changed in place (the arrays the network points at): re-read
  * the modes and drop the cached derivative. */
 void hx_stepper_params_changed(hx_network_stepper *st);
+/* Overwrite state slots no neuron owns (sensor inputs) between ticks; the
+ * solver re-reads its modes and drops its cached derivative. */
+void hx_stepper_set_slots(hx_network_stepper *st, int n, const int *idx, const double *values);
 void hx_stepper_free(hx_network_stepper *st);
 
 #ifdef __cplusplus

@@ -112,3 +112,49 @@ def test_the_crossing_criterion_and_stuck_detection_on_a_synthetic_and_a_failing
     assert ok.analysis.crossing["crossed"] is True
     from hexcpg.analysis.metrics import metric_values
     assert metric_values(ok.analysis)["crossed"] == 1 and metric_values(fail.analysis)["crossed"] == 0
+
+
+def _circuit_with_load_input(tmp_path, weight, sensor="sensor.load_LF"):
+    import dataclasses
+    from hexcpg.circuit import spec_to_toml
+    spec = hexcpg.reference_circuit(gait="tripod", freq=1.873, thresh=0.548).spec
+    lf = spec.legs["LF"]
+    neurons = tuple(dataclasses.replace(n, inputs=n.inputs + ((sensor, weight),)) if n.name == lf else n
+                    for n in spec.neurons)
+    path = tmp_path / f"load{weight:g}.toml"
+    path.write_text(spec_to_toml(dataclasses.replace(spec, neurons=neurons)))
+    return path
+
+
+def _rises(x, t):
+    mid = 0.5 * (x.max() + x.min())
+    i = np.flatnonzero((x[:-1] < mid) & (x[1:] >= mid))
+    return t[i]
+
+
+def test_a_sensor_input_in_a_circuit_file_shifts_its_legs_swing(tmp_path):
+    """Load on LF's foot exciting LF's leg neuron (weight 0.1 per N, in the
+    circuit file as data): LF's swing command starts earlier than that of
+    RM, its tripod partner, by tens of milliseconds; with weight 0 they start
+    together.  A circuit that reads sensors runs closed loop by itself."""
+    from hexcpg.sim.presets import GAITS
+    shifts = {}
+    for w in (0.0, 0.1):
+        r = hexcpg.walk(circuit=str(_circuit_with_load_input(tmp_path, w)), duration=12, video=False,
+                        sample_rate=500, **GAITS["tripod"].mapping)
+        assert r.summary["run"]["mode"] == "closed"   # the input is there even at weight 0
+        tr = r.trajectory
+        m = tr.t > 3
+        a, b = _rises(tr.hip_target[m, 0], tr.t[m]), _rises(tr.hip_target[m, 4], tr.t[m])
+        shifts[w] = float(np.median([x - b[np.argmin(np.abs(b - x))] for x in a]))
+    assert abs(shifts[0.0]) < 0.005
+    assert shifts[0.1] < -0.02   # advanced
+
+
+def test_a_sensor_that_does_not_exist_is_refused(tmp_path):
+    path = _circuit_with_load_input(tmp_path, 0.1, sensor="sensor.pressure_LF")
+    with pytest.raises(HexcpgError, match="'sensor.pressure_LF' is not a sensor") as e:
+        hexcpg.walk(circuit=str(path), duration=1, video=False)
+    assert "\n" not in str(e.value)
+    with pytest.raises(HexcpgError, match="mode open needs a controller that reads no sensors"):
+        hexcpg.walk(circuit=str(_circuit_with_load_input(tmp_path, 0.1)), duration=1, video=False, mode="open")

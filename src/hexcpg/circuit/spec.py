@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 from ..core.errors import HexcpgError
-from ..core.layout import LEGS
+from ..core.layout import LEGS, SENSOR_PREFIX, SENSORS
 from .neurons import phase_shift_constants
 
 Terms = tuple[tuple[str, float], ...]
@@ -89,8 +89,16 @@ class CircuitSpec:
     phase: float | None = None
 
     @property
+    def sensors(self) -> tuple[str, ...]:
+        """The sensor inputs the neurons read (``sensor.load_LF`` ...), in SENSORS order."""
+        used = {src for n in self.neurons for src, _ in n.inputs if src.startswith(SENSOR_PREFIX)}
+        return tuple(s for s in SENSORS if s in used)
+
+    @property
     def state_names(self) -> tuple[str, ...]:
-        return tuple(self.oscillator.states) + tuple(n.name for n in self.neurons)
+        """The oscillator, the neurons, then one slot per sensor input (set by
+        the closed loop every physics step; 0 without a robot)."""
+        return tuple(self.oscillator.states) + tuple(n.name for n in self.neurons) + self.sensors
 
     def validate(self) -> "CircuitSpec":
         o = self.oscillator
@@ -99,6 +107,12 @@ class CircuitSpec:
                 raise HexcpgError(f"oscillator {fld} must be > 0{(' ' + unit) if unit else ''}, got {v:g}")
         if not all(abs(c) < float("inf") for c in o.centre):
             raise HexcpgError(f"oscillator centre must be finite, got {o.centre}")
+        for n in self.neurons:
+            for src, _ in n.inputs:
+                if src.startswith(SENSOR_PREFIX) and src not in SENSORS:
+                    raise HexcpgError(f"neuron {n.name!r}: {src!r} is not a sensor (sensors are "
+                                      f"sensor.KIND_LEG, KIND one of load, stumble, hip, hip_vel; LEG one of "
+                                      f"{', '.join(LEGS)})")
         names = self.state_names
         seen: set[str] = set()
         for nm in names:

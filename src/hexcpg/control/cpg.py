@@ -32,10 +32,14 @@ def circuit_failed(rc: int, when: float) -> DivergenceError:
 
 
 class CpgController:
-    """The seed's open-loop controller: circuit -> mapping -> joint targets."""
+    """The seed's controller: circuit -> mapping -> joint targets; open loop
+    unless the circuit reads sensors (``sensor.*`` inputs)."""
 
-    reads_sensors = False
     n_controls = N_CONTROLS
+
+    @property
+    def reads_sensors(self) -> bool:
+        return bool(self.circuit.spec.sensors)
 
     def __init__(self, circuit: Circuit, mapping: MappingConfig, limits: JointLimits, *, rtol: float = 1e-6,
                  atol: float = 1e-9):

@@ -147,6 +147,16 @@ closed_loop = _sig("hx_closed_loop", C.c_int, C.c_void_p, C.c_void_p, C.c_void_p
                    DP, DP, DP, C.c_int, DP, C.c_int, C.c_double, C.c_double, C.c_int, DP, DP)
 
 
+class Sensing(C.Structure):
+    """hx_sensing: circuit state slots fed from physics arrays each step."""
+    _fields_ = [("n", C.c_int), ("slot", IP), ("src", C.POINTER(DP)), ("scale", DP), ("values", DP)]
+
+
+closed_loop_sensed = _sig("hx_closed_loop_sensed", C.c_int, C.c_void_p, C.c_void_p, C.c_void_p, C.c_void_p,
+                          C.c_void_p, DP, DP, DP, C.c_int, DP, C.c_int, C.c_double, C.c_double, C.c_int, DP, DP,
+                          C.POINTER(Sensing))
+
+
 def dptr(a: np.ndarray):
     return a.ctypes.data_as(DP)
 

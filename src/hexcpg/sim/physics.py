@@ -12,7 +12,7 @@ import re
 import mujoco
 import numpy as np
 
-from ..core.layout import LEGS
+from ..core.layout import LEGS, SENSOR_PREFIX
 
 _mj_lib = None
 log = logging.getLogger("hexcpg.mujoco")
@@ -104,3 +104,21 @@ def initial_data(model: mujoco.MjModel, ctrl0: np.ndarray) -> mujoco.MjData:
     d.ctrl[:] = ctrl0
     mujoco.mj_forward(model, d)
     return d
+
+
+def sensor_pointers(model: mujoco.MjModel, data: mujoco.MjData, names) -> list:
+    """For each circuit sensor input (``sensor.KIND_LEG``), a C pointer to
+    the value in ``data`` it reads: the foot's touch sensor (load), the
+    shin's (stumble), the hip's qpos (hip) or its actuator velocity (hip_vel)."""
+    base_s = C.cast(data.sensordata.ctypes.data, C.c_void_p).value
+    base_q = C.cast(data.qpos.ctypes.data, C.c_void_p).value
+    out = []
+    for name in names:
+        kind, leg = name[len(SENSOR_PREFIX):].rsplit("_", 1)
+        if kind == "hip":
+            adr, base = int(model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"hip_{leg}")]), base_q
+        else:
+            sensor = {"load": f"touch_{leg}", "stumble": f"shin_{leg}", "hip_vel": f"vel_hip_{leg}"}[kind]
+            adr, base = int(model.sensor_adr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, sensor)]), base_s
+        out.append(C.cast(C.c_void_p(base + 8 * adr), C.POINTER(C.c_double)))
+    return out

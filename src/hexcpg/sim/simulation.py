@@ -30,7 +30,8 @@ from ..robot.arenas import Arena
 from ..robot.builder import build_model
 from ..robot.config import PhysicsConfig, RobotConfig
 from ..control.cpg import circuit_failed
-from .physics import initial_data, mj_step_pointer, report_warnings, sensor_slices, take_instability_time
+from .physics import (initial_data, mj_step_pointer, report_warnings, sensor_pointers, sensor_slices,
+                      take_instability_time)
 from .record import make_trajectory
 
 
@@ -189,6 +190,20 @@ class OpenLoop:
         return self.finish(sim, job, np.concatenate(states), np.concatenate(sens), warnings)
 
 
+def _sensing(model, d, ctl):
+    """The circuit's sensor inputs as the C loop reads them (None: none)."""
+    spec = getattr(getattr(ctl, "circuit", None), "spec", None)
+    names = spec.sensors if spec is not None else ()
+    if not names:
+        return None
+    slots = np.array([spec.state_names.index(n) for n in names], dtype=np.intc)
+    ptrs = (native.DP * len(names))(*sensor_pointers(model, d, names))
+    scale, values = np.ones(len(names)), np.zeros(len(names))
+    sense = native.Sensing(len(names), native.iptr(slots), ptrs, native.dptr(scale), native.dptr(values))
+    sense._keep = (slots, ptrs, scale, values)   # the arrays the struct points into
+    return C.pointer(sense)
+
+
 class ClosedLoop:
     """The C co-simulation loop, in chunks of one sample; a schedule acts
     between chunks."""
@@ -215,6 +230,7 @@ class ClosedLoop:
                 C.c_void_p(model._address), C.c_void_p(d._address), native.dptr(d.ctrl),
                 native.dptr(d.actuator_force), native.dptr(d.actuator_velocity), model.nu,
                 native.dptr(d.qpos), model.nq)
+        sense = _sensing(model, d, ctl)
         bar = _bar(n_steps * dt, progress)
         per_update = max(1, int(round(1.0 / (dt * every))))
         seen: dict[str, int] = {}
@@ -223,7 +239,7 @@ class ClosedLoop:
         for j in range(1, n_samples):
             k0 = (j - 1) * every
             ctl.apply(schedule, k0 * dt, stepper, net)
-            rc = native.closed_loop(*args, k0 * dt, dt, every, C.byref(work), C.byref(t_fail))
+            rc = native.closed_loop_sensed(*args, k0 * dt, dt, every, C.byref(work), C.byref(t_fail), sense)
             if rc == native.ERR_NONFINITE and not np.all(np.isfinite(d.qpos)):
                 raise _diverged(t_fail.value, dt)
             if rc != 0:
