@@ -141,10 +141,15 @@ class Blocks(FieldArena):
         inside = (i >= 0) & (i < self.grid.shape[0]) & (j >= 0) & (j < self.grid.shape[1])
         return np.clip(i, 0, self.grid.shape[0] - 1), np.clip(j, 0, self.grid.shape[1] - 1), inside
 
+    @cached_property
+    def open_rows(self) -> np.ndarray:
+        """Rows of the block grid where no block stands (none here; a gap's, in mixed)."""
+        return np.zeros(self.grid.shape[0], dtype=bool)
+
     def add_obstacles(self, spec: mujoco.MjSpec, contact: dict) -> None:
         s = self.block_size
         for (i, j), h in np.ndenumerate(self.grid):
-            if h < 1e-4:
+            if h < 1e-4 or self.open_rows[i]:
                 continue
             x = self.terrain_start + (i + 0.5) * s
             y = -0.5 * self.field_width + (j + 0.5) * s
@@ -153,7 +158,7 @@ class Blocks(FieldArena):
 
     def height_at(self, x, y=None) -> np.ndarray:
         i, j, inside = self.cell(x, y)
-        return np.where(inside & (self.grid[i, j] >= 1e-4), self.grid[i, j], 0.0)
+        return np.where(inside & ~self.open_rows[i] & (self.grid[i, j] >= 1e-4), self.grid[i, j], 0.0)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -177,20 +182,8 @@ class Mixed(Blocks, Gaps):
         x0 = self.terrain_start + np.arange(self.grid.shape[0]) * self.block_size
         return np.array([any(a < x + self.block_size and b > x for a, b in self.gaps) for x in x0], dtype=bool)
 
-    def add_obstacles(self, spec: mujoco.MjSpec, contact: dict) -> None:
-        s = self.block_size
-        for (i, j), h in np.ndenumerate(self.grid):
-            if h < 1e-4 or self.open_rows[i]:
-                continue
-            x = self.terrain_start + (i + 0.5) * s
-            y = -0.5 * self.field_width + (j + 0.5) * s
-            self.add_box(spec, contact, f"block{i}_{j}", [x, y, 0.5 * h], [0.5 * s, 0.5 * s, 0.5 * h],
-                         rgba=OBSTACLE_RGBA_ALT if (i + j) % 2 else OBSTACLE_RGBA)
-
     def height_at(self, x, y=None) -> np.ndarray:
-        i, j, inside = self.cell(x, y)
-        blocks = np.where(inside & ~self.open_rows[i] & (self.grid[i, j] >= 1e-4), self.grid[i, j], 0.0)
-        return np.where(Gaps.height_at(self, x) < 0, -PIT_DEPTH, blocks)
+        return np.where(Gaps.height_at(self, x) < 0, -PIT_DEPTH, Blocks.height_at(self, x, y))
 
 
 @dataclass(frozen=True, kw_only=True)
