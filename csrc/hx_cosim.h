@@ -4,6 +4,7 @@
 #define HX_COSIM_H
 
 #include "hx_control.h"
+#include "hx_feedback.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -36,6 +37,24 @@ int hx_closed_loop_sensed(hx_network_stepper *st, hx_controller *c, hx_physics_s
                           const double *act_vel, int n_act, const double *qpos, int nq,
                           double t0, double dt, int n_steps, double *work, double *t_fail,
                           const hx_sensing *sense);
+
+/* What one closed loop steps: the circuit (stepper) or the rule-based legs
+ * (rules), exactly one of them; the mapping (controller); optionally the
+ * circuit's sensor inputs (sense) and the reflexes (reflex, with the joint
+ * limits it clamps to: lo/hi = {hip, foot}). */
+typedef struct {
+    hx_network_stepper *stepper;
+    hx_rules *rules;
+    hx_controller *controller;
+    const hx_sensing *sense;
+    hx_reflex *reflex;
+    double lo[2], hi[2];
+} hx_loop_parts;
+
+int hx_closed_loop_parts(const hx_loop_parts *parts, hx_physics_step_fn step, const void *model, void *data,
+                         double *ctrl, const double *act_force, const double *act_vel, int n_act,
+                         const double *qpos, int nq, double t0, double dt, int n_steps, double *work,
+                         double *t_fail);
 
 int hx_closed_loop(hx_network_stepper *st, hx_controller *c, hx_physics_step_fn step,
                    const void *model, void *data, double *ctrl, const double *act_force,

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 
 #include "../hx_abi.h"
+#include "../hx_feedback.h"
 #include "../hx_network.h"
 #include "../hx_solver.h"
 #include <time.h>
@@ -99,7 +100,7 @@ static void test_phase_shift(void) {
     const double w = 2.0 * M_PI, phi = 60.0 * M_PI / 180.0;
     const double tau = tan(phi) / w, k = sqrt(1.0 + tau * tau * w * w);
     int hopf_idx[2] = {0, 1}, shift_idx[1] = {2}, in_ptr[2] = {0, 1}, in_src[1] = {0};
-    hx_hopf_par hopf_par[1] = {{5.0, 1.0, w}};
+    hx_hopf_par hopf_par[1] = {{5.0, 1.0, w, 0.0, 0.0}};
     hx_shift_par shift_par[1] = {{tau, k}};
     double in_w[1] = {1.0};
     hx_network net = {3, 1, hopf_idx, hopf_par, 1, shift_idx, shift_par, 0, NULL, NULL,
@@ -126,7 +127,7 @@ static void test_phase_shift(void) {
 static void test_threshold_event(void) {
     const double w = 2.0 * M_PI;
     int hopf_idx[2] = {0, 1}, thr_idx[1] = {2}, in_ptr[2] = {0, 1}, in_src[1] = {0};
-    hx_hopf_par hopf_par[1] = {{5.0, 1.0, w}};
+    hx_hopf_par hopf_par[1] = {{5.0, 1.0, w, 0.0, 0.0}};
     hx_thresh_par thr_par[1] = {{0.2, 5.0, 0.5, 0.0}};
     double in_w[1] = {1.0};
     hx_network net = {3, 1, hopf_idx, hopf_par, 0, NULL, NULL, 1, thr_idx, thr_par,
@@ -149,7 +150,7 @@ static void test_threshold_event(void) {
 static void test_degenerate_fails_fast(void) {
     const double w = 2.0 * M_PI;
     int hopf_idx[2] = {0, 1}, shift_idx[1] = {2}, in_ptr[2] = {0, 1}, in_src[1] = {0};
-    hx_hopf_par hopf_par[1] = {{5.0, 1.0, w}};
+    hx_hopf_par hopf_par[1] = {{5.0, 1.0, w, 0.0, 0.0}};
     hx_shift_par shift_par[1] = {{1e-300, 1.0}};
     double in_w[1] = {1.0};
     hx_network net = {3, 1, hopf_idx, hopf_par, 1, shift_idx, shift_par, 0, NULL, NULL,
@@ -181,7 +182,84 @@ static void test_abi(void) {
     CHECK(hx_sizeof(HX_SIZEOF_COUNT) == 0, "unknown sizeof");
 }
 
+/* A leg driven through swing and stance by hand: a shin strike during the
+ * swing starts the stumbling correction (hip back, foot up) at once and it
+ * ends stumble_hold after the strike; a stance with no load starts the
+ * retraction after search_delay, a loaded one never does. */
+static void test_reflexes(void) {
+    double load = 0.0, shin = 0.0;
+    const double *lp[1] = {&load}, *sp[1] = {&shin};
+    hx_leg_sensors sens = {lp, sp};
+    hx_reflex_par par = {5.0, 0.01, 0.2, 0.1, 1.0, 0.05, 0.012, 0.15, 0.2, 0.0};
+    int idx[1] = {0}, flags[1];
+    long ns[1], nr[1];
+    double lo[2] = {-1, -1}, hi[2] = {1, 1}, dt = 0.001, y = 1.0;
+    hx_reflex *r = hx_reflex_new(1, idx, &par, &sens);
+    CHECK(r != NULL, "reflex created");
+    double ctrl[2];
+    int first_active = -1, last_active = -1;
+    for (int k = 0; k < 400; ++k) {  /* swing: y rises; strike from tick 100 to 120 */
+        y += 0.01;
+        shin = (k >= 100 && k < 120) ? 10.0 : 0.0;
+        ctrl[0] = 0.3; ctrl[1] = 0.0;
+        hx_reflex_apply(r, &y, dt, lo, hi, ctrl);
+        hx_reflex_active(r, flags);
+        if (flags[0] & 1) { if (first_active < 0) first_active = k; last_active = k; }
+        if (k == 110) CHECK(fabs(ctrl[0] - 0.1) < 1e-12 && fabs(ctrl[1] - 0.01) < 1e-12, "stumble offsets %g %g", ctrl[0], ctrl[1]);
+    }
+    CHECK(first_active == 100, "stumble starts at the strike (%d)", first_active);
+    CHECK(abs(last_active - (119 + 100)) <= 1, "stumble holds 0.1 s after the last strike (%d)", last_active);
+    load = 20.0;
+    for (int k = 0; k < 300; ++k) {  /* loaded stance: no retraction */
+        y -= 0.01; ctrl[0] = 0.0; ctrl[1] = 0.0;
+        hx_reflex_apply(r, &y, dt, lo, hi, ctrl);
+        hx_reflex_active(r, flags);
+        CHECK(!(flags[0] & 2), "no retraction on ground");
+    }
+    load = 0.0;
+    int started = -1;
+    for (int k = 0; k < 300; ++k) {  /* no ground: retraction after search_delay */
+        y -= 0.01; ctrl[0] = 0.0; ctrl[1] = 0.0;
+        hx_reflex_apply(r, &y, dt, lo, hi, ctrl);
+        hx_reflex_active(r, flags);
+        if ((flags[0] & 2) && started < 0) started = k;
+    }
+    CHECK(abs(started - 49) <= 1, "retraction starts after search_delay (%d)", started);
+    hx_reflex_counts(r, ns, nr);
+    /* the hold ends at 249 with still no ground: it searches again 50 ms later */
+    CHECK(ns[0] == 1 && nr[0] == 2, "counts %ld %ld", ns[0], nr[0]);
+    hx_reflex_free(r);
+}
+
+/* The rule-based legs: rule 1 holds at every tick (no leg lifts off while
+ * its posterior neighbour swings) and every leg keeps stepping. */
+static void test_rules(void) {
+    hx_rules_par par = {0.12, 5.0, 3.4, 0.66, 0.5, 0.3, 0.1, 0.4, 0.1, 0.25, 0.5, 1.0, 1.2, 0.02, 0.0};
+    double y0[12] = {3.0, 1.5, 0.9, 1.2, 2.6, 2.0, -1, -1, -1, -1, -1, -1};
+    hx_rules *r = hx_rules_new(&par, y0, NULL);
+    CHECK(r != NULL, "rules created");
+    int prev[6] = {0}, sw[6], onsets[6] = {0}, violations = 0;
+    hx_rules_swing(r, prev);
+    for (int k = 0; k < 20000; ++k) {
+        hx_rules_step(r, 0.001);
+        hx_rules_swing(r, sw);
+        for (int i = 0; i < 6; ++i) {
+            if (sw[i] && !prev[i]) {
+                onsets[i]++;
+                int post = (i % 3) == 2 ? -1 : i + 1;
+                if (post >= 0 && prev[post]) violations++;
+            }
+        }
+        for (int i = 0; i < 6; ++i) prev[i] = sw[i];
+    }
+    CHECK(violations == 0, "rule 1 violated %d times", violations);
+    for (int i = 0; i < 6; ++i) CHECK(onsets[i] >= 10, "leg %d stepped %d times in 20 s", i, onsets[i]);
+    hx_rules_free(r);
+}
+
 int main(void) {
+    test_reflexes();
+    test_rules();
     test_degenerate_fails_fast();
     test_abi();
     test_tableaux();

@@ -26,7 +26,8 @@ GAIT_TABLES: dict[str, tuple[float, ...]] = {
     "tripod": (0, 180, 0, 180, 0, 180),       # {LF, LR, RM} against {LM, RR, RF}
 }
 #: Besides the tables: "regular" (no table fits, but every leg keeps the
-#: circuit's own target pattern within IRREGULAR_DEG, once per cycle),
+#: circuit's own target pattern within IRREGULAR_DEG, once per cycle; for a
+#: controller with no targets, every leg's phase steady within it),
 #: "irregular" and "standing" (see analysis.results).
 #: A pattern further than this (RMS over the five legs) from every table,
 #: or whose phases spread more than this, is "irregular" [degrees].
@@ -262,6 +263,9 @@ def analyze(traj, *, settle: float, mass: float, body_length: float,
         own_d = float(np.sqrt(np.mean(wrap180(ph[1:] - own[1:]) ** 2)))
         if own_d <= IRREGULAR_DEG and np.nanmax(spread[1:]) <= IRREGULAR_DEG:
             cls, d = "regular", own_d
+    elif cls == "irregular" and target_phases == {} and not multi and np.nanmax(spread[1:]) <= IRREGULAR_DEG:
+        # an emergent gait (a controller with no target phases): steady phases are a regular gait
+        cls = "regular"
     if multi:
         cls = "irregular"
     body = {"multiple_touchdown_legs": multi, "mean_forward_speed_m_s": speed,

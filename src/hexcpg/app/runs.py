@@ -86,7 +86,7 @@ def build_summary(r: SimResult, a: WalkAnalysis, warnings: list[str] | None = No
     cfg = r.config
     s = {"parameters": cfg.tables(), "circuit_resolved": r.circuit.options, "circuit_name": r.circuit.name,
          "versions": software_versions(), **a.motion, **a.fall_block(),
-         "target_phases_deg": r.circuit.targets, "robot_mass_kg": float(r.model.body_mass.sum()),
+         "target_phases_deg": r.target_phases, "robot_mass_kg": float(r.model.body_mass.sum()),
          "gait": a.short()}
     if a.climb:
         s["climb"] = a.climb
@@ -105,5 +105,5 @@ def run_walk(cfg: WalkConfig, progress: bool = False) -> WalkResult:
     warnings = run_warnings(cfg, r.circuit)
     for w in warnings:
         log.warning(w)
-    a = analyze_walk(r.trajectory, cfg, r.circuit.targets, float(r.model.body_mass.sum()))
+    a = analyze_walk(r.trajectory, cfg, r.target_phases, float(r.model.body_mass.sum()))
     return WalkResult(r.trajectory, a, build_summary(r, a, warnings), cfg, r.model, r.circuit)

@@ -167,6 +167,15 @@ class CircuitSpec:
         return replace(self, oscillator=replace(self.oscillator, omega=omega), neurons=tuple(neurons))
 
 
+def with_leg_sensors(spec: CircuitSpec, kind: str, weight: float) -> CircuitSpec:
+    """The circuit with each leg's sensor ``sensor.KIND_LEG`` added, with
+    ``weight``, to the input of that leg's own leg neuron (a reflex as data)."""
+    neuron_leg = {name: leg for leg, name in spec.legs.items()}
+    neurons = tuple(replace(n, inputs=n.inputs + ((f"{SENSOR_PREFIX}{kind}_{neuron_leg[n.name]}", float(weight)),))
+                    if n.name in neuron_leg else n for n in spec.neurons)
+    return replace(spec, neurons=neurons).validate()
+
+
 def silent_legs(spec: CircuitSpec) -> list[str]:
     """Why each leg neuron that provably never switches cannot: its input
     (oscillator states and phase-shift neurons, whose steady amplitudes are

@@ -7,7 +7,8 @@ from pathlib import Path
 from ..core.options import Option
 from ..sim.config import OPTIONS, load_config_file
 
-TITLES = {"circuit": "circuit", "mapping": "mapping (neuron outputs -> joint targets)", "robot": "robot",
+TITLES = {"circuit": "circuit", "mapping": "mapping (neuron outputs -> joint targets)",
+          "controller": "controller (cpg, hybrid reflexes, rules)", "robot": "robot",
           "terrain": "terrain", "physics": "physics", "run": "run", "video": "video"}
 
 

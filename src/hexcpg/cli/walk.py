@@ -14,7 +14,7 @@ from ..robot.builder import build_spec
 from ..sim.config import resolve
 from .flags import add_option_flags, gather_options, out_folder
 
-WALK_TABLES = ("circuit", "mapping", "robot", "terrain", "physics", "run", "video")
+WALK_TABLES = ("circuit", "mapping", "controller", "robot", "terrain", "physics", "run", "video")
 
 
 def print_summary(r: WalkResult, out: Path) -> None:

@@ -10,13 +10,17 @@ class from here):
 - ``warm_start(warmup, seed)``: its state when the physics starts;
 - ``open_loop_controls(y0, n_steps, dt, every, schedule)``: the targets for
   ticks 0..n_steps (only when ``reads_sensors`` is False);
-- ``closed_loop(y0)``: the C handles the co-simulation loop steps with
-  (a stepper and a controller), and ``apply(schedule, t, stepper)`` to let a
+- ``sensor_inputs``: the sensor names (``sensor.KIND_LEG``) it reads;
+- ``closed_loop(y0, pointers)``: a :class:`LoopParts` holding what the C
+  co-simulation loop steps (``pointers`` gives, for sensor names, where the
+  physics keeps each value), and ``apply(schedule, t, loop)`` to let a
   schedule change it between chunks.
 """
 from __future__ import annotations
 
+import ctypes as C
 import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -31,15 +35,53 @@ def circuit_failed(rc: int, when: float) -> DivergenceError:
     return DivergenceError(f"the circuit integration failed at t = {when:.4g} s: {native.STATUS_MESSAGES[rc]}", when)
 
 
+@dataclass
+class LoopParts:
+    """What one closed loop steps (native.LoopParts) and the objects its
+    pointers point into, kept alive with it; ``stepper``/``net``: the
+    circuit's (None for a controller without one)."""
+
+    parts: native.LoopParts
+    stepper: native.Stepper | None = None
+    net: object = None
+    keep: list = field(default_factory=list)
+
+    def stats(self) -> dict | None:
+        if self.stepper is None:
+            return None
+        s = self.stepper.stats()
+        return {"rhs_evaluations": int(s.nfev), "steps_accepted": int(s.n_accepted),
+                "steps_rejected": int(s.n_rejected), "threshold_switches": int(s.n_switches)}
+
+
+def sensing(spec, pointers) -> tuple[object, list]:
+    """The circuit's sensor inputs as the C loop reads them (NULL: none),
+    and what must stay alive with it."""
+    names = spec.sensors
+    if not names:
+        return None, []
+    slots = np.array([spec.state_names.index(n) for n in names], dtype=np.intc)
+    ptrs = (native.DP * len(names))(*pointers(names))
+    scale, values = np.ones(len(names)), np.zeros(len(names))
+    sense = native.Sensing(len(names), native.iptr(slots), ptrs, native.dptr(scale), native.dptr(values))
+    return C.pointer(sense), [sense, slots, ptrs, scale, values]
+
+
 class CpgController:
     """The seed's controller: circuit -> mapping -> joint targets; open loop
     unless the circuit reads sensors (``sensor.*`` inputs)."""
 
     n_controls = N_CONTROLS
 
+    name = "cpg"
+
     @property
     def reads_sensors(self) -> bool:
         return bool(self.circuit.spec.sensors)
+
+    @property
+    def sensor_inputs(self) -> tuple[str, ...]:
+        return self.circuit.spec.sensors
 
     def __init__(self, circuit: Circuit, mapping: MappingConfig, limits: JointLimits, *, rtol: float = 1e-6,
                  atol: float = 1e-9):
@@ -100,12 +142,16 @@ class CpgController:
             ctrl[k0:k1] = self.targets.map(Y, dt)
         return ctrl
 
-    def closed_loop(self, y0: np.ndarray):
-        """(network, stepper, controller handle) for the co-simulation loop."""
+    def closed_loop(self, y0: np.ndarray, pointers) -> LoopParts:
+        """The circuit's stepper, the mapping and the sensor inputs, for the co-simulation loop."""
         net = self.circuit.network()
         st = net.stepper(y0, self.rtol, self.atol)
         self.targets.reset()
-        return net, st, self.targets.ptr
+        sense, keep = sensing(self.circuit.spec, pointers)
+        lim = self.limits
+        parts = native.LoopParts(st.ptr, None, self.targets.ptr, sense, None, (-lim.hip_range, -lim.foot_range),
+                                 (lim.hip_range, lim.foot_range))
+        return LoopParts(parts, st, net, keep)
 
     def apply(self, schedule, t: float, stepper: native.Stepper, net) -> None:
         """Let a schedule change the running circuit and mapping at time t."""

@@ -16,7 +16,7 @@ import numpy as np
 _here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 #: Must equal HX_ABI_VERSION in csrc/hx_abi.h.
-ABI_VERSION = 3
+ABI_VERSION = 4
 
 
 def _load() -> C.CDLL:
@@ -68,6 +68,24 @@ class LegMapping(C.Structure):
                 ("foot_offset", C.c_double)]
 
 
+class ReflexPar(C.Structure):
+    """hx_reflex_par (hx_feedback.h)."""
+    _fields_ = [(n, C.c_double) for n in ("stumble_force", "stumble_lift", "stumble_retract", "stumble_hold",
+                                          "ground_load", "search_delay", "search_lift", "search_retract",
+                                          "search_hold", "smooth_tau")]
+
+
+class RulesPar(C.Structure):
+    """hx_rules_par (hx_feedback.h)."""
+    _fields_ = [(n, C.c_double) for n in ("tau", "gain", "y_aep", "y_pep", "p_min", "w2", "w2c", "w3", "w3c",
+                                          "early", "late", "contra1", "foot_amp", "foot_tau", "touch_load")]
+
+
+class LegSensors(C.Structure):
+    """hx_leg_sensors: per leg, where its foot load and shin force are read."""
+    _fields_ = [("load", C.POINTER(DP)), ("shin", C.POINTER(DP))]
+
+
 #: numpy mirrors of the neuron parameter structs (hx_network.h).
 HOPF_PAR = np.dtype([("alpha", "f8"), ("mu", "f8"), ("omega", "f8"), ("cx", "f8"), ("cy", "f8")])
 SHIFT_PAR = np.dtype([("tau", "f8"), ("k", "f8")])
@@ -84,6 +102,18 @@ class Network(C.Structure):
     ]
 
 
+class Sensing(C.Structure):
+    """hx_sensing: circuit state slots fed from physics arrays each step."""
+    _fields_ = [("n", C.c_int), ("slot", IP), ("src", C.POINTER(DP)), ("scale", DP), ("values", DP)]
+
+
+class LoopParts(C.Structure):
+    """hx_loop_parts: what one closed loop steps (hx_cosim.h)."""
+    _fields_ = [("stepper", C.c_void_p), ("rules", C.c_void_p), ("controller", C.c_void_p),
+                ("sense", C.POINTER(Sensing)), ("reflex", C.c_void_p), ("lo", C.c_double * 2),
+                ("hi", C.c_double * 2)]
+
+
 def _sig(name, restype, *argtypes):
     fn = getattr(lib, name)
     fn.restype = restype
@@ -97,7 +127,8 @@ def _check_layout() -> None:
         raise ImportError(f"hexcpg's compiled core has ABI {version}, this Python code expects {ABI_VERSION}: "
                           "reinstall the package (scripts/setup.sh)")
     sizeof = _sig("hx_sizeof", C.c_size_t, C.c_int)
-    mirrors = [Tableau, Stats, Network, HOPF_PAR, SHIFT_PAR, THRESH_PAR, LegMapping, JointLimits]
+    mirrors = [Tableau, Stats, Network, HOPF_PAR, SHIFT_PAR, THRESH_PAR, LegMapping, JointLimits, ReflexPar,
+               RulesPar, LegSensors, LoopParts]
     for which, mirror in enumerate(mirrors):
         ours = mirror.itemsize if isinstance(mirror, np.dtype) else C.sizeof(mirror)
         theirs = sizeof(which)
@@ -147,14 +178,23 @@ closed_loop = _sig("hx_closed_loop", C.c_int, C.c_void_p, C.c_void_p, C.c_void_p
                    DP, DP, DP, C.c_int, DP, C.c_int, C.c_double, C.c_double, C.c_int, DP, DP)
 
 
-class Sensing(C.Structure):
-    """hx_sensing: circuit state slots fed from physics arrays each step."""
-    _fields_ = [("n", C.c_int), ("slot", IP), ("src", C.POINTER(DP)), ("scale", DP), ("values", DP)]
-
-
 closed_loop_sensed = _sig("hx_closed_loop_sensed", C.c_int, C.c_void_p, C.c_void_p, C.c_void_p, C.c_void_p,
                           C.c_void_p, DP, DP, DP, C.c_int, DP, C.c_int, C.c_double, C.c_double, C.c_int, DP, DP,
                           C.POINTER(Sensing))
+
+closed_loop_parts = _sig("hx_closed_loop_parts", C.c_int, C.POINTER(LoopParts), C.c_void_p, C.c_void_p, C.c_void_p,
+                         DP, DP, DP, C.c_int, DP, C.c_int, C.c_double, C.c_double, C.c_int, DP, DP)
+reflex_new = _sig("hx_reflex_new", C.c_void_p, C.c_int, IP, C.POINTER(ReflexPar), C.POINTER(LegSensors))
+reflex_free = _sig("hx_reflex_free", None, C.c_void_p)
+reflex_reset = _sig("hx_reflex_reset", None, C.c_void_p)
+reflex_apply = _sig("hx_reflex_apply", None, C.c_void_p, DP, C.c_double, DP, DP, DP)
+reflex_active = _sig("hx_reflex_active", None, C.c_void_p, IP)
+reflex_counts = _sig("hx_reflex_counts", None, C.c_void_p, C.POINTER(C.c_long), C.POINTER(C.c_long))
+rules_new = _sig("hx_rules_new", C.c_void_p, C.POINTER(RulesPar), DP, C.POINTER(DP))
+rules_free = _sig("hx_rules_free", None, C.c_void_p)
+rules_step = _sig("hx_rules_step", DP, C.c_void_p, C.c_double)
+rules_state = _sig("hx_rules_state", DP, C.c_void_p)
+rules_swing = _sig("hx_rules_swing", None, C.c_void_p, IP)
 
 
 def dptr(a: np.ndarray):

@@ -16,7 +16,7 @@ from typing import Any, get_type_hints
 from .errors import HexcpgError
 
 #: The tables of a configuration file, in the order they are written.
-TABLES = ("circuit", "mapping", "robot", "terrain", "physics", "run", "video")
+TABLES = ("circuit", "mapping", "controller", "robot", "terrain", "physics", "run", "video")
 #: What changing an option changes (the table-driven test checks each).
 AFFECTS = ("circuit", "controller", "model", "run", "output")
 

@@ -2,7 +2,7 @@
 the one place flat options become a validated :class:`WalkConfig`.
 
 Tables: [circuit] (hexcpg.circuit.options and the gait preset),
-[mapping] (hexcpg.control), [robot] and [physics] (hexcpg.robot.config),
+[mapping] and [controller] (hexcpg.control), [robot] and [physics] (hexcpg.robot.config),
 [terrain] (each arena's fields), [run] and [video] (here).  A TOML config
 may give an option at the top level or in its own table; anything else is
 refused with one line.
@@ -19,6 +19,8 @@ from ..circuit import BUILT_IN, make_circuit
 from ..circuit.options import OPTIONS as CIRCUIT_OPTIONS
 from ..control.mapping import OPTIONS as MAPPING_OPTIONS
 from ..control.mapping import MappingConfig
+from ..control.feedback import OPTIONS as CONTROLLER_OPTIONS
+from ..control.feedback import ControllerConfig
 from ..core.errors import HexcpgError, finite_number
 from ..core.files import read_toml
 from ..core.options import TABLES, Option, option, options_of, validate_fields
@@ -91,9 +93,9 @@ RUN_OPTIONS = {o.name: o for o in options_of(RunConfig, "run")}
 VIDEO_OPTIONS = {o.name: o for o in options_of(VideoConfig, "video")}
 #: Every option of a walk, by name (the registry flags, files, sweeps and
 #: schedules are checked against).
-OPTIONS: dict[str, Option] = {"gait": GAIT, **CIRCUIT_OPTIONS, **MAPPING_OPTIONS, **ROBOT_OPTIONS,
-                              **TERRAIN_OPTIONS, **PHYSICS_OPTIONS, **RUN_OPTIONS, **VIDEO_OPTIONS}
-assert len(OPTIONS) == 1 + len(CIRCUIT_OPTIONS) + len(MAPPING_OPTIONS) + len(ROBOT_OPTIONS) + len(
+OPTIONS: dict[str, Option] = {"gait": GAIT, **CIRCUIT_OPTIONS, **MAPPING_OPTIONS, **CONTROLLER_OPTIONS,
+                              **ROBOT_OPTIONS, **TERRAIN_OPTIONS, **PHYSICS_OPTIONS, **RUN_OPTIONS, **VIDEO_OPTIONS}
+assert len(OPTIONS) == 1 + len(CIRCUIT_OPTIONS) + len(MAPPING_OPTIONS) + len(CONTROLLER_OPTIONS) + len(ROBOT_OPTIONS) + len(
     TERRAIN_OPTIONS) + len(PHYSICS_OPTIONS) + len(RUN_OPTIONS) + len(VIDEO_OPTIONS), "an option is declared twice"
 #: The options a schedule keyframe may set.
 SCHEDULE_KEYS = tuple(o.name for o in OPTIONS.values() if o.schedule and o.name != "gait")
@@ -112,6 +114,7 @@ class WalkConfig:
     circuit: dict           # keyword arguments of make_circuit, preset applied
     gait: str | None        # the preset in use (None: common set or a file circuit)
     mapping: MappingConfig
+    controller: ControllerConfig
     robot: RobotConfig
     terrain: Arena
     physics: PhysicsConfig
@@ -146,7 +149,8 @@ class WalkConfig:
         run = {k: v for k, v in asdict(self.run).items() if v is not None and k != "schedule"}
         if self.turn_schedule:
             run["turn_schedule"] = [list(p) for p in self.turn_schedule]
-        out = {"circuit": circ, "mapping": self.mapping.as_dict(), "robot": asdict(self.robot),
+        out = {"circuit": circ, "mapping": self.mapping.as_dict(), "controller": self.controller.as_dict(),
+               "robot": asdict(self.robot),
                "terrain": terrain, "physics": asdict(self.physics), "run": run, "video": asdict(self.video)}
         if self.schedule:
             out["schedule"] = [{"time": f.time, "transition": f.transition,
@@ -247,6 +251,9 @@ def resolve(**options) -> WalkConfig:
         if frames[0].gait:
             gait = frames[0].gait
         mapping = MappingConfig(**{k: first[k] for k in MAPPING_OPTIONS}).validated()
+    controller = ControllerConfig(**{k: v[k] for k in CONTROLLER_OPTIONS if v.get(k) is not None}).validated()
+    if controller.controller != "cpg" and (frames is not None or turn_schedule is not None):
+        raise HexcpgError(f"schedule and turn_schedule need controller cpg, got controller {controller.controller!r}")
     robot = RobotConfig(**{k: v[k] for k in ROBOT_OPTIONS if v.get(k) is not None}).validated()
     terrain_kw = {k: v[k] for k in TERRAIN_OPTIONS if k != "terrain" and v.get(k) is not None}
     terrain = make_arena(_get(v, "terrain"), **terrain_kw)
@@ -258,7 +265,7 @@ def resolve(**options) -> WalkConfig:
         if getattr(video, dim) % 2:
             raise HexcpgError(f"{dim} must be an even number of pixels, got {getattr(video, dim)}")
     make_circuit(**circuit)  # circuit options are validated by building the circuit once
-    return WalkConfig(circuit=circuit, gait=gait, mapping=mapping, robot=robot, terrain=terrain, physics=physics,
+    return WalkConfig(circuit=circuit, gait=gait, mapping=mapping, controller=controller, robot=robot, terrain=terrain, physics=physics,
                       run=run, video=video, schedule=frames)
 
 

@@ -190,20 +190,6 @@ class OpenLoop:
         return self.finish(sim, job, np.concatenate(states), np.concatenate(sens), warnings)
 
 
-def _sensing(model, d, ctl):
-    """The circuit's sensor inputs as the C loop reads them (None: none)."""
-    spec = getattr(getattr(ctl, "circuit", None), "spec", None)
-    names = spec.sensors if spec is not None else ()
-    if not names:
-        return None
-    slots = np.array([spec.state_names.index(n) for n in names], dtype=np.intc)
-    ptrs = (native.DP * len(names))(*sensor_pointers(model, d, names))
-    scale, values = np.ones(len(names)), np.zeros(len(names))
-    sense = native.Sensing(len(names), native.iptr(slots), ptrs, native.dptr(scale), native.dptr(values))
-    sense._keep = (slots, ptrs, scale, values)   # the arrays the struct points into
-    return C.pointer(sense)
-
-
 class ClosedLoop:
     """The C co-simulation loop, in chunks of one sample; a schedule acts
     between chunks."""
@@ -216,8 +202,8 @@ class ClosedLoop:
         ctl = sim.controller
         y0 = ctl.warm_start(sim.warmup, sim.seed)
         ctrl0 = ctl.first_targets(y0, dt)
-        net, stepper, handle = ctl.closed_loop(y0)
         d = initial_data(model, ctrl0)
+        loop = ctl.closed_loop(y0, lambda names: sensor_pointers(model, d, names))
         n_samples = n_steps // every + 1
         qpos = np.zeros((n_samples, model.nq))
         qvel = np.zeros((n_samples, model.nv))
@@ -226,11 +212,9 @@ class ClosedLoop:
         work_s = np.zeros(n_samples)
         qpos[0], qvel[0], sens[0], ctrl[0] = d.qpos, d.qvel, d.sensordata, ctrl0
         work, t_fail = C.c_double(0.0), C.c_double(0.0)
-        args = (C.c_void_p(stepper.ptr), C.c_void_p(handle), C.c_void_p(mj_step_pointer()),
-                C.c_void_p(model._address), C.c_void_p(d._address), native.dptr(d.ctrl),
-                native.dptr(d.actuator_force), native.dptr(d.actuator_velocity), model.nu,
-                native.dptr(d.qpos), model.nq)
-        sense = _sensing(model, d, ctl)
+        args = (C.byref(loop.parts), C.c_void_p(mj_step_pointer()), C.c_void_p(model._address),
+                C.c_void_p(d._address), native.dptr(d.ctrl), native.dptr(d.actuator_force),
+                native.dptr(d.actuator_velocity), model.nu, native.dptr(d.qpos), model.nq)
         bar = _bar(n_steps * dt, progress)
         per_update = max(1, int(round(1.0 / (dt * every))))
         seen: dict[str, int] = {}
@@ -238,8 +222,8 @@ class ClosedLoop:
         take_instability_time()  # forget an earlier run's
         for j in range(1, n_samples):
             k0 = (j - 1) * every
-            ctl.apply(schedule, k0 * dt, stepper, net)
-            rc = native.closed_loop_sensed(*args, k0 * dt, dt, every, C.byref(work), C.byref(t_fail), sense)
+            ctl.apply(schedule, k0 * dt, loop.stepper, loop.net)
+            rc = native.closed_loop_parts(*args, k0 * dt, dt, every, C.byref(work), C.byref(t_fail))
             if rc == native.ERR_NONFINITE and not np.all(np.isfinite(d.qpos)):
                 raise _diverged(t_fail.value, dt)
             if rc != 0:
@@ -257,7 +241,9 @@ class ClosedLoop:
         t = np.arange(n_samples) * every * dt
         traj = sim.record(t, qpos, qvel, sens, work_s, ctrl)
         traj.meta["mujoco_warnings"] = warnings
-        s = stepper.stats()
-        traj.meta["circuit_solver"] = {"rhs_evaluations": int(s.nfev), "steps_accepted": int(s.n_accepted),
-                                       "steps_rejected": int(s.n_rejected), "threshold_switches": int(s.n_switches)}
+        if loop.stats() is not None:
+            traj.meta["circuit_solver"] = loop.stats()
+        reflexes = getattr(ctl, "reflexes", None)
+        if reflexes is not None:
+            traj.meta["reflexes"] = reflexes.counts()
         return traj

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import mujoco
 
 from ..circuit import Circuit, make_circuit
-from ..control import CpgController, JointLimits
+from ..control import CpgController, HybridController, JointLimits, RulesController
 from ..core.trajectory import Trajectory
 from .config import WalkConfig, resolve
 from .schedule import ScheduleUpdater, TurnUpdater
@@ -23,6 +23,7 @@ class SimResult:
     circuit: Circuit
     mode: str
     wall_time_s: float
+    target_phases: dict     # what the gait analysis compares the legs with ({}: an emergent gait)
 
 
 def make_schedule(cfg: WalkConfig):
@@ -41,7 +42,14 @@ def limits_of(cfg: WalkConfig) -> JointLimits:
 
 def make_simulation(cfg: WalkConfig) -> tuple[Simulation, Circuit]:
     circuit = make_circuit(**cfg.circuit)
-    controller = CpgController(circuit, cfg.mapping, limits_of(cfg), rtol=cfg.run.rtol, atol=cfg.run.atol)
+    kind, limits, tol = cfg.controller.controller, limits_of(cfg), dict(rtol=cfg.run.rtol, atol=cfg.run.atol)
+    if kind == "hybrid":
+        controller = HybridController(circuit, cfg.mapping, limits, cfg.controller, **tol)
+        circuit = controller.circuit   # with its load feedback
+    elif kind == "rules":
+        controller = RulesController(circuit, cfg.mapping, limits, cfg.controller)
+    else:
+        controller = CpgController(circuit, cfg.mapping, limits, **tol)
     sim = Simulation(cfg.robot, cfg.terrain, controller, cfg.physics, sample_rate=cfg.run.sample_rate,
                      warmup=cfg.run.warmup, seed=cfg.run.seed)
     return sim, circuit
@@ -52,7 +60,8 @@ def simulate(cfg: WalkConfig, progress: bool = False) -> SimResult:
     t0 = time.perf_counter()
     traj = sim.run(cfg.run.duration, make_schedule(cfg), mode=cfg.run.mode, progress=progress)
     wall = time.perf_counter() - t0
-    return SimResult(traj, cfg, sim.model, circuit, traj.meta["mode"], wall)
+    targets = getattr(sim.controller, "target_phases", circuit.targets)
+    return SimResult(traj, cfg, sim.model, circuit, traj.meta["mode"], wall, targets)
 
 
 def build_model(**options) -> mujoco.MjModel:

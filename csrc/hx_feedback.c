@@ -1,0 +1,190 @@
+/* Sensory feedback and the rule-based legs. */
+#include "hx_feedback.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define HX_RULES_LEGS 6
+
+struct hx_reflex {
+    int n_legs, first;
+    int *leg_idx;
+    hx_reflex_par par;
+    hx_leg_sensors sens;
+    double *prev_y, *stance_t, *no_ground_t, *stumble_t, *search_t, *off_hip, *off_lift;
+    int *swing, *flags;
+    long *n_stumble, *n_search;
+};
+
+static double clampd(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+hx_reflex *hx_reflex_new(int n_legs, const int *leg_idx, const hx_reflex_par *par, const hx_leg_sensors *sensors) {
+    if (n_legs <= 0 || !leg_idx || !par || !sensors || !sensors->load || !sensors->shin) return NULL;
+    hx_reflex *r = calloc(1, sizeof *r);
+    if (!r) return NULL;
+    r->n_legs = n_legs;
+    r->par = *par;
+    r->sens = *sensors;
+    size_t n = (size_t)n_legs;
+    r->leg_idx = malloc(sizeof(int) * n);
+    double **d[] = {&r->prev_y, &r->stance_t, &r->no_ground_t, &r->stumble_t, &r->search_t, &r->off_hip, &r->off_lift};
+    int ok = r->leg_idx != NULL;
+    for (size_t k = 0; k < sizeof d / sizeof d[0]; ++k) ok = ok && (*d[k] = calloc(n, sizeof(double))) != NULL;
+    ok = ok && (r->swing = calloc(n, sizeof(int))) && (r->flags = calloc(n, sizeof(int)));
+    ok = ok && (r->n_stumble = calloc(n, sizeof(long))) && (r->n_search = calloc(n, sizeof(long)));
+    if (!ok) {
+        hx_reflex_free(r);
+        return NULL;
+    }
+    memcpy(r->leg_idx, leg_idx, sizeof(int) * n);
+    hx_reflex_reset(r);
+    return r;
+}
+
+void hx_reflex_free(hx_reflex *r) {
+    if (!r) return;
+    free(r->leg_idx); free(r->prev_y); free(r->stance_t); free(r->no_ground_t); free(r->stumble_t);
+    free(r->search_t); free(r->off_hip); free(r->off_lift); free(r->swing); free(r->flags);
+    free(r->n_stumble); free(r->n_search);
+    free(r);
+}
+
+void hx_reflex_reset(hx_reflex *r) {
+    size_t n = (size_t)r->n_legs;
+    memset(r->stance_t, 0, n * sizeof(double));
+    memset(r->no_ground_t, 0, n * sizeof(double));
+    memset(r->stumble_t, 0, n * sizeof(double));
+    memset(r->search_t, 0, n * sizeof(double));
+    memset(r->off_hip, 0, n * sizeof(double));
+    memset(r->off_lift, 0, n * sizeof(double));
+    memset(r->swing, 0, n * sizeof(int));
+    memset(r->flags, 0, n * sizeof(int));
+    memset(r->n_stumble, 0, n * sizeof(long));
+    memset(r->n_search, 0, n * sizeof(long));
+    r->first = 1;
+}
+
+void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo, const double *hi, double *ctrl) {
+    const hx_reflex_par *p = &r->par;
+    const int L = r->n_legs;
+    double a = p->smooth_tau > 0.0 ? 1.0 - exp(-dt / p->smooth_tau) : 1.0;
+    for (int i = 0; i < L; ++i) {
+        double yl = y[r->leg_idx[i]];
+        if (!r->first) {
+            /* the leg neuron rises exactly while its drive is on: that is the swing */
+            if (yl > r->prev_y[i] && !r->swing[i]) r->swing[i] = 1;
+            else if (yl < r->prev_y[i] && r->swing[i]) {
+                r->swing[i] = 0;
+                r->stance_t[i] = 0.0;
+                r->no_ground_t[i] = 0.0;
+            }
+        }
+        r->prev_y[i] = yl;
+        double load = *r->sens.load[i], shin = *r->sens.shin[i];
+        if (shin > p->stumble_force && (r->swing[i] || r->stumble_t[i] > 0.0)) {
+            if (r->stumble_t[i] <= 0.0) r->n_stumble[i]++;
+            r->stumble_t[i] = p->stumble_hold;
+        } else if (r->stumble_t[i] > 0.0) {
+            r->stumble_t[i] -= dt;
+        }
+        if (!r->swing[i]) {
+            r->stance_t[i] += dt;
+            if (r->search_t[i] > 0.0) {
+                r->search_t[i] -= dt;
+            } else if (load < p->ground_load) {
+                r->no_ground_t[i] += dt;
+                if (r->no_ground_t[i] >= p->search_delay) {  /* no ground where stance should be */
+                    r->search_t[i] = p->search_hold;
+                    r->no_ground_t[i] = 0.0;
+                    r->n_search[i]++;
+                }
+            } else {
+                r->no_ground_t[i] = 0.0;
+            }
+        } else {
+            r->search_t[i] = 0.0;  /* a new swing ends the search */
+        }
+        int stumbling = r->stumble_t[i] > 0.0, searching = r->search_t[i] > 0.0;
+        double goal_lift = (stumbling ? p->stumble_lift : 0.0) + (searching ? p->search_lift : 0.0);
+        double goal_hip = (stumbling ? p->stumble_retract : 0.0) + (searching ? p->search_retract : 0.0);
+        r->off_lift[i] += a * (goal_lift - r->off_lift[i]);
+        r->off_hip[i] += a * (goal_hip - r->off_hip[i]);
+        r->flags[i] = stumbling | (searching << 1);
+        ctrl[i] = clampd(ctrl[i] - r->off_hip[i], lo[0], hi[0]);
+        ctrl[L + i] = clampd(ctrl[L + i] + r->off_lift[i], lo[1], hi[1]);
+    }
+    r->first = 0;
+}
+
+void hx_reflex_active(const hx_reflex *r, int *flags) { memcpy(flags, r->flags, sizeof(int) * (size_t)r->n_legs); }
+
+void hx_reflex_counts(const hx_reflex *r, long *stumbles, long *searches) {
+    memcpy(stumbles, r->n_stumble, sizeof(long) * (size_t)r->n_legs);
+    memcpy(searches, r->n_search, sizeof(long) * (size_t)r->n_legs);
+}
+
+struct hx_rules {
+    hx_rules_par par;
+    double state[2 * HX_RULES_LEGS];  /* y x 6, s x 6 */
+    int swing[HX_RULES_LEGS];
+    const double *const *load;
+};
+
+/* Body layout: 0 LF, 1 LM, 2 LR, 3 RF, 4 RM, 5 RR. */
+static int anterior(int i) { return (i % 3) == 0 ? -1 : i - 1; }
+static int posterior(int i) { return (i % 3) == 2 ? -1 : i + 1; }
+static int contralateral(int i) { return i < 3 ? i + 3 : i - 3; }
+
+hx_rules *hx_rules_new(const hx_rules_par *par, const double *y0, const double *const *load) {
+    if (!par || !y0 || !(par->tau > 0.0) || !(par->y_aep > par->y_pep) || !(par->gain > par->y_aep)) return NULL;
+    hx_rules *r = calloc(1, sizeof *r);
+    if (!r) return NULL;
+    r->par = *par;
+    r->load = load;
+    memcpy(r->state, y0, sizeof r->state);
+    for (int i = 0; i < HX_RULES_LEGS; ++i) r->swing[i] = r->state[HX_RULES_LEGS + i] > 0.0 && r->state[i] < par->y_aep;
+    return r;
+}
+
+void hx_rules_free(hx_rules *r) { free(r); }
+
+static double progress(const hx_rules *r, int i) {
+    const hx_rules_par *p = &r->par;
+    return clampd((p->y_aep - r->state[i]) / (p->y_aep - p->y_pep), 0.0, 1.0);
+}
+
+const double *hx_rules_step(hx_rules *r, double dt) {
+    const hx_rules_par *p = &r->par;
+    for (int i = 0; i < HX_RULES_LEGS; ++i) {
+        if (r->swing[i]) {
+            int touched = r->load && p->touch_load > 0.0 && *r->load[i] > p->touch_load &&
+                          r->state[i] >= 0.5 * (p->y_aep + p->y_pep);
+            if (r->state[i] >= p->y_aep || touched) r->swing[i] = 0;
+            continue;
+        }
+        int post = posterior(i), ant = anterior(i), con = contralateral(i);
+        int blocked = (post >= 0 && r->swing[post]) || (p->contra1 > 0.0 && r->swing[con]);
+        double e = 0.0;
+        if (post >= 0 && !r->swing[post] && progress(r, post) < p->early) e += p->w2;
+        if (!r->swing[con] && progress(r, con) < p->early) e += p->w2c;
+        double late = p->late < 1.0 ? p->late : 1.0 - 1e-9;
+        if (ant >= 0 && !r->swing[ant] && progress(r, ant) > late) e += p->w3 * (progress(r, ant) - late) / (1.0 - late);
+        if (!r->swing[con] && progress(r, con) > late) e += p->w3c * (progress(r, con) - late) / (1.0 - late);
+        double need = 1.0 - e;
+        if (need < p->p_min) need = p->p_min;
+        if (!blocked && progress(r, i) >= need) r->swing[i] = 1;
+    }
+    double ey = exp(-dt / p->tau), es = p->foot_tau > 0.0 ? exp(-dt / p->foot_tau) : 0.0;
+    for (int i = 0; i < HX_RULES_LEGS; ++i) {
+        double drive = r->swing[i] ? p->gain : 0.0;
+        r->state[i] = drive + (r->state[i] - drive) * ey;
+        double goal = r->swing[i] ? p->foot_amp : -p->foot_amp;
+        r->state[HX_RULES_LEGS + i] = goal + (r->state[HX_RULES_LEGS + i] - goal) * es;
+    }
+    return r->state;
+}
+
+const double *hx_rules_state(const hx_rules *r) { return r->state; }
+
+void hx_rules_swing(const hx_rules *r, int *swing) { memcpy(swing, r->swing, sizeof r->swing); }

@@ -1,0 +1,95 @@
+/* hexcpg C core: sensory feedback and the rule-based legs, run inside the
+ * co-simulation loop.
+ *
+ * hx_reflex  acts on the joint targets after the mapping (the hybrid
+ *            controller): stumbling correction and leg retraction.
+ * hx_rules   replaces the circuit: six swing/stance state machines coupled
+ *            by Walknet's coordination rules 1-3, whose virtual leg neurons
+ *            go through the same mapping (hx_controller).
+ *
+ * Swing and stance follow the leg neuron: it rises (swing: the hip moves
+ * forward and the foot lifts) while its drive is on and decays (stance)
+ * otherwise.  "Back" is the direction the hip moves in stance.
+ */
+#ifndef HX_FEEDBACK_H
+#define HX_FEEDBACK_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Where each leg's signals are read, once per physics step: pointers into
+ * the physics' data (the foot's normal load [N], the shin's contact force
+ * [N]), n_legs each. */
+typedef struct {
+    const double *const *load;
+    const double *const *shin;
+} hx_leg_sensors;
+
+/* Gains of the reflexes.  Stumbling correction: a shin force above
+ * stumble_force while the leg swings lifts the foot by stumble_lift [m] and
+ * moves the hip back by stumble_retract [rad] until stumble_hold [s] after
+ * the last strike.  Leg retraction: a leg in stance whose foot has carried
+ * less than ground_load [N] for search_delay [s] is held up by search_lift
+ * [m] and brought back by search_retract [rad] for search_hold [s], then
+ * set down again.  Offsets follow their goals with time constant
+ * smooth_tau [s] (no jumps in the targets). */
+typedef struct {
+    double stumble_force, stumble_lift, stumble_retract, stumble_hold;
+    double ground_load, search_delay, search_lift, search_retract, search_hold;
+    double smooth_tau;
+} hx_reflex_par;
+
+typedef struct hx_reflex hx_reflex;  /* opaque */
+
+/* leg_idx: the n_legs state indices of the leg neurons (copied); the
+ * sensors' pointer arrays must outlive the handle. NULL on bad arguments. */
+hx_reflex *hx_reflex_new(int n_legs, const int *leg_idx, const hx_reflex_par *par, const hx_leg_sensors *sensors);
+void hx_reflex_free(hx_reflex *r);
+void hx_reflex_reset(hx_reflex *r);
+/* Add the reflexes' offsets to ctrl ([hip x n_legs, foot x n_legs]) from
+ * the state y and the sensors; limits clamp the result. */
+void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo, const double *hi, double *ctrl);
+/* Per leg: 1 while a stumbling correction acts, 2 while a retraction acts,
+ * 3 both, 0 none (for tests and recording). */
+void hx_reflex_active(const hx_reflex *r, int *flags);
+/* Per leg: how many times each reflex has triggered since the reset. */
+void hx_reflex_counts(const hx_reflex *r, long *stumbles, long *searches);
+
+/* The rule-based legs.  Each leg's virtual neuron y follows
+ * dy/dt = (-y + gain*swing)/tau; a swing ends when y reaches y_aep, and a
+ * stance leg lifts off once its stance progress p = (y_aep - y)/(y_aep - y_pep)
+ * reaches max(p_min, 1 - excitation) unless rule 1 blocks it:
+ *   rule 1: a swinging posterior (or, with contra1, contralateral) neighbour blocks lift-off;
+ *   rule 2: a posterior neighbour in early stance (p < early) adds w2
+ *           (a contralateral one w2c);
+ *   rule 3: an anterior neighbour in late stance (p > late) adds
+ *           w3 * (p - late) / (1 - late) (a contralateral one w3c x that).
+ * A swing also ends at touchdown: once past half its stroke, a foot loaded
+ * above touch_load [N] starts its stance (0: never).  The foot signal s
+ * relaxes towards +foot_amp in swing and -foot_amp in stance with time
+ * constant foot_tau [s]. */
+typedef struct {
+    double tau, gain, y_aep, y_pep, p_min;
+    double w2, w2c, w3, w3c, early, late, contra1;
+    double foot_amp, foot_tau, touch_load;
+} hx_rules_par;
+
+typedef struct hx_rules hx_rules;  /* opaque */
+
+/* Legs in the body layout's order (3 per side: front, middle, rear; the
+ * left side first).  State layout: [y x 6, s x 6].  load: 6 pointers to
+ * the feet's loads (may be NULL: no touchdown ends a swing); they must
+ * outlive the handle. */
+hx_rules *hx_rules_new(const hx_rules_par *par, const double *y0, const double *const *load);
+void hx_rules_free(hx_rules *r);
+/* Advance by dt and return the state (12 values). */
+const double *hx_rules_step(hx_rules *r, double dt);
+const double *hx_rules_state(const hx_rules *r);
+/* 1 for each leg in swing. */
+void hx_rules_swing(const hx_rules *r, int *swing);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,74 @@
+"""The [controller] table: which controller drives the joints, and the
+gains of the hybrid's reflexes and of the rule-based legs.
+
+cpg:    the circuit, open loop (the seed's controller).
+hybrid: the circuit plus sensory feedback: each foot's load on its own leg
+        neuron (a reflex on the circuit's state), stumbling correction and
+        leg retraction (on the joint targets).
+rules:  no oscillator: six swing/stance state machines coupled by Walknet's
+        coordination rules 1-3, through the same mapping.
+
+Everything runs in the C co-simulation loop (csrc/hx_feedback.c).
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+from ..core.options import Option, option, options_of, validate_fields
+
+CONTROLLERS = ("cpg", "hybrid", "rules")
+
+
+def _hybrid(default, unit, text, low=0.0, high=1.0, low_open=False):
+    return option(default, unit=unit, help=f"hybrid: {text}", low=low, high=high, low_open=low_open,
+                  affects="controller")
+
+
+def _rules(default, unit, text, low=0.0, high=5.0):
+    return option(default, unit=unit, help=f"rules: {text}", low=low, high=high, affects="controller")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ControllerConfig:
+    """The controller and its gains (a gain applies only to its controller)."""
+
+    controller: str = option("cpg", help="what drives the joints: cpg (the circuit, open loop), hybrid (the "
+                             "circuit with reflexes) or rules (Walknet's coordination rules, no oscillator)",
+                             choices=CONTROLLERS, affects="controller")
+    load_feedback: float = _hybrid(-0.05, "1/N", "weight of each foot's load on its own leg neuron's input "
+                                   "(< 0: a loaded leg lifts off later)", low=-1.0)
+    stumble_force: float = _hybrid(1.0, "N", "shin contact force that counts as a stumble", low=0.0,
+                                   high=1000.0, low_open=True)
+    stumble_lift: float = _hybrid(0.02, "m", "extra foot lift while a stumble is corrected", high=0.2)
+    stumble_retract: float = _hybrid(0.15, "rad", "hip moved back while a stumble is corrected")
+    stumble_hold: float = _hybrid(0.15, "s", "how long the correction lasts after the last strike", high=5.0)
+    ground_load: float = _hybrid(0.5, "N", "foot load that counts as ground under a stance leg", high=100.0,
+                                 low_open=True)
+    search_delay: float = _hybrid(0.12, "s", "time in stance without ground before the leg retracts",
+                                  high=5.0, low_open=True)
+    search_lift: float = _hybrid(0.02, "m", "foot held up by while a leg retracts", high=0.2)
+    search_retract: float = _hybrid(0.2, "rad", "hip brought back by while a leg retracts")
+    search_hold: float = _hybrid(0.15, "s", "how long a retraction holds before the foot is set down again",
+                                 high=5.0)
+    reflex_tau: float = _hybrid(0.02, "s", "time constant the reflexes' offsets follow their goals with")
+    rule2: float = _rules(0.3, "-", "excitation of lift-off by the rear neighbour's early stance")
+    rule2_contra: float = _rules(0.1, "-", "the same from the opposite leg")
+    rule3: float = _rules(0.4, "-", "excitation of lift-off by the front neighbour's late stance")
+    rule3_contra: float = _rules(0.2, "-", "the same from the opposite leg")
+    rule1_contra: bool = option(True, help="rules: a swinging opposite leg also blocks lift-off (rule 1 "
+                                "across the body)", affects="controller")
+    early_stance: float = _rules(0.25, "-", "stance progress below which a stance is early", high=1.0)
+    late_stance: float = _rules(0.5, "-", "stance progress above which a stance is late", high=0.99)
+    min_stance: float = _rules(0.5, "-", "stance progress before which no excitation lifts a leg", high=1.0)
+    touch_load: float = _rules(1.0, "N", "foot load that ends a swing past half its stroke (0: only the "
+                               "stroke's end does)", high=100.0)
+
+    def validated(self) -> "ControllerConfig":
+        validate_fields(self, "controller")
+        return self
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+OPTIONS: dict[str, Option] = {o.name: o for o in options_of(ControllerConfig, "controller")}

@@ -1,0 +1,88 @@
+"""The hybrid controller: the CPG plus sensory feedback, all in the C loop.
+
+- Load feedback (on the circuit's state): each foot's normal load enters
+  its own leg neuron's input with weight ``load_feedback`` (a ``sensor.load``
+  input, as a circuit file could give it).  Negative: a leg that carries
+  weight lifts off later, so its neighbours' missing support (over a gap, on
+  a block's edge) keeps it down.
+- Stumbling correction and leg retraction (on the joint targets after the
+  mapping): see csrc/hx_feedback.h and :class:`ControllerConfig`.
+"""
+from __future__ import annotations
+
+import ctypes as C
+
+import numpy as np
+
+from ..circuit.network import Circuit
+from ..circuit.spec import with_leg_sensors
+from ..core import native
+from ..core.layout import LEGS, SENSOR_PREFIX
+from .cpg import CpgController, LoopParts
+from .feedback import ControllerConfig
+from .mapping import JointLimits, MappingConfig
+
+LOAD_INPUTS = tuple(f"{SENSOR_PREFIX}load_{leg}" for leg in LEGS)
+SHIN_INPUTS = tuple(f"{SENSOR_PREFIX}stumble_{leg}" for leg in LEGS)
+
+
+def reflex_par(cfg: ControllerConfig) -> native.ReflexPar:
+    return native.ReflexPar(cfg.stumble_force, cfg.stumble_lift, cfg.stumble_retract, cfg.stumble_hold,
+                            cfg.ground_load, cfg.search_delay, cfg.search_lift, cfg.search_retract,
+                            cfg.search_hold, cfg.reflex_tau)
+
+
+class Reflexes:
+    """The C reflex layer (an opaque handle) reading the feet's loads and the
+    shins' forces through ``pointers``."""
+
+    def __init__(self, leg_index: np.ndarray, cfg: ControllerConfig, pointers):
+        self._load = (native.DP * len(LEGS))(*pointers(LOAD_INPUTS))
+        self._shin = (native.DP * len(LEGS))(*pointers(SHIN_INPUTS))
+        self._sensors = native.LegSensors(C.cast(self._load, C.POINTER(native.DP)),
+                                          C.cast(self._shin, C.POINTER(native.DP)))
+        self._idx = np.ascontiguousarray(leg_index, dtype=np.intc)
+        self._par = reflex_par(cfg)
+        self.ptr = native.reflex_new(len(LEGS), native.iptr(self._idx), C.byref(self._par), C.byref(self._sensors))
+        if not self.ptr:
+            raise MemoryError("could not create the reflex layer")
+
+    def counts(self) -> dict[str, dict[str, int]]:
+        """How often each reflex triggered, per leg."""
+        st, se = (C.c_long * len(LEGS))(), (C.c_long * len(LEGS))()
+        native.reflex_counts(self.ptr, st, se)
+        return {"stumble_corrections": dict(zip(LEGS, map(int, st))),
+                "retractions": dict(zip(LEGS, map(int, se)))}
+
+    def __del__(self):
+        if getattr(self, "ptr", None):
+            native.reflex_free(self.ptr)
+            self.ptr = None
+
+
+class HybridController(CpgController):
+    """The circuit (with load feedback) -> mapping -> reflexes -> targets;
+    always closed loop."""
+
+    name = "hybrid"
+    reads_sensors = True
+
+    def __init__(self, circuit: Circuit, mapping: MappingConfig, limits: JointLimits, feedback: ControllerConfig,
+                 *, rtol: float = 1e-6, atol: float = 1e-9):
+        self.feedback = feedback
+        if feedback.load_feedback != 0.0:
+            spec = with_leg_sensors(circuit.spec, "load", feedback.load_feedback)
+            circuit = Circuit(spec, circuit.options, circuit.base_spec)
+        super().__init__(circuit, mapping, limits, rtol=rtol, atol=atol)
+        self.reflexes: Reflexes | None = None
+
+    @property
+    def sensor_inputs(self) -> tuple[str, ...]:
+        return tuple(dict.fromkeys((*self.circuit.spec.sensors, *LOAD_INPUTS, *SHIN_INPUTS)))
+
+    def closed_loop(self, y0: np.ndarray, pointers) -> LoopParts:
+        loop = super().closed_loop(y0, pointers)
+        self.reflexes = Reflexes(self.circuit.leg_index, self.feedback, pointers)
+        loop.parts.reflex = self.reflexes.ptr
+        loop.keep.append(self.reflexes)
+        return loop
