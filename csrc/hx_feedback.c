@@ -13,7 +13,7 @@ struct hx_reflex {
     hx_reflex_par par;
     hx_leg_sensors sens;
     double *prev_y, *stance_t, *no_ground_t, *stumble_t, *search_t, *off_hip, *off_lift;
-    int *swing, *flags;
+    int *swing, *flags, *found;
     long *n_stumble, *n_search;
 };
 
@@ -31,7 +31,8 @@ hx_reflex *hx_reflex_new(int n_legs, const int *leg_idx, const hx_reflex_par *pa
     double **d[] = {&r->prev_y, &r->stance_t, &r->no_ground_t, &r->stumble_t, &r->search_t, &r->off_hip, &r->off_lift};
     int ok = r->leg_idx != NULL;
     for (size_t k = 0; k < sizeof d / sizeof d[0]; ++k) ok = ok && (*d[k] = calloc(n, sizeof(double))) != NULL;
-    ok = ok && (r->swing = calloc(n, sizeof(int))) && (r->flags = calloc(n, sizeof(int)));
+    ok = ok && (r->swing = calloc(n, sizeof(int))) && (r->flags = calloc(n, sizeof(int))) &&
+         (r->found = calloc(n, sizeof(int)));
     ok = ok && (r->n_stumble = calloc(n, sizeof(long))) && (r->n_search = calloc(n, sizeof(long)));
     if (!ok) {
         hx_reflex_free(r);
@@ -45,7 +46,7 @@ hx_reflex *hx_reflex_new(int n_legs, const int *leg_idx, const hx_reflex_par *pa
 void hx_reflex_free(hx_reflex *r) {
     if (!r) return;
     free(r->leg_idx); free(r->prev_y); free(r->stance_t); free(r->no_ground_t); free(r->stumble_t);
-    free(r->search_t); free(r->off_hip); free(r->off_lift); free(r->swing); free(r->flags);
+    free(r->search_t); free(r->off_hip); free(r->off_lift); free(r->swing); free(r->flags); free(r->found);
     free(r->n_stumble); free(r->n_search);
     free(r);
 }
@@ -60,6 +61,7 @@ void hx_reflex_reset(hx_reflex *r) {
     memset(r->off_lift, 0, n * sizeof(double));
     memset(r->swing, 0, n * sizeof(int));
     memset(r->flags, 0, n * sizeof(int));
+    for (size_t i = 0; i < n; ++i) r->found[i] = 1;  /* a walk starts on the ground */
     memset(r->n_stumble, 0, n * sizeof(long));
     memset(r->n_search, 0, n * sizeof(long));
     r->first = 1;
@@ -78,6 +80,7 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
                 r->swing[i] = 0;
                 r->stance_t[i] = 0.0;
                 r->no_ground_t[i] = 0.0;
+                r->found[i] = 0;
             }
         }
         r->prev_y[i] = yl;
@@ -90,27 +93,34 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
         }
         if (!r->swing[i]) {
             r->stance_t[i] += dt;
+            if (load >= p->ground_load && r->search_t[i] <= 0.0) r->found[i] = 1;
             if (r->search_t[i] > 0.0) {
                 r->search_t[i] -= dt;
-            } else if (load < p->ground_load) {
+            } else if (!r->found[i]) {  /* stance began and no ground carried the foot yet */
                 r->no_ground_t[i] += dt;
                 if (r->no_ground_t[i] >= p->search_delay) {  /* no ground where stance should be */
                     r->search_t[i] = p->search_hold;
                     r->no_ground_t[i] = 0.0;
                     r->n_search[i]++;
                 }
-            } else {
-                r->no_ground_t[i] = 0.0;
             }
         } else {
             r->search_t[i] = 0.0;  /* a new swing ends the search */
         }
-        int stumbling = r->stumble_t[i] > 0.0, searching = r->search_t[i] > 0.0;
-        double goal_lift = (stumbling ? p->stumble_lift : 0.0) + (searching ? p->search_lift : 0.0);
+    }
+    for (int i = 0; i < L; ++i) {
+        int stumbling = r->stumble_t[i] > 0.0, searching = r->search_t[i] > 0.0, supporting = 0;
+        if (L == 6 && r->swing[i]) {  /* a retracting neighbour needs this leg down */
+            int side = i < 3 ? 0 : 3, pos = i % 3;
+            supporting = r->search_t[i < 3 ? i + 3 : i - 3] > 0.0 ||
+                         (pos > 0 && r->search_t[side + pos - 1] > 0.0) || (pos < 2 && r->search_t[side + pos + 1] > 0.0);
+        }
+        double goal_lift = (stumbling ? p->stumble_lift : 0.0) + (searching ? p->search_lift : 0.0) -
+                           (supporting ? p->support_drop : 0.0);
         double goal_hip = (stumbling ? p->stumble_retract : 0.0) + (searching ? p->search_retract : 0.0);
         r->off_lift[i] += a * (goal_lift - r->off_lift[i]);
         r->off_hip[i] += a * (goal_hip - r->off_hip[i]);
-        r->flags[i] = stumbling | (searching << 1);
+        r->flags[i] = stumbling | (searching << 1) | (supporting << 2);
         ctrl[i] = clampd(ctrl[i] - r->off_hip[i], lo[0], hi[0]);
         ctrl[L + i] = clampd(ctrl[L + i] + r->off_lift[i], lo[1], hi[1]);
     }

@@ -29,15 +29,18 @@ typedef struct {
 /* Gains of the reflexes.  Stumbling correction: a shin force above
  * stumble_force while the leg swings lifts the foot by stumble_lift [m] and
  * moves the hip back by stumble_retract [rad] until stumble_hold [s] after
- * the last strike.  Leg retraction: a leg in stance whose foot has carried
- * less than ground_load [N] for search_delay [s] is held up by search_lift
+ * the last strike.  Leg retraction: a leg whose foot has not carried
+ * ground_load [N] search_delay [s] after its stance began is held up by search_lift
  * [m] and brought back by search_retract [rad] for search_hold [s], then
- * set down again.  Offsets follow their goals with time constant
+ * set down again.  Support: while a leg retracts, its swinging neighbours
+ * (front, rear and opposite; six legs in the body layout's order) lower
+ * their feet by support_drop [m], so they land and carry the body the
+ * missing leg would have.  Offsets follow their goals with time constant
  * smooth_tau [s] (no jumps in the targets). */
 typedef struct {
     double stumble_force, stumble_lift, stumble_retract, stumble_hold;
     double ground_load, search_delay, search_lift, search_retract, search_hold;
-    double smooth_tau;
+    double support_drop, smooth_tau;
 } hx_reflex_par;
 
 typedef struct hx_reflex hx_reflex;  /* opaque */
@@ -50,8 +53,8 @@ void hx_reflex_reset(hx_reflex *r);
 /* Add the reflexes' offsets to ctrl ([hip x n_legs, foot x n_legs]) from
  * the state y and the sensors; limits clamp the result. */
 void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo, const double *hi, double *ctrl);
-/* Per leg: 1 while a stumbling correction acts, 2 while a retraction acts,
- * 3 both, 0 none (for tests and recording). */
+/* Per leg: bit 1 while a stumbling correction acts, bit 2 while a
+ * retraction acts, bit 4 while it supports a retracting neighbour. */
 void hx_reflex_active(const hx_reflex *r, int *flags);
 /* Per leg: how many times each reflex has triggered since the reset. */
 void hx_reflex_counts(const hx_reflex *r, long *stumbles, long *searches);

@@ -190,7 +190,7 @@ static void test_reflexes(void) {
     double load = 0.0, shin = 0.0;
     const double *lp[1] = {&load}, *sp[1] = {&shin};
     hx_leg_sensors sens = {lp, sp};
-    hx_reflex_par par = {5.0, 0.01, 0.2, 0.1, 1.0, 0.05, 0.012, 0.15, 0.2, 0.0};
+    hx_reflex_par par = {5.0, 0.01, 0.2, 0.1, 1.0, 0.05, 0.012, 0.15, 0.2, 0.03, 0.0};
     int idx[1] = {0}, flags[1];
     long ns[1], nr[1];
     double lo[2] = {-1, -1}, hi[2] = {1, 1}, dt = 0.001, y = 1.0;
@@ -217,6 +217,10 @@ static void test_reflexes(void) {
         CHECK(!(flags[0] & 2), "no retraction on ground");
     }
     load = 0.0;
+    for (int k = 0; k < 50; ++k) {  /* a swing, then a stance that finds no ground */
+        y += 0.01; ctrl[0] = 0.0; ctrl[1] = 0.0;
+        hx_reflex_apply(r, &y, dt, lo, hi, ctrl);
+    }
     int started = -1;
     for (int k = 0; k < 300; ++k) {  /* no ground: retraction after search_delay */
         y -= 0.01; ctrl[0] = 0.0; ctrl[1] = 0.0;
@@ -225,6 +229,11 @@ static void test_reflexes(void) {
         if ((flags[0] & 2) && started < 0) started = k;
     }
     CHECK(abs(started - 49) <= 1, "retraction starts after search_delay (%d)", started);
+    load = 20.0;
+    for (int k = 0; k < 200; ++k) {  /* ground found after the hold: no more searching */
+        y -= 0.01; ctrl[0] = 0.0; ctrl[1] = 0.0;
+        hx_reflex_apply(r, &y, dt, lo, hi, ctrl);
+    }
     hx_reflex_counts(r, ns, nr);
     /* the hold ends at 249 with still no ground: it searches again 50 ms later */
     CHECK(ns[0] == 1 && nr[0] == 2, "counts %ld %ld", ns[0], nr[0]);

@@ -8,7 +8,11 @@ hybrid: the circuit plus sensory feedback: each foot's load on its own leg
 rules:  no oscillator: six swing/stance state machines coupled by Walknet's
         coordination rules 1-3, through the same mapping.
 
-Everything runs in the C co-simulation loop (csrc/hx_feedback.c).
+Everything runs in the C co-simulation loop (csrc/hx_feedback.c).  The
+hybrid's default gains are the best of 51 trials of scripts/tune_hybrid.py
+(docs/data/hybrid-gains.json), rounded: walks crossed on gaps, blocks and
+mixed fields with training seeds 100-109, which the terrain benchmark
+(seeds 0-19) does not use.
 """
 from __future__ import annotations
 
@@ -35,22 +39,25 @@ class ControllerConfig:
     controller: str = option("cpg", help="what drives the joints: cpg (the circuit, open loop), hybrid (the "
                              "circuit with reflexes) or rules (Walknet's coordination rules, no oscillator)",
                              choices=CONTROLLERS, affects="controller")
-    load_feedback: float = _hybrid(-0.05, "1/N", "weight of each foot's load on its own leg neuron's input "
+    load_feedback: float = _hybrid(-0.2, "1/N", "weight of each foot's load on its own leg neuron's input "
                                    "(< 0: a loaded leg lifts off later)", low=-1.0)
-    stumble_force: float = _hybrid(1.0, "N", "shin contact force that counts as a stumble", low=0.0,
+    stumble_force: float = _hybrid(1.5, "N", "shin contact force that counts as a stumble", low=0.0,
                                    high=1000.0, low_open=True)
-    stumble_lift: float = _hybrid(0.02, "m", "extra foot lift while a stumble is corrected", high=0.2)
-    stumble_retract: float = _hybrid(0.15, "rad", "hip moved back while a stumble is corrected")
-    stumble_hold: float = _hybrid(0.15, "s", "how long the correction lasts after the last strike", high=5.0)
-    ground_load: float = _hybrid(0.5, "N", "foot load that counts as ground under a stance leg", high=100.0,
+    stumble_lift: float = _hybrid(0.004, "m", "extra foot lift while a stumble is corrected", high=0.2)
+    stumble_retract: float = _hybrid(0.015, "rad", "hip moved back while a stumble is corrected")
+    stumble_hold: float = _hybrid(0.35, "s", "how long the correction lasts after the last strike", high=5.0)
+    ground_load: float = _hybrid(1.4, "N", "foot load that counts as ground under a stance leg", high=100.0,
                                  low_open=True)
-    search_delay: float = _hybrid(0.12, "s", "time in stance without ground before the leg retracts",
+    search_delay: float = _hybrid(0.18, "s", "time in stance without ground before the leg retracts",
                                   high=5.0, low_open=True)
-    search_lift: float = _hybrid(0.02, "m", "foot held up by while a leg retracts", high=0.2)
-    search_retract: float = _hybrid(0.2, "rad", "hip brought back by while a leg retracts")
-    search_hold: float = _hybrid(0.15, "s", "how long a retraction holds before the foot is set down again",
+    search_lift: float = _hybrid(0.03, "m", "foot held up by while a leg retracts", high=0.2)
+    search_retract: float = _hybrid(0.05, "rad", "hip brought back by while a leg retracts (< 0: forward)",
+                                    low=-1.0)
+    search_hold: float = _hybrid(0.2, "s", "how long a retraction holds before the foot is set down again",
                                  high=5.0)
-    reflex_tau: float = _hybrid(0.02, "s", "time constant the reflexes' offsets follow their goals with")
+    support_drop: float = _hybrid(0.044, "m", "how far a retracting leg's swinging neighbours lower their feet "
+                                  "to carry the body", high=0.2)
+    reflex_tau: float = _hybrid(0.019, "s", "time constant the reflexes' offsets follow their goals with")
     rule2: float = _rules(0.3, "-", "excitation of lift-off by the rear neighbour's early stance")
     rule2_contra: float = _rules(0.1, "-", "the same from the opposite leg")
     rule3: float = _rules(0.4, "-", "excitation of lift-off by the front neighbour's late stance")

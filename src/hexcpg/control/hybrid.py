@@ -29,7 +29,7 @@ SHIN_INPUTS = tuple(f"{SENSOR_PREFIX}stumble_{leg}" for leg in LEGS)
 def reflex_par(cfg: ControllerConfig) -> native.ReflexPar:
     return native.ReflexPar(cfg.stumble_force, cfg.stumble_lift, cfg.stumble_retract, cfg.stumble_hold,
                             cfg.ground_load, cfg.search_delay, cfg.search_lift, cfg.search_retract,
-                            cfg.search_hold, cfg.reflex_tau)
+                            cfg.search_hold, cfg.support_drop, cfg.reflex_tau)
 
 
 class Reflexes:

@@ -72,7 +72,7 @@ class ReflexPar(C.Structure):
     """hx_reflex_par (hx_feedback.h)."""
     _fields_ = [(n, C.c_double) for n in ("stumble_force", "stumble_lift", "stumble_retract", "stumble_hold",
                                           "ground_load", "search_delay", "search_lift", "search_retract",
-                                          "search_hold", "smooth_tau")]
+                                          "search_hold", "support_drop", "smooth_tau")]
 
 
 class RulesPar(C.Structure):

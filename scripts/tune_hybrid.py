@@ -1,0 +1,83 @@
+"""Gains of the hybrid controller's reflexes, searched with Optuna's TPE
+sampler: the objective is how many walks cross their field (2 m in 20 s,
+no fall: the terrain benchmark's criterion) on gaps, blocks and mixed
+fields at their default difficulty, over TRAINING seeds that the benchmark
+(seeds 0-19) does not use, plus flat ground, which must still be crossed.
+Optuna is a dependency of this script only (the ``[tune]`` extra).
+
+    .venv/bin/python scripts/tune_hybrid.py --trials 120 --seeds 10 --out docs/data/hybrid-gains.json
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+from pathlib import Path
+
+TERRAINS = ("gaps", "blocks", "mixed")
+#: The training seeds start here, away from the benchmark's 0-19.
+FIRST_SEED = 100
+#: (low, high) of each gain searched.
+SPACE = {"load_feedback": (-0.3, 0.0), "stumble_force": (0.2, 10.0), "stumble_lift": (0.0, 0.04),
+         "stumble_retract": (0.0, 0.4), "stumble_hold": (0.02, 0.4), "ground_load": (0.2, 3.0),
+         "search_delay": (0.04, 0.2), "search_lift": (0.0, 0.04), "search_retract": (-0.4, 0.4),
+         "search_hold": (0.05, 0.4), "support_drop": (0.0, 0.06), "reflex_tau": (0.005, 0.05)}
+
+
+def crossed(args) -> bool:
+    terrain, seed, gains = args
+    from hexcpg.analysis.motion import crossing_metrics
+    from hexcpg.core.errors import HexcpgError
+    from hexcpg.sim import resolve
+    from hexcpg.sim.walk import simulate
+    try:
+        field = {} if terrain == "flat" else {"terrain_seed": seed}
+        cfg = resolve(gait="tripod", controller="hybrid", terrain=terrain, seed=seed, duration=20.0, video=False,
+                      viewer=False, **field, **gains)
+        traj = simulate(cfg).trajectory
+    except HexcpgError:
+        return False
+    return bool(crossing_metrics(traj, cfg.terrain.height_at)["crossed"])
+
+
+def main() -> None:
+    import optuna
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--trials", type=int, default=120)
+    ap.add_argument("--seeds", type=int, default=10, help="training seeds per terrain")
+    ap.add_argument("--sampler-seed", type=int, default=1)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", type=Path, required=True)
+    a = ap.parse_args()
+    pool = mp.get_context("spawn").Pool(a.workers)
+    seeds = range(FIRST_SEED, FIRST_SEED + a.seeds)
+
+    def objective(trial: optuna.Trial) -> float:
+        gains = {k: trial.suggest_float(k, lo, hi, log=(k == "stumble_force")) for k, (lo, hi) in SPACE.items()}
+        jobs = [("flat", 0, gains)] + [(t, s, gains) for t in TERRAINS for s in seeds]
+        ok = pool.map(crossed, jobs)
+        per = {t: sum(ok[1 + i * a.seeds:1 + (i + 1) * a.seeds]) for i, t in enumerate(TERRAINS)}
+        trial.set_user_attr("crossed", per)
+        trial.set_user_attr("flat", ok[0])
+        return sum(per.values()) if ok[0] else -1.0
+
+    study = optuna.create_study(direction="maximize", sampler=optuna.samplers.TPESampler(seed=a.sampler_seed))
+    study.enqueue_trial({"load_feedback": -0.05, "stumble_force": 1.0, "stumble_lift": 0.02, "stumble_retract": 0.15,
+                         "stumble_hold": 0.15, "ground_load": 0.5, "search_delay": 0.1, "search_lift": 0.02,
+                         "search_retract": 0.2, "search_hold": 0.15, "support_drop": 0.04, "reflex_tau": 0.02})
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    for _ in range(a.trials):
+        study.optimize(objective, n_trials=1)
+        t = study.trials[-1]
+        print(f"trial {t.number}: {t.value:g} {t.user_attrs.get('crossed')} best {study.best_value:g}", flush=True)
+        best = study.best_trial
+        a.out.write_text(json.dumps({"objective": "walks crossed on training seeds "
+                                     f"{FIRST_SEED}-{FIRST_SEED + a.seeds - 1} of {', '.join(TERRAINS)} (flat must cross)",
+                                     "trials": len(study.trials), "best_value": best.value,
+                                     "best_crossed": best.user_attrs.get("crossed"), "best_params": best.params},
+                                    indent=2) + "\n")
+    pool.close()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,173 @@
+"""The three controllers: cpg unchanged, the hybrid's reflexes in
+constructed situations, its circuit feedback against theory, and the
+rule-based legs walking a regular emergent gait.
+
+With load_feedback = 0 the hybrid's circuit reads no sensor, so its state
+is exactly the open-loop circuit's: the reflexes' offsets are the hybrid's
+targets minus the cpg's, sample by sample."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import hexcpg
+from hexcpg.circuit.spec import with_leg_sensors
+from hexcpg.core.errors import HexcpgError
+from hexcpg.core.layout import LEGS
+from hexcpg.sim import resolve
+
+BASE = dict(gait="tripod", video=False, viewer=False, warmup=2.0)
+#: Reflexes with nothing of the circuit feedback, so the offsets are measurable.
+REFLEXES_ONLY = dict(controller="hybrid", load_feedback=0.0)
+
+
+def _walk(**kw):
+    return hexcpg.walk(**{**BASE, **kw})
+
+
+def test_cpg_is_todays_controller_and_zero_gains_are_the_cpg():
+    default = _walk(duration=2.0).trajectory
+    cpg = _walk(duration=2.0, controller="cpg").trajectory
+    assert np.array_equal(default.qpos, cpg.qpos)
+    closed = _walk(duration=2.0, mode="closed").trajectory
+    off = dict(stumble_lift=0.0, stumble_retract=0.0, search_lift=0.0, search_retract=0.0, support_drop=0.0)
+    hybrid = _walk(duration=2.0, **REFLEXES_ONLY, **off).trajectory
+    assert hybrid.meta["mode"] == "closed"
+    np.testing.assert_array_equal(hybrid.qpos, closed.qpos)
+
+
+def _offsets(**kw):
+    """(hybrid walk, its targets minus the open-loop cpg's) on the same arena."""
+    h = _walk(**REFLEXES_ONLY, **kw)
+    c = _walk(**kw, mode="closed")
+    return h, h.trajectory.foot_target - c.trajectory.foot_target, h.trajectory.hip_target - c.trajectory.hip_target
+
+
+def test_stumbling_correction_lifts_and_retracts_a_leg_that_strikes_a_step():
+    # a 5 cm step is above the tripod's foot lift (3.5 cm) and reach: the front shins strike its face.
+    # Only the stumbling correction acts here, so every offset is its own.
+    kw = dict(terrain="steps", terrain_start=0.3, step_height=0.05, steps=1, duration=6.0)
+    r, dfoot, dhip = _offsets(**kw, stumble_lift=0.01, stumble_retract=0.15, search_lift=0.0, search_retract=0.0,
+                              support_drop=0.0)
+    cfg, tr = r.config.controller, r.trajectory
+    assert sum(tr.meta["reflexes"]["stumble_corrections"].values()) >= 1
+    corrected = 0
+    for i, leg in enumerate(LEGS):
+        active = dhip[:, i] < -1e-6
+        starts = np.flatnonzero(active[1:] & ~active[:-1]) + 1
+        for k in starts:
+            # no correction without a strike: the shin was hit in this sample or the one before
+            assert tr.stumble[k - 1:k + 1, i].max() > cfg.stumble_force, (leg, tr.t[k])
+            soon = slice(k, k + int(math.ceil(5 * cfg.reflex_tau * 100)) + 1)
+            # within five time constants: the foot is up and the hip back by most of the gains
+            assert dhip[soon, i].min() <= -0.8 * cfg.stumble_retract, (leg, tr.t[k])
+            assert dfoot[soon, i].max() >= min(0.8 * cfg.stumble_lift, 0.02 - tr.foot_target[k, i] - 0.005), leg
+            corrected += 1
+        # and it clears: once the strikes stop, the offsets are gone within the hold and ten time constants
+        hits = np.flatnonzero(tr.stumble[:, i] > cfg.stumble_force)
+        if hits.size:
+            settle = hits[-1] + int(math.ceil((cfg.stumble_hold + 10 * cfg.reflex_tau) * 100))
+            assert np.abs(dhip[settle:, i]).max(initial=0.0) < 1e-3 * cfg.stumble_retract, leg
+    assert corrected >= 1
+
+
+def test_a_leg_over_a_gap_is_held_up_and_brought_back():
+    kw = dict(terrain="gaps", terrain_start=0.4, gap_width=0.06, gap_spacing=0.5, field_length=1.0, duration=5.0)
+    # only the retraction moves a foot here (no stumbling correction, no support by the neighbours)
+    r, dfoot, dhip = _offsets(**kw, stumble_lift=0.0, stumble_retract=0.0, support_drop=0.0, search_retract=0.2)
+    cfg, tr, arena = r.config.controller, r.trajectory, r.config.terrain
+    searches = r.trajectory.meta["reflexes"]["retractions"]
+    assert sum(searches.values()) >= 1
+    seen = 0
+    for i, leg in enumerate(LEGS):
+        lifted = dfoot[:, i] >= 0.8 * cfg.search_lift - 1e-9
+        for j in np.flatnonzero(lifted[1:] & ~lifted[:-1]) + 1:
+            # a retraction began: was the foot over the pit, unloaded, in the time before it?
+            back = max(j - int(round((cfg.search_delay + 5 * cfg.reflex_tau) * 100)), 0)
+            over = arena.height_at(tr.foot_pos[back:j + 1, i, 0], tr.foot_pos[back:j + 1, i, 1]) < -0.1
+            if over.any():
+                assert tr.grf[back:j + 1, i].min() < cfg.ground_load, leg
+                assert dhip[j:j + 10, i].min() <= -0.5 * cfg.search_retract, leg   # and brought back
+                seen += 1
+    assert seen >= 1, "no leg over the gap retracted"
+
+
+def test_load_feedback_delays_lift_off_as_the_threshold_crossing_predicts():
+    # a constant load L on LF with weight w < 0 moves its leg neuron's switch-on from
+    # A sin(theta) = thresh to A sin(theta) = thresh - w L: a later lift-off
+    cfg = resolve(gait="tripod")
+    circuit = hexcpg.make_circuit(**cfg.circuit)
+    w, load = -0.02, 10.0
+    fed = hexcpg.Circuit(with_leg_sensors(circuit.spec, "load", w), circuit.options, circuit.base_spec)
+    th = circuit.options.get("thresh") or cfg.circuit["thresh"]
+    amp = math.sqrt(circuit.spec.oscillator.mu)
+    omega = circuit.omega
+    lf = circuit.leg_index[0]
+
+    def onsets(c, y0):
+        sol = c.integrate(12.0, sample_rate=5000.0, y0=y0)
+        y = sol.y[lf]
+        rise = np.flatnonzero((np.diff(y[:-1]) <= 0) & (np.diff(y[1:]) > 0)) + 1
+        return sol.t[rise][sol.t[rise] > 6.0]
+
+    y_plain = circuit.initial_state()
+    y_fed = np.concatenate([y_plain, np.zeros(6)])
+    y_fed[fed.state_names.index("sensor.load_LF")] = load
+    a, b = onsets(circuit, y_plain), onsets(fed, y_fed)
+    n = min(len(a), len(b))
+    delay = float(np.median(b[:n] - a[:n]))
+    predicted = (math.asin((th - w * load) / amp) - math.asin(th / amp)) / omega
+    assert delay > 0
+    assert delay == pytest.approx(predicted, abs=2e-3)
+
+
+def test_load_feedback_on_the_robot_moves_the_swing_in_the_weights_direction():
+    # excitation (w > 0) starts a loaded leg's swing earlier; inhibition (w < 0) can only delay it,
+    # and on flat ground the tripod's feet are unloaded when their neurons switch, so it changes nothing
+    plain = _walk(duration=6.0, mode="closed").trajectory
+    no_reflex = dict(stumble_lift=0.0, stumble_retract=0.0, search_lift=0.0, search_retract=0.0, support_drop=0.0)
+
+    def swing_starts(tr, i):
+        d = np.diff(tr.hip_target[:, i])
+        k = np.flatnonzero((d[:-1] <= 0) & (d[1:] > 0)) + 1
+        return tr.t[k][tr.t[k] > 2.0]
+
+    def shift(w):
+        fed = _walk(duration=6.0, controller="hybrid", load_feedback=w, **no_reflex).trajectory
+        out = []
+        for i in range(6):
+            a, b = swing_starts(plain, i), swing_starts(fed, i)
+            n = min(len(a), len(b))
+            out.append(float(np.median(b[:n] - a[:n])))
+        return np.array(out)
+
+    assert np.all(shift(0.1) <= 0.0) and shift(0.1).min() < 0.0
+    assert np.all(shift(-0.2) >= 0.0)
+
+
+def test_rules_walk_flat_ground_with_a_regular_emergent_gait():
+    r = _walk(controller="rules", duration=12.0)
+    g = r.analysis.gait
+    assert r.summary["fell"] is False
+    assert r.analysis.gait_class not in ("irregular", "standing"), r.analysis.gait_class
+    assert r.summary["mean_forward_speed_m_s"] > 0.1
+    assert r.summary["target_phases_deg"] == {}
+    for leg in LEGS:
+        assert g["legs"][leg]["touchdowns_per_cycle"] == pytest.approx(1.0, abs=0.2)
+        assert g["legs"][leg]["phase_spread_deg"] < 10.0
+    # (rule 1 itself, at every tick, is tested on the state machines in csrc/tests/test_core.c: the
+    # hip targets here lag the virtual neurons by the 5 rad/s rate limit)
+
+
+@pytest.mark.parametrize("bad, match", [
+    (dict(controller="pid"), "controller must be one of cpg, hybrid, rules"),
+    (dict(controller="rules", schedule="0:gait=tripod;2:gait=wave"), "need controller cpg"),
+    (dict(controller="hybrid", stumble_force=-1.0), "stumble_force must satisfy"),
+    (dict(controller="hybrid", mode="open"), "mode open needs a controller that reads no sensors"),
+])
+def test_bad_controller_input_is_one_line(bad, match):
+    with pytest.raises(HexcpgError, match=match) as e:
+        hexcpg.walk(**{**BASE, "duration": 1.0, **bad})
+    assert "\n" not in str(e.value)
