@@ -145,14 +145,16 @@ def mapping(runs: Path) -> dict:
 
 
 def terrain(runs: Path) -> dict:
-    """Per terrain of the rough-ground benchmark: crossings, falls, stuck runs, progress, speed, slip."""
-    out = {}
+    """Per controller and terrain of the rough-ground benchmark: crossings, falls, stuck runs, progress,
+    speed, slip."""
+    out: dict = {}
     for r in rows(runs, "terrain"):
-        out.setdefault(r["terrain"], []).append(r)
-    return {t: {"n": len(rs), "crossed": sum(r["crossed"] or 0 for r in rs), "fell": sum(r["fell"] or 0 for r in rs),
-                "stuck": sum(r["stuck"] or 0 for r in rs), "progress_m": float(np.mean([r["progress"] for r in rs])),
-                "speed_m_s": float(np.mean([r["speed"] for r in rs])),
-                "slip": float(np.mean([r["slip"] for r in rs if r["slip"] is not None]))} for t, rs in out.items()}
+        out.setdefault(r.get("controller") or "cpg", {}).setdefault(r["terrain"], []).append(r)
+    return {c: {t: {"n": len(rs), "crossed": sum(r["crossed"] or 0 for r in rs), "fell": sum(r["fell"] or 0 for r in rs),
+                    "stuck": sum(r["stuck"] or 0 for r in rs), "progress_m": float(np.mean([r["progress"] for r in rs])),
+                    "speed_m_s": float(np.mean([r["speed"] for r in rs])),
+                    "slip": float(np.mean([r["slip"] for r in rs if r["slip"] is not None] or [float("nan")]))}
+                for t, rs in per.items()} for c, per in out.items()}
 
 
 def limits() -> dict:

@@ -13,6 +13,7 @@ import pytest
 import hexcpg
 from hexcpg.cli import build_parser
 from hexcpg.core.errors import HexcpgError
+from hexcpg.control.feedback import OPTIONS as CONTROLLER_OPTIONS
 from hexcpg.core.options import TABLES
 from hexcpg.robot.arenas import OWNER
 from hexcpg.sim.config import OPTIONS, load_config_file, resolve
@@ -24,7 +25,10 @@ CHANGED = {"circuit": "quadrature", "gait": "wave", "phase": 150.0, "freq": 1.5,
            "slope": 14.0, "step_height": 0.03, "steps": 2, "settle": 0.5, "sample_rate": 50.0, "seed": 3,
            "schedule": "0:gait=tripod;1.05:gait=ripple", "turn_schedule": "0:0,0.5:0.6", "transition": 0.05,
            "width": 320, "height": 240, "hip_torque": 0.5, "ramp_length": 0.05, "step_depth": 0.2,
-           "integrator": "rk4", "mode": "closed", "quality": "high", "spawn_clearance": 0.02}
+           "integrator": "rk4", "mode": "closed", "quality": "high", "spawn_clearance": 0.02,
+           # gains whose 20 % change acts on no decision in a short walk: off, or well past it
+           "stumble_force": 30.0, "load_feedback": 0.1, "ground_load": 10.0, "rule2": 0.0, "rule3": 0.0,
+           "touch_load": 0.0}
 #: Options that act only together with another (given in both runs).
 CONTEXT = {"transition": {"schedule": "0:gait=tripod;1.05:gait=ripple"}, "terrain": {"terrain_start": 0.3},
            "terrain_start": {"terrain": "steps"}, "steps": {"step_depth": 0.05},
@@ -34,7 +38,17 @@ CONTEXT = {"transition": {"schedule": "0:gait=tripod;1.05:gait=ripple"}, "terrai
            # the rough heightfield's every height depends on the field's size
            "field_length": {"terrain": "rough", "terrain_start": 0.3},
            "field_width": {"terrain": "rough", "terrain_start": 0.3},
-           "gap_width": {"terrain": "gaps", "terrain_start": 0.3, "gap_spacing": 0.1}}
+           "gap_width": {"terrain": "gaps", "terrain_start": 0.3, "gap_spacing": 0.1},
+           # a controller's gains act with that controller; the reflexes act where the ground is rough
+           **{n: ({"controller": "rules"} if o.help.startswith("rules:") else
+                  {"controller": "hybrid", "terrain": "mixed", "terrain_start": 0.3})
+              for n, o in CONTROLLER_OPTIONS.items() if n != "controller"},
+           # the front shins strike a 5 cm step within the walk
+           **{n: {"controller": "hybrid", "load_feedback": 0.0, "gait": "tripod", "terrain": "steps", "terrain_start": 0.3,
+                  "step_height": 0.05, "steps": 1} for n in CONTROLLER_OPTIONS if n.startswith("stumble_")},
+           # a swing that lands early: on a step's top
+           "touch_load": {"controller": "rules", "gait": "tripod", "terrain": "steps", "terrain_start": 0.3,
+                          "step_height": 0.03, "steps": 1}}
 SHORT = dict(duration=1.2, warmup=0.5, video=False)
 
 
@@ -135,7 +149,7 @@ def _walk(**kw):
 @pytest.mark.parametrize("name", [n for n, o in OPTIONS.items() if o.affects != "output"])
 def test_option_changes_the_walk(name):
     ctx = context(name)
-    if OPTIONS[name].table == "terrain":  # the robot must reach the obstacle
+    if OPTIONS[name].table in ("terrain", "controller"):  # the robot must reach the obstacle
         ctx = {**ctx, "duration": 3.0}
     a = _walk(**ctx)
     b = _walk(**{**ctx, name: changed_value(name)})

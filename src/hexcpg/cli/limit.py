@@ -51,5 +51,5 @@ def register(sub) -> None:
     p.add_argument("--lo", type=float, default=None, help="a value that climbs (default 2 deg, 0.002 m)")
     p.add_argument("--hi", type=float, default=None, help="a value that fails (default 30 deg, 0.06 m)")
     p.add_argument("--json", dest="out", type=out_folder, default=None, help="write the result as JSON here")
-    add_option_flags(p, ("circuit", "mapping", "robot", "physics", "run"))
+    add_option_flags(p, ("circuit", "mapping", "controller", "robot", "physics", "run"))
     p.set_defaults(func=_cmd_limit)
