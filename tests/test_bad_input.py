@@ -252,6 +252,15 @@ def _descendants(pid: int) -> list[int]:
     return out
 
 
+
+def _cmdline(pid: int) -> str:
+    """A process's command line ('' once it has exited: short-lived helpers come and go)."""
+    try:
+        with open(f"/proc/{pid}/cmdline") as f:
+            return f.read()
+    except FileNotFoundError:
+        return ""
+
 @pytest.mark.parametrize("path", [[], ["--dask"]], ids=["local", "dask"])
 def test_sweep_worker_processes_exit_when_the_parent_is_killed(tmp_path, path):
     # local workers are forked from the sweep; Dask's are nannies and their workers
@@ -264,7 +273,7 @@ def test_sweep_worker_processes_exit_when_the_parent_is_killed(tmp_path, path):
     deadline = time.time() + 90
     while time.time() < deadline and len(workers) < 2:
         time.sleep(0.5)
-        workers = [c for c in _descendants(p.pid) if "resource_tracker" not in open(f"/proc/{c}/cmdline").read()]
+        workers = [c for c in _descendants(p.pid) if "resource_tracker" not in _cmdline(c)]
     assert len(workers) >= 2, _descendants(p.pid)
     time.sleep(2.0)  # let them take points
     workers = _descendants(p.pid)  # workers (and nannies) and multiprocessing's resource tracker

@@ -171,3 +171,13 @@ def test_bad_controller_input_is_one_line(bad, match):
     with pytest.raises(HexcpgError, match=match) as e:
         hexcpg.walk(**{**BASE, "duration": 1.0, **bad})
     assert "\n" not in str(e.value)
+
+
+@pytest.mark.parametrize("controller", ["hybrid", "rules"])
+def test_a_controllers_run_folder_replays_and_has_its_viewer(tmp_path, controller):
+    r = hexcpg.walk(**{**BASE, "duration": 3.0, "viewer": True}, controller=controller, out=tmp_path / "run")
+    assert (tmp_path / "run" / "viewer.html").stat().st_size > 0
+    from hexcpg.sim import load_config_file
+    again = hexcpg.walk(**{**load_config_file(tmp_path / "run" / "config.toml"), "video": False, "viewer": False})
+    assert again.config.controller == r.config.controller
+    np.testing.assert_array_equal(again.trajectory.qpos, r.trajectory.qpos)

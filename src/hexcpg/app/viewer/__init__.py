@@ -86,6 +86,14 @@ def geoms(model: mujoco.MjModel) -> list[dict]:
     return out
 
 
+def commanded_leg_series(cfg: WalkConfig, hip_target: np.ndarray) -> dict[str, np.ndarray]:
+    """The leg neurons as the hip targets command them (the mapping inverted):
+    for a controller whose state an open-loop integration cannot replay (the
+    hybrid's feedback, the rules' virtual neurons)."""
+    m = cfg.mapping
+    return {f"leg_{leg}": hip_target[:, i] / m.hip_scale + m.hip_offset for i, leg in enumerate(LEGS)}
+
+
 def circuit_series(cfg: WalkConfig, t: np.ndarray) -> dict[str, np.ndarray]:
     """The oscillator pair and the six leg neurons at times t, integrated
     from the walk's start state (as the open-loop walk does; a schedule's
@@ -143,7 +151,10 @@ def viewer_data(folder: Path, summary: dict | None = None) -> dict:
     series.update({f"hip_target_{leg}": traj.hip_target[frames, i] for i, leg in enumerate(LEGS)})
     series.update({f"foot_{leg}": traj.foot[frames, i] for i, leg in enumerate(LEGS)})
     series.update({f"foot_target_{leg}": traj.foot_target[frames, i] for i, leg in enumerate(LEGS)})
-    series.update(circuit_series(cfg, t))
+    if cfg.controller.controller == "cpg":
+        series.update(circuit_series(cfg, t))
+    else:
+        series.update(commanded_leg_series(cfg, traj.hip_target[frames]))
     summary = summary if summary is not None else (_read_json(folder / "summary.json") or {})
     gait = _read_json(folder / "gait.json")
     title = f"hexcpg walk: {cfg.gait or 'phase ' + str(cfg.circuit.get('phase'))}, {cfg.terrain.name} terrain"
