@@ -12,7 +12,7 @@ struct hx_reflex {
     int *leg_idx;
     hx_reflex_par par;
     hx_leg_sensors sens;
-    double *prev_y, *stance_t, *no_ground_t, *stumble_t, *search_t, *off_hip, *off_lift;
+    double *prev_y, *prev_foot, *stance_t, *no_ground_t, *stumble_t, *search_t, *off_hip, *off_lift;
     int *swing, *flags, *found;
     long *n_stumble, *n_search;
 };
@@ -20,7 +20,9 @@ struct hx_reflex {
 static double clampd(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
 hx_reflex *hx_reflex_new(int n_legs, const int *leg_idx, const hx_reflex_par *par, const hx_leg_sensors *sensors) {
-    if (n_legs <= 0 || !leg_idx || !par || !sensors || !sensors->load || !sensors->shin) return NULL;
+    if (n_legs <= 0 || !leg_idx || !par || !sensors || !sensors->load || !sensors->shin || !sensors->foot ||
+        !sensors->body_quat)
+        return NULL;
     hx_reflex *r = calloc(1, sizeof *r);
     if (!r) return NULL;
     r->n_legs = n_legs;
@@ -28,7 +30,7 @@ hx_reflex *hx_reflex_new(int n_legs, const int *leg_idx, const hx_reflex_par *pa
     r->sens = *sensors;
     size_t n = (size_t)n_legs;
     r->leg_idx = malloc(sizeof(int) * n);
-    double **d[] = {&r->prev_y, &r->stance_t, &r->no_ground_t, &r->stumble_t, &r->search_t, &r->off_hip, &r->off_lift};
+    double **d[] = {&r->prev_y, &r->prev_foot, &r->stance_t, &r->no_ground_t, &r->stumble_t, &r->search_t, &r->off_hip, &r->off_lift};
     int ok = r->leg_idx != NULL;
     for (size_t k = 0; k < sizeof d / sizeof d[0]; ++k) ok = ok && (*d[k] = calloc(n, sizeof(double))) != NULL;
     ok = ok && (r->swing = calloc(n, sizeof(int))) && (r->flags = calloc(n, sizeof(int))) &&
@@ -45,7 +47,7 @@ hx_reflex *hx_reflex_new(int n_legs, const int *leg_idx, const hx_reflex_par *pa
 
 void hx_reflex_free(hx_reflex *r) {
     if (!r) return;
-    free(r->leg_idx); free(r->prev_y); free(r->stance_t); free(r->no_ground_t); free(r->stumble_t);
+    free(r->leg_idx); free(r->prev_y); free(r->prev_foot); free(r->stance_t); free(r->no_ground_t); free(r->stumble_t);
     free(r->search_t); free(r->off_hip); free(r->off_lift); free(r->swing); free(r->flags); free(r->found);
     free(r->n_stumble); free(r->n_search);
     free(r);
@@ -84,7 +86,11 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
             }
         }
         r->prev_y[i] = yl;
-        double load = *r->sens.load[i], shin = *r->sens.shin[i];
+        double load = *r->sens.load[i], shin = *r->sens.shin[i], foot = *r->sens.foot[i];
+        double target = ctrl[L + i];  /* the mapping's foot target, before any reflex */
+        int descending = !r->first && target < r->prev_foot[i] - 1e-9;
+        int reached = foot - target < p->extend_tol;
+        r->prev_foot[i] = target;
         if (shin > p->stumble_force && (r->swing[i] || r->stumble_t[i] > 0.0)) {
             if (r->stumble_t[i] <= 0.0) r->n_stumble[i]++;
             r->stumble_t[i] = p->stumble_hold;
@@ -96,21 +102,28 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
             if (load >= p->ground_load && r->search_t[i] <= 0.0) r->found[i] = 1;
             if (r->search_t[i] > 0.0) {
                 r->search_t[i] -= dt;
-            } else if (!r->found[i]) {  /* stance began and no ground carried the foot yet */
+            } else if (!r->found[i] && !descending && reached) {
+                /* the foot reached down to its stance position and found nothing since stance began */
                 r->no_ground_t[i] += dt;
                 if (r->no_ground_t[i] >= p->search_delay) {  /* no ground where stance should be */
                     r->search_t[i] = p->search_hold;
                     r->no_ground_t[i] = 0.0;
                     r->n_search[i]++;
+                    r->found[i] = 1;  /* once per stance: set down again, the leg takes what it finds */
                 }
             }
         } else {
             r->search_t[i] = 0.0;  /* a new swing ends the search */
         }
     }
+    /* the body's tilt from upright: cos(tilt) = 1 - 2 (qx^2 + qy^2) */
+    const double *q = r->sens.body_quat;
+    double qn = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+    double cos_tilt = qn > 0.0 ? 1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]) / qn : 1.0;
+    int tipping = cos_tilt < cos(p->support_tilt);
     for (int i = 0; i < L; ++i) {
         int stumbling = r->stumble_t[i] > 0.0, searching = r->search_t[i] > 0.0, supporting = 0;
-        if (L == 6 && r->swing[i]) {  /* a retracting neighbour needs this leg down */
+        if (L == 6 && r->swing[i] && tipping) {  /* a retracting neighbour needs this leg down */
             int side = i < 3 ? 0 : 3, pos = i % 3;
             supporting = r->search_t[i < 3 ? i + 3 : i - 3] > 0.0 ||
                          (pos > 0 && r->search_t[side + pos - 1] > 0.0) || (pos < 2 && r->search_t[side + pos + 1] > 0.0);

@@ -20,27 +20,33 @@ extern "C" {
 
 /* Where each leg's signals are read, once per physics step: pointers into
  * the physics' data (the foot's normal load [N], the shin's contact force
- * [N]), n_legs each. */
+ * [N], the foot slide's position [m]), n_legs each. */
 typedef struct {
     const double *const *load;
     const double *const *shin;
+    const double *const *foot;
+    const double *body_quat;  /* the body's orientation (w, x, y, z) */
 } hx_leg_sensors;
 
 /* Gains of the reflexes.  Stumbling correction: a shin force above
  * stumble_force while the leg swings lifts the foot by stumble_lift [m] and
  * moves the hip back by stumble_retract [rad] until stumble_hold [s] after
- * the last strike.  Leg retraction: a leg whose foot has not carried
- * ground_load [N] search_delay [s] after its stance began is held up by search_lift
+ * the last strike.  Leg retraction: a stance leg whose foot has not carried
+ * ground_load [N] since its stance began, although its foot target has
+ * stopped descending and the foot stands within extend_tol [m] of it (it
+ * reached down to where the ground should be), is, after search_delay [s]
+ * of that, held up by search_lift
  * [m] and brought back by search_retract [rad] for search_hold [s], then
- * set down again.  Support: while a leg retracts, its swinging neighbours
- * (front, rear and opposite; six legs in the body layout's order) lower
- * their feet by support_drop [m], so they land and carry the body the
- * missing leg would have.  Offsets follow their goals with time constant
+ * set down again (once per stance: then the leg takes what it finds).  Support: while a leg retracts and the body tilts (roll
+ * or pitch) more than support_tilt [rad], its swinging neighbours (front,
+ * rear and opposite; six legs in the body layout's order) lower their feet
+ * by support_drop [m], so they land and carry the body the missing leg
+ * would have.  Offsets follow their goals with time constant
  * smooth_tau [s] (no jumps in the targets). */
 typedef struct {
     double stumble_force, stumble_lift, stumble_retract, stumble_hold;
-    double ground_load, search_delay, search_lift, search_retract, search_hold;
-    double support_drop, smooth_tau;
+    double ground_load, search_delay, search_lift, search_retract, search_hold, extend_tol;
+    double support_drop, support_tilt, smooth_tau;
 } hx_reflex_par;
 
 typedef struct hx_reflex hx_reflex;  /* opaque */

@@ -20,8 +20,9 @@ FIRST_SEED = 100
 #: (low, high) of each gain searched.
 SPACE = {"load_feedback": (-0.3, 0.0), "stumble_force": (0.2, 10.0), "stumble_lift": (0.0, 0.04),
          "stumble_retract": (0.0, 0.4), "stumble_hold": (0.02, 0.4), "ground_load": (0.2, 3.0),
-         "search_delay": (0.04, 0.2), "search_lift": (0.0, 0.04), "search_retract": (-0.4, 0.4),
-         "search_hold": (0.05, 0.4), "support_drop": (0.0, 0.06), "reflex_tau": (0.005, 0.05)}
+         "search_delay": (0.005, 0.2), "search_lift": (0.0, 0.04), "search_retract": (-0.4, 0.4),
+         "search_hold": (0.05, 0.4), "extend_tol": (0.001, 0.01), "support_drop": (0.0, 0.06),
+         "support_tilt": (0.0, 15.0), "reflex_tau": (0.005, 0.05)}
 
 
 def crossed(args) -> bool:
@@ -62,9 +63,10 @@ def main() -> None:
         return sum(per.values()) if ok[0] else -1.0
 
     study = optuna.create_study(direction="maximize", sampler=optuna.samplers.TPESampler(seed=a.sampler_seed))
-    study.enqueue_trial({"load_feedback": -0.05, "stumble_force": 1.0, "stumble_lift": 0.02, "stumble_retract": 0.15,
-                         "stumble_hold": 0.15, "ground_load": 0.5, "search_delay": 0.1, "search_lift": 0.02,
-                         "search_retract": 0.2, "search_hold": 0.15, "support_drop": 0.04, "reflex_tau": 0.02})
+    # the start: the defaults (support from a 7 degree tilt, no retraction movement)
+    from hexcpg.control.feedback import ControllerConfig
+    start = ControllerConfig()
+    study.enqueue_trial({k: getattr(start, k) for k in SPACE})
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     for _ in range(a.trials):
         study.optimize(objective, n_trials=1)

@@ -76,7 +76,8 @@ def test_stumbling_correction_lifts_and_retracts_a_leg_that_strikes_a_step():
 def test_a_leg_over_a_gap_is_held_up_and_brought_back():
     kw = dict(terrain="gaps", terrain_start=0.4, gap_width=0.06, gap_spacing=0.5, field_length=1.0, duration=5.0)
     # only the retraction moves a foot here (no stumbling correction, no support by the neighbours)
-    r, dfoot, dhip = _offsets(**kw, stumble_lift=0.0, stumble_retract=0.0, support_drop=0.0, search_retract=0.2)
+    r, dfoot, dhip = _offsets(**kw, stumble_lift=0.0, stumble_retract=0.0, support_drop=0.0, search_lift=0.02,
+                              search_retract=0.2)
     cfg, tr, arena = r.config.controller, r.trajectory, r.config.terrain
     searches = r.trajectory.meta["reflexes"]["retractions"]
     assert sum(searches.values()) >= 1
@@ -92,6 +93,20 @@ def test_a_leg_over_a_gap_is_held_up_and_brought_back():
                 assert dhip[j:j + 10, i].min() <= -0.5 * cfg.search_retract, leg   # and brought back
                 seen += 1
     assert seen >= 1, "no leg over the gap retracted"
+
+
+def test_a_leg_without_ground_has_its_swinging_neighbours_set_their_feet_down():
+    # support with no tilt gate: while a leg over the gap retracts, its front, rear and opposite
+    # neighbours, if swinging, lower their feet by support_drop
+    kw = dict(terrain="gaps", terrain_start=0.4, gap_width=0.06, gap_spacing=0.5, field_length=1.0, duration=5.0)
+    r, dfoot, dhip = _offsets(**kw, stumble_lift=0.0, stumble_retract=0.0, search_lift=0.0, search_retract=0.0,
+                              support_drop=0.03, support_tilt=0.0)
+    cfg, tr = r.config.controller, r.trajectory
+    assert sum(tr.meta["reflexes"]["retractions"].values()) >= 1
+    lowered = dfoot <= -0.8 * cfg.support_drop
+    assert lowered.any()
+    assert np.all(dhip == 0.0)          # support moves no hip
+    assert np.all(dfoot <= 1e-12)       # and lifts no foot
 
 
 def test_load_feedback_delays_lift_off_as_the_threshold_crossing_predicts():

@@ -187,10 +187,11 @@ static void test_abi(void) {
  * ends stumble_hold after the strike; a stance with no load starts the
  * retraction after search_delay, a loaded one never does. */
 static void test_reflexes(void) {
-    double load = 0.0, shin = 0.0;
-    const double *lp[1] = {&load}, *sp[1] = {&shin};
-    hx_leg_sensors sens = {lp, sp};
-    hx_reflex_par par = {5.0, 0.01, 0.2, 0.1, 1.0, 0.05, 0.012, 0.15, 0.2, 0.03, 0.0};
+    double load = 0.0, shin = 0.0, foot = 0.0;
+    const double *lp[1] = {&load}, *sp[1] = {&shin}, *fp[1] = {&foot};
+    double quat[4] = {1.0, 0.0, 0.0, 0.0};
+    hx_leg_sensors sens = {lp, sp, fp, quat};
+    hx_reflex_par par = {5.0, 0.01, 0.2, 0.1, 1.0, 0.05, 0.012, 0.15, 0.2, 0.003, 0.03, 0.05, 0.0};
     int idx[1] = {0}, flags[1];
     long ns[1], nr[1];
     double lo[2] = {-1, -1}, hi[2] = {1, 1}, dt = 0.001, y = 1.0;
@@ -221,6 +222,13 @@ static void test_reflexes(void) {
         y += 0.01; ctrl[0] = 0.0; ctrl[1] = 0.0;
         hx_reflex_apply(r, &y, dt, lo, hi, ctrl);
     }
+    for (int k = 0; k < 100; ++k) {  /* while the foot target still descends it is not looking for ground */
+        y -= 0.01; ctrl[0] = 0.0; ctrl[1] = 0.01 - 0.0001 * k; foot = ctrl[1];
+        hx_reflex_apply(r, &y, dt, lo, hi, ctrl);
+        hx_reflex_active(r, flags);
+        CHECK(!(flags[0] & 2), "no retraction while the foot descends");
+    }
+    foot = 0.0;
     int started = -1;
     for (int k = 0; k < 300; ++k) {  /* no ground: retraction after search_delay */
         y -= 0.01; ctrl[0] = 0.0; ctrl[1] = 0.0;
@@ -235,8 +243,8 @@ static void test_reflexes(void) {
         hx_reflex_apply(r, &y, dt, lo, hi, ctrl);
     }
     hx_reflex_counts(r, ns, nr);
-    /* the hold ends at 249 with still no ground: it searches again 50 ms later */
-    CHECK(ns[0] == 1 && nr[0] == 2, "counts %ld %ld", ns[0], nr[0]);
+    /* the hold ends at 249 with still no ground: once per stance, it does not search again */
+    CHECK(ns[0] == 1 && nr[0] == 1, "counts %ld %ld", ns[0], nr[0]);
     hx_reflex_free(r);
 }
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 from ..core.errors import HexcpgError
-from ..core.layout import LEGS, SENSOR_PREFIX, SENSORS
+from ..core.layout import LEGS, SENSOR_KINDS, SENSOR_PREFIX, SENSORS
 from .neurons import phase_shift_constants
 
 Terms = tuple[tuple[str, float], ...]
@@ -111,7 +111,7 @@ class CircuitSpec:
             for src, _ in n.inputs:
                 if src.startswith(SENSOR_PREFIX) and src not in SENSORS:
                     raise HexcpgError(f"neuron {n.name!r}: {src!r} is not a sensor (sensors are "
-                                      f"sensor.KIND_LEG, KIND one of load, stumble, hip, hip_vel; LEG one of "
+                                      f"sensor.KIND_LEG, KIND one of {', '.join(SENSOR_KINDS)}; LEG one of "
                                       f"{', '.join(LEGS)})")
         names = self.state_names
         seen: set[str] = set()

@@ -48,15 +48,19 @@ class ControllerConfig:
     stumble_hold: float = _hybrid(0.35, "s", "how long the correction lasts after the last strike", high=5.0)
     ground_load: float = _hybrid(1.4, "N", "foot load that counts as ground under a stance leg", high=100.0,
                                  low_open=True)
-    search_delay: float = _hybrid(0.18, "s", "time in stance without ground before the leg retracts",
+    search_delay: float = _hybrid(0.01, "s", "time in stance without ground before the leg retracts",
                                   high=5.0, low_open=True)
-    search_lift: float = _hybrid(0.03, "m", "foot held up by while a leg retracts", high=0.2)
-    search_retract: float = _hybrid(0.05, "rad", "hip brought back by while a leg retracts (< 0: forward)",
+    extend_tol: float = _hybrid(0.003, "m", "how close to its target a foot must stand for a stance leg "
+                                "without ground to count as reaching into nothing", high=0.05, low_open=True)
+    search_lift: float = _hybrid(0.0, "m", "foot held up by while a leg retracts", high=0.2)
+    search_retract: float = _hybrid(0.0, "rad", "hip brought back by while a leg retracts (< 0: forward)",
                                     low=-1.0)
     search_hold: float = _hybrid(0.2, "s", "how long a retraction holds before the foot is set down again",
                                  high=5.0)
     support_drop: float = _hybrid(0.044, "m", "how far a retracting leg's swinging neighbours lower their feet "
                                   "to carry the body", high=0.2)
+    support_tilt: float = _hybrid(7.0, "deg", "body tilt (roll or pitch) beyond which the support acts",
+                                  high=90.0)
     reflex_tau: float = _hybrid(0.019, "s", "time constant the reflexes' offsets follow their goals with")
     rule2: float = _rules(0.3, "-", "excitation of lift-off by the rear neighbour's early stance")
     rule2_contra: float = _rules(0.1, "-", "the same from the opposite leg")

@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import ctypes as C
+import math
 
 import numpy as np
 
@@ -24,12 +25,16 @@ from .mapping import JointLimits, MappingConfig
 
 LOAD_INPUTS = tuple(f"{SENSOR_PREFIX}load_{leg}" for leg in LEGS)
 SHIN_INPUTS = tuple(f"{SENSOR_PREFIX}stumble_{leg}" for leg in LEGS)
+FOOT_INPUTS = tuple(f"{SENSOR_PREFIX}foot_{leg}" for leg in LEGS)
+#: The body's orientation quaternion (not a circuit input: the reflexes read it).
+BODY_QUAT = "body.quat"
 
 
 def reflex_par(cfg: ControllerConfig) -> native.ReflexPar:
     return native.ReflexPar(cfg.stumble_force, cfg.stumble_lift, cfg.stumble_retract, cfg.stumble_hold,
                             cfg.ground_load, cfg.search_delay, cfg.search_lift, cfg.search_retract,
-                            cfg.search_hold, cfg.support_drop, cfg.reflex_tau)
+                            cfg.search_hold, cfg.extend_tol, cfg.support_drop, math.radians(cfg.support_tilt),
+                            cfg.reflex_tau)
 
 
 class Reflexes:
@@ -39,8 +44,10 @@ class Reflexes:
     def __init__(self, leg_index: np.ndarray, cfg: ControllerConfig, pointers):
         self._load = (native.DP * len(LEGS))(*pointers(LOAD_INPUTS))
         self._shin = (native.DP * len(LEGS))(*pointers(SHIN_INPUTS))
-        self._sensors = native.LegSensors(C.cast(self._load, C.POINTER(native.DP)),
-                                          C.cast(self._shin, C.POINTER(native.DP)))
+        self._foot = (native.DP * len(LEGS))(*pointers(FOOT_INPUTS))
+        self._quat = pointers((BODY_QUAT,))[0]
+        self._sensors = native.LegSensors(*(C.cast(a, C.POINTER(native.DP)) for a in (self._load, self._shin,
+                                                                                   self._foot)), self._quat)
         self._idx = np.ascontiguousarray(leg_index, dtype=np.intc)
         self._par = reflex_par(cfg)
         self.ptr = native.reflex_new(len(LEGS), native.iptr(self._idx), C.byref(self._par), C.byref(self._sensors))
@@ -78,7 +85,8 @@ class HybridController(CpgController):
 
     @property
     def sensor_inputs(self) -> tuple[str, ...]:
-        return tuple(dict.fromkeys((*self.circuit.spec.sensors, *LOAD_INPUTS, *SHIN_INPUTS)))
+        return tuple(dict.fromkeys((*self.circuit.spec.sensors, *LOAD_INPUTS, *SHIN_INPUTS, *FOOT_INPUTS,
+                                    BODY_QUAT)))
 
     def closed_loop(self, y0: np.ndarray, pointers) -> LoopParts:
         loop = super().closed_loop(y0, pointers)

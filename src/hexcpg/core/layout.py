@@ -32,7 +32,8 @@ def position_index(leg: str) -> int:
 #: What a circuit may read from the robot, per leg: an input named
 #: ``sensor.KIND_LEG`` in a circuit file is that signal, each physics step
 #: (closed loop only): the foot's normal load [N], the shin's contact force
-#: (a stumble) [N], the hip angle [rad] and the hip's velocity [rad/s].
-SENSOR_KINDS: dict[str, str] = {"load": "N", "stumble": "N", "hip": "rad", "hip_vel": "rad/s"}
+#: (a stumble) [N], the hip angle [rad], the hip's velocity [rad/s] and the
+#: foot slide's position [m, +z lifted].
+SENSOR_KINDS: dict[str, str] = {"load": "N", "stumble": "N", "hip": "rad", "hip_vel": "rad/s", "foot": "m"}
 SENSOR_PREFIX = "sensor."
 SENSORS: tuple[str, ...] = tuple(f"{SENSOR_PREFIX}{k}_{leg}" for k in SENSOR_KINDS for leg in LEGS)

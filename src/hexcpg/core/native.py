@@ -72,7 +72,8 @@ class ReflexPar(C.Structure):
     """hx_reflex_par (hx_feedback.h)."""
     _fields_ = [(n, C.c_double) for n in ("stumble_force", "stumble_lift", "stumble_retract", "stumble_hold",
                                           "ground_load", "search_delay", "search_lift", "search_retract",
-                                          "search_hold", "support_drop", "smooth_tau")]
+                                          "search_hold", "extend_tol", "support_drop", "support_tilt",
+                                          "smooth_tau")]
 
 
 class RulesPar(C.Structure):
@@ -83,7 +84,7 @@ class RulesPar(C.Structure):
 
 class LegSensors(C.Structure):
     """hx_leg_sensors: per leg, where its foot load and shin force are read."""
-    _fields_ = [("load", C.POINTER(DP)), ("shin", C.POINTER(DP))]
+    _fields_ = [("load", C.POINTER(DP)), ("shin", C.POINTER(DP)), ("foot", C.POINTER(DP)), ("body_quat", DP)]
 
 
 #: numpy mirrors of the neuron parameter structs (hx_network.h).

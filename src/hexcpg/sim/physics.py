@@ -109,14 +109,19 @@ def initial_data(model: mujoco.MjModel, ctrl0: np.ndarray) -> mujoco.MjData:
 def sensor_pointers(model: mujoco.MjModel, data: mujoco.MjData, names) -> list:
     """For each circuit sensor input (``sensor.KIND_LEG``), a C pointer to
     the value in ``data`` it reads: the foot's touch sensor (load), the
-    shin's (stumble), the hip's qpos (hip) or its actuator velocity (hip_vel)."""
+    shin's (stumble), the hip's or the foot slide's qpos (hip, foot) or the
+    hip's actuator velocity (hip_vel); ``body.quat``: the body's orientation."""
     base_s = C.cast(data.sensordata.ctypes.data, C.c_void_p).value
     base_q = C.cast(data.qpos.ctypes.data, C.c_void_p).value
     out = []
     for name in names:
+        if name == "body.quat":  # the free joint's orientation, qpos[3:7]
+            out.append(C.cast(C.c_void_p(base_q + 8 * 3), C.POINTER(C.c_double)))
+            continue
         kind, leg = name[len(SENSOR_PREFIX):].rsplit("_", 1)
-        if kind == "hip":
-            adr, base = int(model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"hip_{leg}")]), base_q
+        if kind in ("hip", "foot"):
+            joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"{kind}_{leg}")
+            adr, base = int(model.jnt_qposadr[joint]), base_q
         else:
             sensor = {"load": f"touch_{leg}", "stumble": f"shin_{leg}", "hip_vel": f"vel_hip_{leg}"}[kind]
             adr, base = int(model.sensor_adr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, sensor)]), base_s
