@@ -23,7 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from hexcpg.app.video.render import RenderSettings, make_renderer  # noqa: E402
 from hexcpg.core.layout import LEGS  # noqa: E402
 
-BASE = dict(gait="tripod", video=False, viewer=False, warmup=2.0, load_feedback=0.0)
+BASE = dict(gait="tripod", video=False, viewer=False, warmup=2.0, load_feedback=0.0, support_gating=0.0)
 
 
 def first_action(kw: dict, reflex: dict, which: str):

@@ -170,6 +170,17 @@ def limits() -> dict:
     return out
 
 
+def controller_limits() -> dict:
+    """Highest step and steepest ramp of the tripod preset per controller (bisection)."""
+    out = {}
+    for controller in ("cpg", "hybrid", "rules"):
+        for param in ("step_height", "slope"):
+            res = climb_limit(param, gait="tripod", controller=controller)
+            out[f"{controller}_{param}"] = {k: res[k] for k in ("passed", "failed", "tolerance", "unit",
+                                                                 "below_failures")}
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=Path, default=Path("runs"))
@@ -180,7 +191,7 @@ def main() -> None:
     parts = {"presets": presets, "gait_speeds": lambda: gait_speeds(a.runs), "gait_ranking": lambda: gait_ranking(a.runs),
              "radius_law": lambda: radius_law(a.runs), "oscillator_turning": lambda: oscillator_turning(a.runs),
              "phase_scan": lambda: phase_scan(a.runs), "mapping": lambda: mapping(a.runs), "limits": limits,
-             "terrain": lambda: terrain(a.runs)}
+             "terrain": lambda: terrain(a.runs), "controller_limits": controller_limits}
     old = json.loads(a.out.read_text()) if a.out.exists() else {}
     res = dict(old)
     for name, fn in parts.items():

@@ -20,7 +20,7 @@ from hexcpg.sim import resolve
 
 BASE = dict(gait="tripod", video=False, viewer=False, warmup=2.0)
 #: Reflexes with nothing of the circuit feedback, so the offsets are measurable.
-REFLEXES_ONLY = dict(controller="hybrid", load_feedback=0.0)
+REFLEXES_ONLY = dict(controller="hybrid", load_feedback=0.0, support_gating=0.0)
 
 
 def _walk(**kw):
@@ -138,11 +138,39 @@ def test_load_feedback_delays_lift_off_as_the_threshold_crossing_predicts():
     assert delay == pytest.approx(predicted, abs=2e-3)
 
 
+def test_support_gating_holds_a_leg_down_until_its_neighbours_carry_the_body():
+    # LF's neurons read LM's and RF's loads with weight w and a threshold raised by w * level:
+    # with the neighbours carrying `level` together its switching is exactly the plain circuit's;
+    # with them unloaded its input never reaches the raised threshold (thresh + w level > sqrt(mu))
+    from hexcpg.circuit.spec import with_neighbour_loads
+    from hexcpg.control.hybrid import NEIGHBOURS
+    cfg = resolve(gait="tripod")
+    circuit = hexcpg.make_circuit(**cfg.circuit)
+    w, level = 0.1, 15.0
+    gated = hexcpg.Circuit(with_neighbour_loads(circuit.spec, NEIGHBOURS, w, level), circuit.options, circuit.base_spec)
+    assert NEIGHBOURS["LF"] == ("LM", "RF") and NEIGHBOURS["LM"] == ("LF", "LR", "RM")
+    lf = circuit.leg_index[0]
+
+    def lf_series(c, loads):
+        y0 = np.zeros(c.n_states)
+        y0[:circuit.n_states] = circuit.initial_state()
+        for leg, value in loads.items():
+            y0[c.state_names.index(f"sensor.load_{leg}")] = value
+        return c.integrate(8.0, sample_rate=1000.0, y0=y0).y[lf]
+
+    plain = lf_series(circuit, {})
+    np.testing.assert_allclose(lf_series(gated, {"LM": 7.5, "RF": 7.5}), plain, atol=1e-4)  # solver tolerance
+    held = lf_series(gated, {"LM": 0.0, "RF": 0.0})
+    assert held[2000:].max() < 1e-6          # the drive never comes on: LF never swings
+    assert plain[2000:].max() > 3.0
+
+
 def test_load_feedback_on_the_robot_moves_the_swing_in_the_weights_direction():
     # excitation (w > 0) starts a loaded leg's swing earlier; inhibition (w < 0) can only delay it,
     # and on flat ground the tripod's feet are unloaded when their neurons switch, so it changes nothing
     plain = _walk(duration=6.0, mode="closed").trajectory
-    no_reflex = dict(stumble_lift=0.0, stumble_retract=0.0, search_lift=0.0, search_retract=0.0, support_drop=0.0)
+    no_reflex = dict(stumble_lift=0.0, stumble_retract=0.0, search_lift=0.0, search_retract=0.0, support_drop=0.0,
+                     support_gating=0.0)
 
     def swing_starts(tr, i):
         d = np.diff(tr.hip_target[:, i])

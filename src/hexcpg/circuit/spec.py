@@ -176,6 +176,22 @@ def with_leg_sensors(spec: CircuitSpec, kind: str, weight: float) -> CircuitSpec
     return replace(spec, neurons=neurons).validate()
 
 
+def with_neighbour_loads(spec: CircuitSpec, neighbours: dict[str, tuple[str, ...]], weight: float,
+                         level: float) -> CircuitSpec:
+    """The circuit with each leg neuron reading its neighbours' foot loads
+    (``sensor.load_LEG``, ``weight`` each) and its threshold raised by
+    ``weight * level``: its lift-off is unchanged when the neighbours carry
+    ``level`` newtons together, later when they carry less."""
+    neuron_leg = {name: leg for leg, name in spec.legs.items()}
+    out = []
+    for n in spec.neurons:
+        if n.name in neuron_leg:
+            extra = tuple((f"{SENSOR_PREFIX}load_{other}", float(weight)) for other in neighbours[neuron_leg[n.name]])
+            n = replace(n, inputs=n.inputs + extra, thresh=n.thresh + weight * level)
+        out.append(n)
+    return replace(spec, neurons=tuple(out)).validate()
+
+
 def silent_legs(spec: CircuitSpec) -> list[str]:
     """Why each leg neuron that provably never switches cannot: its input
     (oscillator states and phase-shift neurons, whose steady amplitudes are

@@ -8,11 +8,13 @@ hybrid: the circuit plus sensory feedback: each foot's load on its own leg
 rules:  no oscillator: six swing/stance state machines coupled by Walknet's
         coordination rules 1-3, through the same mapping.
 
-Everything runs in the C co-simulation loop (csrc/hx_feedback.c).  The
-hybrid's default gains are the best of 51 trials of scripts/tune_hybrid.py
-(docs/data/hybrid-gains.json), rounded: walks crossed on gaps, blocks and
-mixed fields with training seeds 100-109, which the terrain benchmark
-(seeds 0-19) does not use.
+Everything runs in the C co-simulation loop (csrc/hx_feedback.c).  How the
+hybrid's defaults were chosen (docs/experiments.md, "Rough ground"): the
+stumbling gains and load feedback from 51 trials of scripts/tune_hybrid.py
+(docs/data/hybrid-gains.json), the no-ground detection, the support's tilt
+gate and the support gating by measurement on training seeds 100-119,
+checked on seeds 200-229.  The benchmark's own seeds (0-19) served only to
+try the first values of the tilt gate (7 degrees was picked there).
 """
 from __future__ import annotations
 
@@ -41,6 +43,11 @@ class ControllerConfig:
                              choices=CONTROLLERS, affects="controller")
     load_feedback: float = _hybrid(-0.2, "1/N", "weight of each foot's load on its own leg neuron's input "
                                    "(< 0: a loaded leg lifts off later)", low=-1.0)
+    support_gating: float = _hybrid(0.1, "1/N", "weight of the neighbours' foot loads on a leg neuron's input "
+                                    "(> 0: a leg lifts off later while its neighbours carry less than support_load)",
+                                    low=-1.0)
+    support_load: float = _hybrid(15.0, "N", "the neighbours' summed load at which support_gating leaves the "
+                                  "lift-off unchanged", high=1000.0)
     stumble_force: float = _hybrid(1.5, "N", "shin contact force that counts as a stumble", low=0.0,
                                    high=1000.0, low_open=True)
     stumble_lift: float = _hybrid(0.004, "m", "extra foot lift while a stumble is corrected", high=0.2)

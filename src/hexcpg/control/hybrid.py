@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from ..circuit.network import Circuit
-from ..circuit.spec import with_leg_sensors
+from ..circuit.spec import with_leg_sensors, with_neighbour_loads
 from ..core import native
 from ..core.layout import LEGS, SENSOR_PREFIX
 from .cpg import CpgController, LoopParts
@@ -26,6 +26,10 @@ from .mapping import JointLimits, MappingConfig
 LOAD_INPUTS = tuple(f"{SENSOR_PREFIX}load_{leg}" for leg in LEGS)
 SHIN_INPUTS = tuple(f"{SENSOR_PREFIX}stumble_{leg}" for leg in LEGS)
 FOOT_INPUTS = tuple(f"{SENSOR_PREFIX}foot_{leg}" for leg in LEGS)
+#: Each leg's front, rear and opposite neighbours.
+NEIGHBOURS: dict[str, tuple[str, ...]] = {
+    leg: tuple(o for o in LEGS if o != leg and ((o[0] == leg[0] and abs("FMR".index(o[1]) - "FMR".index(leg[1])) == 1)
+                                                or (o[0] != leg[0] and o[1] == leg[1]))) for leg in LEGS}
 #: The body's orientation quaternion (not a circuit input: the reflexes read it).
 BODY_QUAT = "body.quat"
 
@@ -77,8 +81,12 @@ class HybridController(CpgController):
     def __init__(self, circuit: Circuit, mapping: MappingConfig, limits: JointLimits, feedback: ControllerConfig,
                  *, rtol: float = 1e-6, atol: float = 1e-9):
         self.feedback = feedback
+        spec = circuit.spec
         if feedback.load_feedback != 0.0:
-            spec = with_leg_sensors(circuit.spec, "load", feedback.load_feedback)
+            spec = with_leg_sensors(spec, "load", feedback.load_feedback)
+        if feedback.support_gating != 0.0:
+            spec = with_neighbour_loads(spec, NEIGHBOURS, feedback.support_gating, feedback.support_load)
+        if spec is not circuit.spec:
             circuit = Circuit(spec, circuit.options, circuit.base_spec)
         super().__init__(circuit, mapping, limits, rtol=rtol, atol=atol)
         self.reflexes: Reflexes | None = None
