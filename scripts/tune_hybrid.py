@@ -15,6 +15,7 @@ import multiprocessing as mp
 from pathlib import Path
 
 TERRAINS = ("gaps", "blocks", "mixed")
+#: Reported too, not in the objective.
 #: The training seeds start here, away from the benchmark's 0-19.
 FIRST_SEED = 100
 #: (low, high) of each gain searched.
@@ -33,8 +34,9 @@ def crossed(args) -> bool:
     from hexcpg.sim.walk import simulate
     try:
         field = {} if terrain == "flat" else {"terrain_seed": seed}
-        cfg = resolve(gait="tripod", controller="hybrid", terrain=terrain, seed=seed, duration=20.0, video=False,
-                      viewer=False, **field, **gains)
+        options = {"controller": "hybrid", **gains}   # gains may name another controller
+        cfg = resolve(gait="tripod", terrain=terrain, seed=seed, duration=20.0, video=False, viewer=False, **field,
+                      **options)
         traj = simulate(cfg).trajectory
     except HexcpgError:
         return False
