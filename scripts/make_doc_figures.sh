@@ -45,6 +45,7 @@ cp "$R/slalom/path.png" "$I/figure-eight.png"
 $H walk --duration 36 --schedule "0:gait=wave,freq=2.0;12:gait=ripple,freq=1.8;24:gait=tripod,freq=2.2" --transition 3 \
   --no-video --no-viewer --out "$R/transition" --overwrite -q
 cp "$R/transition/gait.png" "$I/transition.png"
+.venv/bin/python scripts/controller_stills.py --out "$I"
 $H compare-circuits --out "$R/circuits" -q
 cp "$R/circuits/lock_in.png" "$R/circuits/frequency_mismatch.png" "$I/"
 .venv/bin/python scripts/findings.py --runs "$R" --out docs/data/findings.json

@@ -28,7 +28,7 @@ CHANGED = {"circuit": "quadrature", "gait": "wave", "phase": 150.0, "freq": 1.5,
            "integrator": "rk4", "mode": "closed", "quality": "high", "spawn_clearance": 0.02,
            # gains whose 20 % change acts on no decision in a short walk: off, or well past it
            "stumble_force": 30.0, "load_feedback": 0.1, "ground_load": 10.0, "rule2": 0.0, "rule3": 0.0,
-           "touch_load": 0.0}
+           "touch_load": 0.0, "extend_tol": 0.001}
 #: Options that act only together with another (given in both runs).
 CONTEXT = {"transition": {"schedule": "0:gait=tripod;1.05:gait=ripple"}, "terrain": {"terrain_start": 0.3},
            "terrain_start": {"terrain": "steps"}, "steps": {"step_depth": 0.05},
@@ -46,6 +46,13 @@ CONTEXT = {"transition": {"schedule": "0:gait=tripod;1.05:gait=ripple"}, "terrai
            # the front shins strike a 5 cm step within the walk
            **{n: {"controller": "hybrid", "load_feedback": 0.0, "gait": "tripod", "terrain": "steps", "terrain_start": 0.3,
                   "step_height": 0.05, "steps": 1} for n in CONTROLLER_OPTIONS if n.startswith("stumble_")},
+           # a leg finds no ground over a gap: the retraction and support act (their movement and the
+           # support's tilt gate on, the circuit feedback off so the legs reach the gaps in step)
+           **{n: {"controller": "hybrid", "gait": "tripod", "terrain": "gaps", "terrain_start": 0.3,
+                  "gap_width": 0.06, "gap_spacing": 0.3, "field_length": 1.0, "search_lift": 0.02,
+                  "search_retract": 0.2, "support_tilt": 0.0, "support_gating": 0.0, "load_feedback": 0.0}
+              for n in ("ground_load", "search_delay", "extend_tol", "search_hold", "support_drop", "support_tilt",
+                        "reflex_tau", "search_lift", "search_retract")},
            # a swing that lands early: on a step's top
            "touch_load": {"controller": "rules", "gait": "tripod", "terrain": "steps", "terrain_start": 0.3,
                           "step_height": 0.03, "steps": 1}}
