@@ -14,8 +14,6 @@ bare run has none); best of 3 each.
 """
 from __future__ import annotations
 
-import time
-
 import hexcpg  # first: it selects MuJoCo's headless OpenGL backend before mujoco loads
 
 import mujoco
@@ -25,17 +23,10 @@ from hexcpg.sim.config import resolve
 from hexcpg.sim.physics import initial_data
 from hexcpg.sim.walk import make_simulation
 
+from bench_walk import best_of  # the same timing rule as the walk benchmark (this folder is on sys.path)
+
 DURATION = 20.0
 TERRAINS = ("flat", "gaps", "blocks", "mixed", "rough")
-
-
-def best_of(fn, n=3) -> float:
-    best = float("inf")
-    for _ in range(n):
-        t = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t)
-    return best
 
 
 def timed_walk(terrain: str, controller: str):
