@@ -168,3 +168,31 @@ def test_oscillator_shift_turns_to_the_documented_side_and_the_radius_falls(gait
         radii.append(turning["radius_m"])
     assert radii[0] > radii[1] > radii[2], radii
     assert (walk(-top)[0]["yaw_rate_deg_s"] > 0) == (not left)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_circle_fit_reaches_scipys_least_squares_minimum(seed):
+    # the reference: scipy's geometric least squares from the same start; arcs from tight
+    # circles to nearly straight paths (radius 500 m over 3 m), with noise
+    from scipy.optimize import least_squares
+    rng = np.random.default_rng(seed)
+    r = float(10 ** rng.uniform(-0.5, 2.7))
+    arc = float(min(3.0 / r, rng.uniform(0.3, 5.0)))
+    th = np.linspace(0.0, arc, 500) + rng.uniform(0, 6.3)
+    cx, cy = rng.normal(0, 3, 2)
+    x = cx + r * np.cos(th) + rng.normal(0, 0.003, th.size)
+    y = cy + r * np.sin(th) + rng.normal(0, 0.003, th.size)
+    ours = fit_circle(x, y)
+    start = [ours["cx"], ours["cy"], ours["radius"]]
+    ref = least_squares(lambda p: np.hypot(x - p[0], y - p[1]) - p[2], start, method="lm", xtol=1e-15,
+                        ftol=1e-15, gtol=1e-15)
+    ref_rms = float(np.sqrt(np.mean(ref.fun ** 2)))
+    assert ours["residual_rms"] <= ref_rms * (1 + 1e-9)      # nothing to improve: a minimum
+    # and the same minimum scipy finds from the algebraic (Kasa) start
+    A = np.column_stack([x, y, np.ones_like(x)])
+    (c0, c1, c2), *_ = np.linalg.lstsq(A, x * x + y * y, rcond=None)
+    kasa = [c0 / 2, c1 / 2, np.sqrt(c2 + c0 * c0 / 4 + c1 * c1 / 4)]
+    ref2 = least_squares(lambda p: np.hypot(x - p[0], y - p[1]) - p[2], kasa, method="lm")
+    assert ours["residual_rms"] <= float(np.sqrt(np.mean(ref2.fun ** 2))) * (1 + 1e-9)
+    if r < 50.0:  # beyond, a 3 m arc hardly fixes the radius (such a path is reported straight)
+        assert ours["radius"] == pytest.approx(abs(ref2.x[2]), rel=1e-5)

@@ -1,7 +1,10 @@
 """Turning and climbing: pure functions of a trajectory.
 
 Circle fit: algebraic (Kasa) start, refined by geometric least squares
-(scipy) on the body path over the steady window; the residual is the RMS
+(Levenberg-Marquardt on the three parameters, vectorized: scipy's
+least_squares gives the same minimum, tests/test_turning.py, at ten times
+the cost in Python callbacks, which a sweep pays per point) on the body
+path over the steady window; the residual is the RMS
 distance of the path from the circle.  Curvature over time from the path
 smoothed over one stride (Savitzky-Golay).  The geometric prediction of the
 radius treats the robot as a differential drive: R = (W/2)(L_o + L_i)/(L_o -
@@ -13,7 +16,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import least_squares
 from scipy.signal import savgol_filter
 
 from ..core.errors import HexcpgError
@@ -36,17 +38,38 @@ def fit_circle(x: np.ndarray, y: np.ndarray) -> dict:
     cx, cy = c0 / 2, c1 / 2
     r0 = math.sqrt(max(c2 + cx * cx + cy * cy, 1e-12))
 
-    def resid(p):
-        return np.hypot(x - p[0], y - p[1]) - p[2]
-
-    def jac(p):  # exact derivatives: far fewer residual evaluations than finite differences
+    p = np.array([cx, cy, r0])
+    res, cost = _circle_residual(x, y, p)
+    lam = 1e-3
+    for _ in range(100):
         d = np.maximum(np.hypot(x - p[0], y - p[1]), 1e-300)
-        return np.column_stack([-(x - p[0]) / d, -(y - p[1]) / d, -np.ones_like(x)])
+        u, v = (x - p[0]) / d, (y - p[1]) / d   # the Jacobian's rows are -(u, v, 1)
+        su, sv = u.sum(), v.sum()
+        JTJ = np.array([[u @ u, u @ v, su], [u @ v, v @ v, sv], [su, sv, float(x.size)]])
+        g = -np.array([u @ res, v @ res, res.sum()])
+        try:
+            step = np.linalg.solve(JTJ + lam * np.diag(np.diag(JTJ)), -g)
+        except np.linalg.LinAlgError:
+            break
+        trial = p + step
+        res_t, cost_t = _circle_residual(x, y, trial)
+        if cost_t <= cost:
+            # scipy's default tolerances (ftol = xtol = 1e-8), a little tighter
+            converged = cost - cost_t <= 1e-10 * cost or np.all(np.abs(step) <= 1e-10 * (np.abs(p) + 1e-10))
+            p, res, cost, lam = trial, res_t, cost_t, lam * 0.3
+            if converged:
+                break
+        else:
+            lam *= 10.0
+            if lam > 1e12:
+                break
+    return {"cx": float(p[0]), "cy": float(p[1]), "radius": float(abs(p[2])),
+            "residual_rms": float(np.sqrt(np.mean(res ** 2)))}
 
-    sol = least_squares(resid, [cx, cy, r0], jac=jac, method="lm")
-    cx, cy, r = sol.x
-    return {"cx": float(cx), "cy": float(cy), "radius": float(abs(r)),
-            "residual_rms": float(np.sqrt(np.mean(resid(sol.x) ** 2)))}
+
+def _circle_residual(x, y, p) -> tuple[np.ndarray, float]:
+    r = np.hypot(x - p[0], y - p[1]) - p[2]
+    return r, float(r @ r)
 
 
 def curvature(t: np.ndarray, x: np.ndarray, y: np.ndarray, window_s: float) -> np.ndarray:
