@@ -40,7 +40,7 @@ def fit_circle(x: np.ndarray, y: np.ndarray) -> dict:
 
     p = np.array([cx, cy, r0])
     res, cost = _circle_residual(x, y, p)
-    lam = 1e-3
+    lam = 1e-6   # nearly Gauss-Newton: from the algebraic start it converges in a few steps
     for _ in range(100):
         d = np.maximum(np.hypot(x - p[0], y - p[1]), 1e-300)
         u, v = (x - p[0]) / d, (y - p[1]) / d   # the Jacobian's rows are -(u, v, 1)
@@ -56,9 +56,11 @@ def fit_circle(x: np.ndarray, y: np.ndarray) -> dict:
         if cost_t <= cost:
             # scipy's default tolerances (ftol = xtol = 1e-8), a little tighter
             converged = cost - cost_t <= 1e-10 * cost or np.all(np.abs(step) <= 1e-10 * (np.abs(p) + 1e-10))
-            p, res, cost, lam = trial, res_t, cost_t, lam * 0.3
+            p, res, cost, lam = trial, res_t, cost_t, lam * 0.1
             if converged:
                 break
+        elif cost_t - cost <= 1e-10 * cost:  # at the minimum: only rounding is left to gain or lose
+            break
         else:
             lam *= 10.0
             if lam > 1e12:
