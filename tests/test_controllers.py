@@ -141,7 +141,7 @@ def test_load_feedback_delays_lift_off_as_the_threshold_crossing_predicts():
 def test_support_gating_holds_a_leg_down_until_its_neighbours_carry_the_body():
     # LF's neurons read LM's and RF's loads with weight w and a threshold raised by w * level:
     # with the neighbours carrying `level` together its switching is exactly the plain circuit's;
-    # with them unloaded its input never reaches the raised threshold (thresh + w level > sqrt(mu))
+    # with them unloaded its input never reaches the raised threshold (0.548 + 1.5 > sqrt(mu) = 1.5)
     from hexcpg.circuit.spec import with_neighbour_loads
     from hexcpg.control.hybrid import NEIGHBOURS
     cfg = resolve(gait="tripod")
