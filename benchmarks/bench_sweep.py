@@ -78,11 +78,11 @@ def main():
     ap.add_argument("--points", type=int, nargs="+", default=[96, 256])
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--dask", action="store_true", help="also the Dask path on a local cluster")
-    ap.add_argument("--repeats", type=int, default=3, help="alternate measurements of each side (best kept)")
+    ap.add_argument("--repeats", type=int, default=5, help="alternate measurements of each side (best kept)")
     a = ap.parse_args()
     sweep_throughput(4, 2.0, 2)  # warm caches (model, imports) for both sides
     for n in a.points:
-        # this VM's speed drifts by 10 % from one minute to the next: the two sides
+        # this VM's speed drifts by 10-20 % from one minute to the next: the two sides
         # are measured alternately, --repeats times, and each side's best is kept
         runs_bare = []
         runs_ours = []
@@ -95,8 +95,10 @@ def main():
         print(f"  bare mujoco.rollout, 2 threads, constant controls: {bare:8.1f} sim s / wall s ({t_bare:.2f} s)")
         print(f"  hexcpg sweep, 2 workers (circuit, physics, metrics, store): {ours:8.1f} sim s / wall s "
               f"({t_ours:.2f} s)")
+        med = float(np.median([r[0] for r in runs_ours])) / float(np.median([r[0] for r in runs_bare]))
         print(f"  sweep/bare ratio {ours / bare:.3f} (target >= 0.9); best of {a.repeats} each, all runs: bare "
-              f"{', '.join(f'{r[0]:.0f}' for r in runs_bare)}, sweep {', '.join(f'{r[0]:.0f}' for r in runs_ours)}")
+              f"{', '.join(f'{r[0]:.0f}' for r in runs_bare)}, sweep {', '.join(f'{r[0]:.0f}' for r in runs_ours)}; "
+              f"ratio of the medians {med:.3f}")
         print(f"  {breakdown(cost, n, 2)}")
     n1 = min(a.points)
     ones, twos = [], []
