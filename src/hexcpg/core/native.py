@@ -175,27 +175,15 @@ controller_set_outputs = _sig("hx_controller_set_outputs", None, C.c_void_p, DP)
 controller_reset = _sig("hx_controller_reset", None, C.c_void_p)
 controller_targets = _sig("hx_controller_targets", None, C.c_void_p, DP, C.c_double, DP)
 controller_map = _sig("hx_controller_map", None, C.c_void_p, C.c_int, DP, C.c_double, DP)
-closed_loop = _sig("hx_closed_loop", C.c_int, C.c_void_p, C.c_void_p, C.c_void_p, C.c_void_p, C.c_void_p,
-                   DP, DP, DP, C.c_int, DP, C.c_int, C.c_double, C.c_double, C.c_int, DP, DP)
-
-
-closed_loop_sensed = _sig("hx_closed_loop_sensed", C.c_int, C.c_void_p, C.c_void_p, C.c_void_p, C.c_void_p,
-                          C.c_void_p, DP, DP, DP, C.c_int, DP, C.c_int, C.c_double, C.c_double, C.c_int, DP, DP,
-                          C.POINTER(Sensing))
-
 closed_loop_parts = _sig("hx_closed_loop_parts", C.c_int, C.POINTER(LoopParts), C.c_void_p, C.c_void_p, C.c_void_p,
                          DP, DP, DP, C.c_int, DP, C.c_int, C.c_double, C.c_double, C.c_int, DP, DP)
 reflex_new = _sig("hx_reflex_new", C.c_void_p, C.c_int, IP, C.POINTER(ReflexPar), C.POINTER(LegSensors))
 reflex_free = _sig("hx_reflex_free", None, C.c_void_p)
-reflex_reset = _sig("hx_reflex_reset", None, C.c_void_p)
-reflex_apply = _sig("hx_reflex_apply", None, C.c_void_p, DP, C.c_double, DP, DP, DP)
-reflex_active = _sig("hx_reflex_active", None, C.c_void_p, IP)
 reflex_counts = _sig("hx_reflex_counts", None, C.c_void_p, C.POINTER(C.c_long), C.POINTER(C.c_long))
 rules_new = _sig("hx_rules_new", C.c_void_p, C.POINTER(RulesPar), DP, C.POINTER(DP))
 rules_free = _sig("hx_rules_free", None, C.c_void_p)
 rules_step = _sig("hx_rules_step", DP, C.c_void_p, C.c_double)
 rules_state = _sig("hx_rules_state", DP, C.c_void_p)
-rules_swing = _sig("hx_rules_swing", None, C.c_void_p, IP)
 
 
 def dptr(a: np.ndarray):
