@@ -13,8 +13,9 @@ class from here):
 - ``sensor_inputs``: the sensor names (``sensor.KIND_LEG``) it reads;
 - ``closed_loop(y0, pointers)``: a :class:`LoopParts` holding what the C
   co-simulation loop steps (``pointers`` gives, for sensor names, where the
-  physics keeps each value), and ``apply(schedule, t, loop)`` to let a
-  schedule change it between chunks.
+  physics keeps each value), and ``apply(schedule, t, stepper, net)`` (the
+  loop's stepper and network, None without a circuit) to let a schedule
+  change it between chunks.
 """
 from __future__ import annotations
 
