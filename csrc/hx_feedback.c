@@ -13,7 +13,7 @@ struct hx_reflex {
     hx_reflex_par par;
     hx_leg_sensors sens;
     double *prev_y, *prev_foot, *stance_t, *no_ground_t, *stumble_t, *search_t, *off_hip, *off_lift;
-    int *swing, *flags, *found;
+    int *swing, *flags, *found, *airborne;
     long *n_stumble, *n_search;
 };
 
@@ -34,7 +34,8 @@ hx_reflex *hx_reflex_new(int n_legs, const int *leg_idx, const hx_reflex_par *pa
     int ok = r->leg_idx != NULL;
     for (size_t k = 0; k < sizeof d / sizeof d[0]; ++k) ok = ok && (*d[k] = calloc(n, sizeof(double))) != NULL;
     ok = ok && (r->swing = calloc(n, sizeof(int))) && (r->flags = calloc(n, sizeof(int))) &&
-         (r->found = calloc(n, sizeof(int)));
+         (r->found = calloc(n, sizeof(int))) &&
+         (r->airborne = calloc(n, sizeof(int)));
     ok = ok && (r->n_stumble = calloc(n, sizeof(long))) && (r->n_search = calloc(n, sizeof(long)));
     if (!ok) {
         hx_reflex_free(r);
@@ -48,7 +49,7 @@ hx_reflex *hx_reflex_new(int n_legs, const int *leg_idx, const hx_reflex_par *pa
 void hx_reflex_free(hx_reflex *r) {
     if (!r) return;
     free(r->leg_idx); free(r->prev_y); free(r->prev_foot); free(r->stance_t); free(r->no_ground_t); free(r->stumble_t);
-    free(r->search_t); free(r->off_hip); free(r->off_lift); free(r->swing); free(r->flags); free(r->found);
+    free(r->search_t); free(r->off_hip); free(r->off_lift); free(r->swing); free(r->flags); free(r->found); free(r->airborne);
     free(r->n_stumble); free(r->n_search);
     free(r);
 }
@@ -63,6 +64,7 @@ void hx_reflex_reset(hx_reflex *r) {
     memset(r->off_lift, 0, n * sizeof(double));
     memset(r->swing, 0, n * sizeof(int));
     memset(r->flags, 0, n * sizeof(int));
+    memset(r->airborne, 0, n * sizeof(int));
     for (size_t i = 0; i < n; ++i) r->found[i] = 1;  /* a walk starts on the ground */
     memset(r->n_stumble, 0, n * sizeof(long));
     memset(r->n_search, 0, n * sizeof(long));
@@ -77,7 +79,10 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
         double yl = y[r->leg_idx[i]];
         if (!r->first) {
             /* the leg neuron rises exactly while its drive is on: that is the swing */
-            if (yl > r->prev_y[i] && !r->swing[i]) r->swing[i] = 1;
+            if (yl > r->prev_y[i] && !r->swing[i]) {
+                r->swing[i] = 1;
+                r->airborne[i] = 0;
+            }
             else if (yl < r->prev_y[i] && r->swing[i]) {
                 r->swing[i] = 0;
                 r->stance_t[i] = 0.0;
@@ -91,7 +96,13 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
         int descending = !r->first && target < r->prev_foot[i] - 1e-9;
         int reached = foot - target < p->extend_tol;
         r->prev_foot[i] = target;
-        if (shin > p->stumble_force && (r->swing[i] || r->stumble_t[i] > 0.0)) {
+        /* a swinging foot that has left the ground and is loaded again has struck something with its tip */
+        int tip_strike = 0;
+        if (r->swing[i] && p->tip_stumble > 0.0) {
+            if (load < 0.5 * p->tip_stumble) r->airborne[i] = 1;
+            else if (r->airborne[i] && load > p->tip_stumble) tip_strike = 1;
+        }
+        if ((shin > p->stumble_force || tip_strike) && (r->swing[i] || r->stumble_t[i] > 0.0)) {
             if (r->stumble_t[i] <= 0.0) r->n_stumble[i]++;
             r->stumble_t[i] = p->stumble_hold;
         } else if (r->stumble_t[i] > 0.0) {
@@ -121,6 +132,11 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
     double qn = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
     double cos_tilt = qn > 0.0 ? 1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]) / qn : 1.0;
     int tipping = cos_tilt < cos(p->support_tilt);
+    /* which ends of the body stumble: 1 front, 2 rear (positions 0 and 2 of each side) */
+    int stumbling_end = 0;
+    if (L == 6)
+        for (int i = 0; i < L; ++i)
+            if (r->stumble_t[i] > 0.0 && i % 3 != 1) stumbling_end |= (i % 3 == 0) ? 1 : 2;
     for (int i = 0; i < L; ++i) {
         int stumbling = r->stumble_t[i] > 0.0, searching = r->search_t[i] > 0.0, supporting = 0;
         if (L == 6 && r->swing[i] && tipping) {  /* a retracting neighbour needs this leg down */
@@ -128,12 +144,15 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
             supporting = r->search_t[i < 3 ? i + 3 : i - 3] > 0.0 ||
                          (pos > 0 && r->search_t[side + pos - 1] > 0.0) || (pos < 2 && r->search_t[side + pos + 1] > 0.0);
         }
+        /* a stance leg at the other end from a stumbling one shortens: the body pitches up towards it */
+        int climbing = L == 6 && !r->swing[i] && p->climb_drop != 0.0 &&
+                       ((i % 3 == 2 && (stumbling_end & 1)) || (i % 3 == 0 && (stumbling_end & 2)));
         double goal_lift = (stumbling ? p->stumble_lift : 0.0) + (searching ? p->search_lift : 0.0) -
-                           (supporting ? p->support_drop : 0.0);
+                           (supporting ? p->support_drop : 0.0) + (climbing ? p->climb_drop : 0.0);
         double goal_hip = (stumbling ? p->stumble_retract : 0.0) + (searching ? p->search_retract : 0.0);
         r->off_lift[i] += a * (goal_lift - r->off_lift[i]);
         r->off_hip[i] += a * (goal_hip - r->off_hip[i]);
-        r->flags[i] = stumbling | (searching << 1) | (supporting << 2);
+        r->flags[i] = stumbling | (searching << 1) | (supporting << 2) | (climbing << 3);
         ctrl[i] = clampd(ctrl[i] - r->off_hip[i], lo[0], hi[0]);
         ctrl[L + i] = clampd(ctrl[L + i] + r->off_lift[i], lo[1], hi[1]);
     }

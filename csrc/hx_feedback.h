@@ -31,7 +31,9 @@ typedef struct {
 /* Gains of the reflexes.  Stumbling correction: a shin force above
  * stumble_force while the leg swings lifts the foot by stumble_lift [m] and
  * moves the hip back by stumble_retract [rad] until stumble_hold [s] after
- * the last strike.  Leg retraction: a stance leg whose foot has not carried
+ * the last strike; with tip_stumble > 0 [N], so does a swinging foot that
+ * has left the ground (load below half of it) and is loaded above it again
+ * before its swing ends (its tip struck a face).  Leg retraction: a stance leg whose foot has not carried
  * ground_load [N] since its stance began, although its foot target has
  * stopped descending and the foot stands within extend_tol [m] of it (it
  * reached down to where the ground should be), is, after search_delay [s]
@@ -41,12 +43,17 @@ typedef struct {
  * or pitch) more than support_tilt [rad], its swinging neighbours (front,
  * rear and opposite; six legs in the body layout's order) lower their feet
  * by support_drop [m], so they land and carry the body the missing leg
- * would have.  Offsets follow their goals with time constant
- * smooth_tau [s] (no jumps in the targets). */
+ * would have.  Climbing posture: while a front leg's stumbling correction
+ * acts, the rear legs in stance raise their foot targets by climb_drop [m]
+ * (and while a rear leg's acts, the front legs in stance do), so the body
+ * pitches about its other stance legs and lifts the stumbling leg's hip:
+ * in a tripod, by about half of climb_drop, past the foot slide's reach on
+ * a level body.  Offsets follow their goals with time constant smooth_tau
+ * [s] (no jumps in the targets). */
 typedef struct {
     double stumble_force, stumble_lift, stumble_retract, stumble_hold;
     double ground_load, search_delay, search_lift, search_retract, search_hold, extend_tol;
-    double support_drop, support_tilt, smooth_tau;
+    double support_drop, support_tilt, smooth_tau, climb_drop, tip_stumble;
 } hx_reflex_par;
 
 typedef struct hx_reflex hx_reflex;  /* opaque */
@@ -60,7 +67,8 @@ void hx_reflex_reset(hx_reflex *r);
  * the state y and the sensors; limits clamp the result. */
 void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo, const double *hi, double *ctrl);
 /* Per leg: bit 1 while a stumbling correction acts, bit 2 while a
- * retraction acts, bit 4 while it supports a retracting neighbour. */
+ * retraction acts, bit 4 while it supports a retracting neighbour, bit 8
+ * while it holds the climbing posture. */
 void hx_reflex_active(const hx_reflex *r, int *flags);
 /* Per leg: how many times each reflex has triggered since the reset. */
 void hx_reflex_counts(const hx_reflex *r, long *stumbles, long *searches);

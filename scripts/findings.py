@@ -151,6 +151,8 @@ def terrain(runs: Path) -> dict:
     for r in rows(runs, "terrain"):
         out.setdefault(r.get("controller") or "cpg", {}).setdefault(r["terrain"], []).append(r)
     return {c: {t: {"n": len(rs), "crossed": sum(r["crossed"] or 0 for r in rs), "fell": sum(r["fell"] or 0 for r in rs),
+                    "touched": sum((r.get("body_touch") or 0) > 0 for r in rs),
+                    "body_touch_s": float(np.mean([r.get("body_touch") or 0.0 for r in rs])),
                     "stuck": sum(r["stuck"] or 0 for r in rs), "progress_m": float(np.mean([r["progress"] for r in rs])),
                     "speed_m_s": float(np.mean([r["speed"] for r in rs])),
                     "slip": float(np.mean([r["slip"] for r in rs if r["slip"] is not None] or [float("nan")]))}
@@ -171,13 +173,15 @@ def limits() -> dict:
 
 
 def controller_limits() -> dict:
-    """Highest step and steepest ramp of the tripod preset per controller (bisection)."""
+    """Highest step and steepest ramp of the tripod preset per controller (bisection), and the
+    hybrid's highest step with the wave and ripple presets (their feet lift less)."""
     out = {}
-    for controller in ("cpg", "hybrid", "rules"):
-        for param in ("step_height", "slope"):
-            res = climb_limit(param, gait="tripod", controller=controller)
-            out[f"{controller}_{param}"] = {k: res[k] for k in ("passed", "failed", "tolerance", "unit",
-                                                                 "below_failures")}
+    runs = [(c, "tripod", p) for c in ("cpg", "hybrid", "rules") for p in ("step_height", "slope")]
+    runs += [("hybrid", g, "step_height") for g in ("wave", "ripple")]
+    for controller, gait, param in runs:
+        res = climb_limit(param, gait=gait, controller=controller)
+        key = f"{controller}_{param}" if gait == "tripod" else f"{controller}_{gait}_{param}"
+        out[key] = {k: res[k] for k in ("passed", "failed", "tolerance", "unit", "below_failures")}
     return out
 
 

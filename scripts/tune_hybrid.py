@@ -19,11 +19,13 @@ TERRAINS = ("gaps", "blocks", "mixed")
 #: The training seeds start here, away from the benchmark's 0-19.
 FIRST_SEED = 100
 #: (low, high) of each gain searched.
-SPACE = {"load_feedback": (-0.3, 0.0), "stumble_force": (0.2, 10.0), "stumble_lift": (0.0, 0.04),
+SPACE = {"load_feedback": (-1.0, 0.0), "stumble_force": (0.2, 10.0), "stumble_lift": (0.0, 0.04),
          "stumble_retract": (0.0, 0.4), "stumble_hold": (0.02, 0.4), "ground_load": (0.2, 3.0),
          "search_delay": (0.005, 0.2), "search_lift": (0.0, 0.04), "search_retract": (-0.4, 0.4),
          "search_hold": (0.05, 0.4), "extend_tol": (0.001, 0.01), "support_drop": (0.0, 0.06),
-         "support_tilt": (0.0, 15.0), "reflex_tau": (0.005, 0.05)}
+         "support_tilt": (0.0, 15.0), "reflex_tau": (0.005, 0.05),
+         "support_gating": (0.0, 1.0), "support_load": (0.0, 30.0), "tip_stumble": (0.0, 20.0),
+         "climb_drop": (0.0, 0.04)}
 
 
 def crossed(args) -> bool:
@@ -51,6 +53,7 @@ def main() -> None:
     ap.add_argument("--sampler-seed", type=int, default=1)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--start", type=Path, help="a JSON file of gains to try first too (e.g. an earlier --out)")
     a = ap.parse_args()
     pool = mp.get_context("spawn").Pool(a.workers)
     seeds = range(FIRST_SEED, FIRST_SEED + a.seeds)
@@ -69,10 +72,13 @@ def main() -> None:
     from hexcpg.control.feedback import ControllerConfig
     start = ControllerConfig()
     study.enqueue_trial({k: getattr(start, k) for k in SPACE})
+    if a.start:
+        earlier = json.loads(a.start.read_text())
+        study.enqueue_trial({k: v for k, v in earlier.get("best_params", earlier).items() if k in SPACE})
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     for _ in range(a.trials):
         study.optimize(objective, n_trials=1)
-        t = study.trials[-1]
+        t = [x for x in study.trials if x.state.is_finished()][-1]   # (enqueued ones wait at the end)
         print(f"trial {t.number}: {t.value:g} {t.user_attrs.get('crossed')} best {study.best_value:g}", flush=True)
         best = study.best_trial
         a.out.write_text(json.dumps({"objective": "walks crossed on training seeds "

@@ -73,6 +73,30 @@ def test_stumbling_correction_lifts_and_retracts_a_leg_that_strikes_a_step():
     assert corrected >= 1
 
 
+def test_a_foot_tip_striking_a_face_in_mid_swing_is_a_stumble_and_the_body_pitches_up_to_it():
+    # shins off (a force no strike reaches): only a swinging foot that left the ground and is
+    # loaded again before its swing ends counts; while a front leg's correction acts, the rear
+    # legs in stance raise their feet by climb_drop (and the front legs for a rear leg's)
+    kw = dict(terrain="steps", terrain_start=0.3, step_height=0.045, steps=1, duration=8.0)
+    r, dfoot, dhip = _offsets(**kw, stumble_force=1000.0, tip_stumble=5.0, stumble_lift=0.0, stumble_retract=0.1,
+                              search_lift=0.0, search_retract=0.0, support_drop=0.0, climb_drop=0.03)
+    cfg, tr = r.config.controller, r.trajectory
+    assert sum(tr.meta["reflexes"]["stumble_corrections"].values()) >= 1
+    starts_seen = 0
+    for i, leg in enumerate(LEGS):
+        active = dhip[:, i] < -1e-6
+        for k in np.flatnonzero(active[1:] & ~active[:-1]) + 1:
+            # a strike by the tip: loaded above tip_stumble in this sample or the one before
+            assert tr.grf[k - 1:k + 1, i].max() > cfg.tip_stumble, (leg, tr.t[k])
+            starts_seen += 1
+    assert starts_seen >= 1
+    # the posture: while a front leg's correction holds, a rear leg in stance is raised by most of climb_drop
+    front = (dhip[:, [0, 3]] < -0.5 * cfg.stumble_retract).any(axis=1)
+    rear_up = (dfoot[:, [2, 5]] >= 0.8 * cfg.climb_drop).any(axis=1)
+    assert rear_up.any() and front[rear_up].mean() > 0.5
+    assert np.all(dfoot[:, [1, 4]] <= 1e-12)   # the middle legs keep their targets (stumble_lift 0)
+
+
 def test_a_leg_over_a_gap_is_held_up_and_brought_back():
     kw = dict(terrain="gaps", terrain_start=0.4, gap_width=0.06, gap_spacing=0.5, field_length=1.0, duration=5.0)
     # only the retraction moves a foot here (no stumbling correction, no support by the neighbours)

@@ -43,9 +43,10 @@ CONTEXT = {"transition": {"schedule": "0:gait=tripod;1.05:gait=ripple"}, "terrai
            **{n: ({"controller": "rules"} if o.help.startswith("rules:") else
                   {"controller": "hybrid", "terrain": "mixed", "terrain_start": 0.3})
               for n, o in CONTROLLER_OPTIONS.items() if n != "controller"},
-           # the front shins strike a 5 cm step within the walk
+           # the front shins (and tips) strike a 5 cm step within the walk
            **{n: {"controller": "hybrid", "load_feedback": 0.0, "gait": "tripod", "terrain": "steps", "terrain_start": 0.3,
-                  "step_height": 0.05, "steps": 1} for n in CONTROLLER_OPTIONS if n.startswith("stumble_")},
+                  "step_height": 0.05, "steps": 1} for n in CONTROLLER_OPTIONS
+              if n.startswith("stumble_") or n in ("tip_stumble", "climb_drop")},
            # a leg finds no ground over a gap: the retraction and support act (their movement and the
            # support's tilt gate on, the circuit feedback off so the legs reach the gaps in step)
            **{n: {"controller": "hybrid", "gait": "tripod", "terrain": "gaps", "terrain_start": 0.3,

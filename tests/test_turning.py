@@ -127,6 +127,31 @@ def test_fall_detection_and_success_on_a_synthetic_fall():
     assert not c["reached_top"] and c["fell"]
 
 
+def test_a_scrape_is_not_a_fall_and_a_rest_is_one_from_when_it_began():
+    import hexcpg.core.trajectory as T
+    from hexcpg.analysis.motion import FALL_REST_S, body_touch_time
+    n = 1001
+    t = np.linspace(0, 10, n)      # 10 ms samples
+    dt = t[1] - t[0]
+    zeros = np.zeros((n, 6))
+
+    def traj(contact):
+        return T.Trajectory(t=t, pos=np.column_stack([0.2 * t, np.zeros(n), np.full(n, 0.09)]), euler=np.zeros((n, 3)),
+                            vel=np.zeros((n, 3)), hip=zeros, foot=zeros, contact=zeros, foot_pos=np.zeros((n, 6, 3)),
+                            grf=zeros, body_contact=contact, work=np.zeros(n), hip_target=zeros, foot_target=zeros)
+    scrapes = np.zeros(n)
+    k_short = int(round((FALL_REST_S - 0.1) / dt))
+    for start in (100, 300, 500):                 # three touches, each shorter than a rest
+        scrapes[start:start + k_short] = 1.0
+    fell, _, _ = fall_state(traj(scrapes))
+    assert not fell
+    assert body_touch_time(traj(scrapes)) == pytest.approx(3 * k_short * dt)
+    rest = scrapes.copy()
+    rest[700:700 + int(round((FALL_REST_S + 0.1) / dt))] = 1.0
+    fell, when, why = fall_state(traj(rest))
+    assert fell and when == pytest.approx(t[700]) and "rested" in why
+
+
 def test_oscillator_shift_moves_the_limit_cycle_and_leaves_the_leg_neurons_alike():
     """Steering by the oscillator: its states differ from a straight walk's
     (the limit cycle's centre moves by the shift, away from the left legs'

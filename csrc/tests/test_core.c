@@ -191,7 +191,7 @@ static void test_reflexes(void) {
     const double *lp[1] = {&load}, *sp[1] = {&shin}, *fp[1] = {&foot};
     double quat[4] = {1.0, 0.0, 0.0, 0.0};
     hx_leg_sensors sens = {lp, sp, fp, quat};
-    hx_reflex_par par = {5.0, 0.01, 0.2, 0.1, 1.0, 0.05, 0.012, 0.15, 0.2, 0.003, 0.03, 0.05, 0.0};
+    hx_reflex_par par = {5.0, 0.01, 0.2, 0.1, 1.0, 0.05, 0.012, 0.15, 0.2, 0.003, 0.03, 0.05, 0.0, 0.0, 0.0};
     int idx[1] = {0}, flags[1];
     long ns[1], nr[1];
     double lo[2] = {-1, -1}, hi[2] = {1, 1}, dt = 0.001, y = 1.0;
@@ -248,6 +248,48 @@ static void test_reflexes(void) {
     hx_reflex_free(r);
 }
 
+/* Six legs: a front foot that left the ground in its swing and is loaded
+ * again (its tip struck a face) starts the stumbling correction, a foot
+ * still on the ground at lift-off does not; while LF's correction acts the
+ * rear legs in stance raise their feet by climb_drop and the others keep
+ * theirs. */
+static void test_tip_strike_and_climbing_posture(void) {
+    double load[6] = {20, 20, 20, 20, 20, 20}, shin[6] = {0}, foot[6] = {0};
+    const double *lp[6], *sp[6], *fp[6];
+    for (int i = 0; i < 6; ++i) { lp[i] = &load[i]; sp[i] = &shin[i]; fp[i] = &foot[i]; }
+    double quat[4] = {1.0, 0.0, 0.0, 0.0};
+    hx_leg_sensors sens = {lp, sp, fp, quat};
+    /* shins off (force 1e9); tip_stumble 5 N, climb_drop 0.02 m, no smoothing */
+    hx_reflex_par par = {1e9, 0.01, 0.2, 0.1, 1.0, 0.05, 0.0, 0.0, 0.2, 0.003, 0.0, 0.05, 0.0, 0.02, 5.0};
+    int idx[6] = {0, 1, 2, 3, 4, 5}, flags[6];
+    double lo[2] = {-1, -1}, hi[2] = {1, 1}, dt = 0.001, y[6] = {1, 1, 1, 1, 1, 1};
+    hx_reflex *r = hx_reflex_new(6, idx, &par, &sens);
+    CHECK(r != NULL, "reflex created (6 legs)");
+    double ctrl[12];
+    int struck_at = -1, early = 0, posture_ok = 1, posture_seen = 0;
+    for (int k = 0; k < 300; ++k) {
+        y[0] += 0.01;                       /* LF swings, the others stand (their neurons decay) */
+        for (int i = 1; i < 6; ++i) y[i] -= 0.001;
+        load[0] = k < 20 ? 20.0 : (k < 100 ? 0.0 : 10.0);   /* lifts off, then its tip hits at tick 100 */
+        for (int i = 0; i < 12; ++i) ctrl[i] = 0.0;
+        hx_reflex_apply(r, y, dt, lo, hi, ctrl);
+        hx_reflex_active(r, flags);
+        if (k > 0 && k < 100 && (flags[0] & 1)) early = 1;
+        if ((flags[0] & 1) && struck_at < 0) struck_at = k;
+        if (flags[0] & 1) {
+            posture_seen = 1;
+            for (int i = 1; i < 6; ++i) {
+                double want = (i == 2 || i == 5) ? 0.02 : 0.0;
+                if (fabs(ctrl[6 + i] - want) > 1e-12) posture_ok = 0;
+            }
+        }
+    }
+    CHECK(!early, "no tip strike while the foot is still on the ground or in the air");
+    CHECK(struck_at == 100, "tip strike at the load (%d)", struck_at);
+    CHECK(posture_seen && posture_ok, "rear stance legs raised by climb_drop, the others not");
+    hx_reflex_free(r);
+}
+
 /* The rule-based legs: rule 1 holds at every tick (no leg lifts off while
  * its posterior neighbour swings) and every leg keeps stepping. */
 static void test_rules(void) {
@@ -276,6 +318,7 @@ static void test_rules(void) {
 
 int main(void) {
     test_reflexes();
+    test_tip_strike_and_climbing_posture();
     test_rules();
     test_degenerate_fails_fast();
     test_abi();

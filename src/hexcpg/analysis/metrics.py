@@ -63,6 +63,8 @@ METRICS: list[Metric] = [
            definition="yaw at the end of the run minus yaw at its start (t = 0; yaw unwrapped, > 0 is left)"),
     Metric("fell", "-", "INTEGER", "fell", lambda a: int(bool(a.fell)), "d"),
     Metric("fall_time", "s", "REAL", "fall time", lambda a: a.fall_time_s),
+    Metric("body_touch", "s", "REAL", "time the body touched anything", lambda a: a.motion.get("body_touch_s"),
+           ".2f", definition="scrapes and rests alike, in all; a fall needs a touch of 0.5 s without a break"),
     Metric("body_height_min", "m", "REAL", "lowest body height", lambda a: a.motion["body_height_m"]["min"]),
     Metric("gait_class", "", "TEXT", "gait class", lambda a: a.gait_class, "s"),
     Metric("multiple_touchdowns", "-", "TEXT", "legs that double-step", lambda a: None if not a.gait else

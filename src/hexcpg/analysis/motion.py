@@ -7,17 +7,50 @@ import numpy as np
 
 from ..core.trajectory import Trajectory
 
-#: The robot has fallen when its body touches anything or it rolls or
-#: pitches past this angle [degrees].
+#: The robot has fallen when it rolls or pitches past this angle [degrees] ...
 FALL_TILT_DEG = 60.0
+#: ... or its body rests on something: touches it for this long without a
+#: break [s].  A shorter touch is a scrape (a body edge brushing a block or
+#: a gap's rim in a stride; ``body_touch_time`` counts them), not a fall.
+FALL_REST_S = 0.5
+
+
+def _resting(touching: np.ndarray, t: np.ndarray, rest: float) -> np.ndarray:
+    """True from the sample at which a run of ``touching`` has lasted ``rest``."""
+    out = np.zeros_like(touching)
+    start = None
+    for k, on in enumerate(touching):
+        if not on:
+            start = None
+            continue
+        start = t[k] if start is None else start
+        out[k] = t[k] - start >= rest - 1e-9
+    return out
+
+
+def body_touch_time(traj: Trajectory) -> float:
+    """How long the body touched anything in all [s] (scrapes and rests)."""
+    on = traj.body_contact > 0.5
+    if len(traj.t) < 2:
+        return 0.0
+    dt = np.diff(traj.t, append=traj.t[-1] + (traj.t[-1] - traj.t[-2]))
+    return float(dt[on].sum())
 
 
 def fall_state(traj: Trajectory, ground_height=None) -> tuple[bool, float | None, str | None]:
-    """(fell, when [s], why): the body touched anything, tipped past
-    FALL_TILT_DEG, or (with ``ground_height(x, y)``) its centre went below the
-    ground's surface, as a body falling through the floor does."""
+    """(fell, when [s], why): the body rested on something (touched it for
+    FALL_REST_S without a break; the time is when the touch began), tipped
+    past FALL_TILT_DEG, or (with ``ground_height(x, y)``) its centre went
+    below the ground's surface, as a body falling through the floor does."""
     tilt = np.degrees(np.maximum(np.abs(traj.euler[:, 0]), np.abs(traj.euler[:, 1])))
-    touched = traj.body_contact > 0.5
+    touching = traj.body_contact > 0.5
+    rested = _resting(touching, traj.t, FALL_REST_S)
+    touched = np.zeros_like(touching)
+    if np.any(rested):  # the fall began when that touch did
+        k = int(np.argmax(rested))
+        while k > 0 and touching[k - 1]:
+            k -= 1
+        touched[k] = True
     tipped = tilt > FALL_TILT_DEG
     below = (traj.pos[:, 2] < ground_height(traj.pos[:, 0], traj.pos[:, 1]) if ground_height is not None
              else np.zeros_like(tipped))
@@ -26,7 +59,7 @@ def fall_state(traj: Trajectory, ground_height=None) -> tuple[bool, float | None
         return False, None, None
     k = int(np.argmax(bad))
     reason = ("body went below the ground's surface" if below[k] else
-              "body touched the ground" if touched[k] else f"tilted past {FALL_TILT_DEG:g} degrees")
+              f"body rested on something for {FALL_REST_S:g} s" if touched[k] else f"tilted past {FALL_TILT_DEG:g} degrees")
     return True, float(traj.t[k]), reason
 
 
@@ -55,6 +88,7 @@ def motion_summary(traj: Trajectory, settle: float, body_length: float, ground_h
                           "max": float(z.max())},
         "body_height_above_ground_m": None if ground_height is None else _stats(z - ground_height(p[m, 0], p[m, 1])),
         "mechanical_work_J": float(traj.work[-1]),
+        "body_touch_s": body_touch_time(traj),
     }
 
 

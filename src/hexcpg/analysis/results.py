@@ -12,7 +12,7 @@ from ..core.trajectory import Trajectory
 from ..sim.config import WalkConfig
 from .gait import (STANDING_SPEED, STANDING_YAW_DEG_S, analyze, class_over_time, commanded_duty,
                    enough_duration)
-from .motion import FALL_TILT_DEG, crossing_metrics, fall_state, motion_summary
+from .motion import FALL_REST_S, FALL_TILT_DEG, crossing_metrics, fall_state, motion_summary
 from .gait import G
 from .loads import leg_loads
 from .turning import climb_metrics, curvature_over_time, path_length, turning_metrics
@@ -72,7 +72,8 @@ class WalkAnalysis:
 
     def fall_block(self) -> dict:
         return {"fell": self.fell, "fall_time_s": self.fall_time_s, "fall_reason": self.fall_reason,
-                "fall_criterion": f"body touches the ground, |roll| or |pitch| > {FALL_TILT_DEG:g} degrees, "
+                "fall_criterion": f"body touches something for {FALL_REST_S:g} s without a break, |roll| or "
+                                  f"|pitch| > {FALL_TILT_DEG:g} degrees, "
                                   "or the body's centre below the ground's surface"}
 
 

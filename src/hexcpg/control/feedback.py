@@ -50,6 +50,9 @@ class ControllerConfig:
                                   "lift-off unchanged", high=1000.0)
     stumble_force: float = _hybrid(1.5, "N", "shin contact force that counts as a stumble", low=0.0,
                                    high=1000.0, low_open=True)
+    tip_stumble: float = _hybrid(0.0, "N", "foot load that counts as a stumble when a swinging foot that has "
+                                 "left the ground is loaded again before its swing ends (0: only the shin "
+                                 "counts)", high=1000.0)
     stumble_lift: float = _hybrid(0.004, "m", "extra foot lift while a stumble is corrected", high=0.2)
     stumble_retract: float = _hybrid(0.015, "rad", "hip moved back while a stumble is corrected")
     stumble_hold: float = _hybrid(0.35, "s", "how long the correction lasts after the last strike", high=5.0)
@@ -68,6 +71,9 @@ class ControllerConfig:
                                   "to carry the body", high=0.2)
     support_tilt: float = _hybrid(7.0, "deg", "body tilt (roll or pitch) beyond which the support acts",
                                   high=90.0)
+    climb_drop: float = _hybrid(0.0, "m", "how far the stance legs at the other end of the body from a "
+                                "stumbling front or rear leg raise their feet, pitching the body up towards it",
+                                low=-0.1, high=0.1)
     reflex_tau: float = _hybrid(0.019, "s", "time constant the reflexes' offsets follow their goals with")
     rule2: float = _rules(0.3, "-", "excitation of lift-off by the rear neighbour's early stance")
     rule2_contra: float = _rules(0.1, "-", "the same from the opposite leg")

@@ -5,8 +5,12 @@
   input, as a circuit file could give it).  Negative: a leg that carries
   weight lifts off later, so its neighbours' missing support (over a gap, on
   a block's edge) keeps it down.
-- Stumbling correction and leg retraction (on the joint targets after the
-  mapping): see csrc/hx_feedback.h and :class:`ControllerConfig`.
+- Support gating (on the circuit's state): each leg neuron reads its
+  neighbours' loads too, so it lifts off late while they carry little.
+- Stumbling correction (a shin, or with ``tip_stumble`` a foot's tip, that
+  strikes something in swing), leg retraction, support by the neighbours
+  and the climbing posture (on the joint targets after the mapping): see
+  csrc/hx_feedback.h and :class:`ControllerConfig`.
 """
 from __future__ import annotations
 
@@ -38,7 +42,7 @@ def reflex_par(cfg: ControllerConfig) -> native.ReflexPar:
     return native.ReflexPar(cfg.stumble_force, cfg.stumble_lift, cfg.stumble_retract, cfg.stumble_hold,
                             cfg.ground_load, cfg.search_delay, cfg.search_lift, cfg.search_retract,
                             cfg.search_hold, cfg.extend_tol, cfg.support_drop, math.radians(cfg.support_tilt),
-                            cfg.reflex_tau)
+                            cfg.reflex_tau, cfg.climb_drop, cfg.tip_stumble)
 
 
 class Reflexes:

@@ -3,10 +3,11 @@ of random heights, both mixed, and a smooth random heightfield.
 
 Default difficulties: where the open-loop tripod (tripod preset) crosses the
 field (2 m in 20 s, no fall) on half of 20 seeds or fewer, found by
-bisection on that success rate (scripts/calibrate_terrain.py): gaps 3.4 cm
-wide (40 %; 55 % at 3.1 cm), blocks up to 5.4 cm (35 %; 60 % at 5.25 cm),
-mixed 2.2 cm gaps with blocks up to 4.0 cm (35 %; 60 % at 3.9 cm), rough
-bumps up to 13.3 cm (45 %; 55 % at 13.2 cm).
+bisection on that success rate (scripts/calibrate_terrain.py): gaps 10.2 cm
+wide (50 %; 60 % at 9.9 cm), blocks up to 5.7 cm (50 %; 55 % at 5.56 cm),
+mixed 8.4 cm gaps (the width the tripod crosses on 90 % of the seeds alone)
+with blocks up to 1.7 cm (40 %; 60 % at 1.58 cm), rough bumps up to 13.8 cm
+(50 %; 55 % at 13.7 cm).
 
 Each arena covers a field ``field_length`` long from terrain_start and
 ``field_width`` wide, centred on the path; before it is the flat run-up the
@@ -82,7 +83,7 @@ class Gaps(FieldArena):
     name = "gaps"
     description = "gaps across the path, over a pit"
 
-    gap_width: float = option(0.034, unit="m", help="width of each gap along the path (mixed: 0.022 by "
+    gap_width: float = option(0.102, unit="m", help="width of each gap along the path (mixed: 0.084 by "
                               "default)", low=0.0, low_open=True,
                               high=1.0)
     gap_spacing: float = option(0.5, unit="m", help="distance from one gap to the next", low=0.05, high=10.0)
@@ -122,7 +123,7 @@ class Blocks(FieldArena):
     description = "a grid of blocks of random heights"
 
     block_size: float = option(0.1, unit="m", help="side of each square block", low=0.02, high=1.0)
-    block_height: float = option(0.054, unit="m", help="blocks' heights are uniform in [0, this] (mixed: 0.040 "
+    block_height: float = option(0.057, unit="m", help="blocks' heights are uniform in [0, this] (mixed: 0.017 "
                                  "by default)", low=0.0,
                                  high=0.3)
 
@@ -167,9 +168,9 @@ class Mixed(Blocks, Gaps):
     description = "blocks of random heights with gaps across the path, over a pit"
 
     # narrower gaps and lower blocks than alone: together they are as hard (scripts/calibrate_terrain.py)
-    gap_width: float = option(0.022, unit="m", help="width of each gap along the path", low=0.0, low_open=True,
+    gap_width: float = option(0.084, unit="m", help="width of each gap along the path", low=0.0, low_open=True,
                               high=1.0)
-    block_height: float = option(0.040, unit="m", help="blocks' heights are uniform in [0, this]", low=0.0,
+    block_height: float = option(0.017, unit="m", help="blocks' heights are uniform in [0, this]", low=0.0,
                                  high=0.3)
 
     def build(self, spec: mujoco.MjSpec, contact: dict) -> None:
@@ -191,7 +192,7 @@ class Rough(FieldArena):
     name = "rough"
     description = "a smooth random heightfield"
 
-    amplitude: float = option(0.133, unit="m", help="height of the highest bump above the flat ground", low=0.0,
+    amplitude: float = option(0.138, unit="m", help="height of the highest bump above the flat ground", low=0.0,
                               high=0.3)
     feature_size: float = option(0.15, unit="m", help="typical width of a bump (the smoothing length)",
                                  low=HFIELD_STEP, high=2.0)
