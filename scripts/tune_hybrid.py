@@ -79,7 +79,8 @@ def main() -> None:
     for _ in range(a.trials):
         study.optimize(objective, n_trials=1)
         t = [x for x in study.trials if x.state.is_finished()][-1]   # (enqueued ones wait at the end)
-        print(f"trial {t.number}: {t.value:g} {t.user_attrs.get('crossed')} best {study.best_value:g}", flush=True)
+        print(f"trial {t.number}: {t.value:g} {t.user_attrs.get('crossed')} best {study.best_value:g} "
+              f"{json.dumps(t.params)}", flush=True)
         best = study.best_trial
         a.out.write_text(json.dumps({"objective": "walks crossed on training seeds "
                                      f"{FIRST_SEED}-{FIRST_SEED + a.seeds - 1} of {', '.join(TERRAINS)} (flat must cross)",

@@ -41,40 +41,40 @@ class ControllerConfig:
     controller: str = option("cpg", help="what drives the joints: cpg (the circuit, open loop), hybrid (the "
                              "circuit with reflexes) or rules (Walknet's coordination rules, no oscillator)",
                              choices=CONTROLLERS, affects="controller")
-    load_feedback: float = _hybrid(-0.2, "1/N", "weight of each foot's load on its own leg neuron's input "
+    load_feedback: float = _hybrid(-0.0889, "1/N", "weight of each foot's load on its own leg neuron's input "
                                    "(< 0: a loaded leg lifts off later)", low=-1.0)
-    support_gating: float = _hybrid(0.1, "1/N", "weight of the neighbours' foot loads on a leg neuron's input "
+    support_gating: float = _hybrid(0.087, "1/N", "weight of the neighbours' foot loads on a leg neuron's input "
                                     "(> 0: a leg lifts off later while its neighbours carry less than support_load)",
                                     low=-1.0)
-    support_load: float = _hybrid(15.0, "N", "the neighbours' summed load at which support_gating leaves the "
+    support_load: float = _hybrid(3.0, "N", "the neighbours' summed load at which support_gating leaves the "
                                   "lift-off unchanged", high=1000.0)
-    stumble_force: float = _hybrid(1.5, "N", "shin contact force that counts as a stumble", low=0.0,
+    stumble_force: float = _hybrid(0.302, "N", "shin contact force that counts as a stumble", low=0.0,
                                    high=1000.0, low_open=True)
-    tip_stumble: float = _hybrid(0.0, "N", "foot load that counts as a stumble when a swinging foot that has "
+    tip_stumble: float = _hybrid(1.98, "N", "foot load that counts as a stumble when a swinging foot that has "
                                  "left the ground is loaded again before its swing ends (0: only the shin "
                                  "counts)", high=1000.0)
-    stumble_lift: float = _hybrid(0.004, "m", "extra foot lift while a stumble is corrected", high=0.2)
-    stumble_retract: float = _hybrid(0.015, "rad", "hip moved back while a stumble is corrected")
-    stumble_hold: float = _hybrid(0.35, "s", "how long the correction lasts after the last strike", high=5.0)
-    ground_load: float = _hybrid(1.4, "N", "foot load that counts as ground under a stance leg", high=100.0,
+    stumble_lift: float = _hybrid(0.0364, "m", "extra foot lift while a stumble is corrected", high=0.2)
+    stumble_retract: float = _hybrid(0.391, "rad", "hip moved back while a stumble is corrected")
+    stumble_hold: float = _hybrid(0.0518, "s", "how long the correction lasts after the last strike", high=5.0)
+    ground_load: float = _hybrid(2.89, "N", "foot load that counts as ground under a stance leg", high=100.0,
                                  low_open=True)
-    search_delay: float = _hybrid(0.01, "s", "time in stance without ground before the leg retracts",
+    search_delay: float = _hybrid(0.096, "s", "time in stance without ground before the leg retracts",
                                   high=5.0, low_open=True)
-    extend_tol: float = _hybrid(0.003, "m", "how close to its target a foot must stand for a stance leg "
+    extend_tol: float = _hybrid(0.00361, "m", "how close to its target a foot must stand for a stance leg "
                                 "without ground to count as reaching into nothing", high=0.05, low_open=True)
-    search_lift: float = _hybrid(0.0, "m", "foot held up by while a leg retracts", high=0.2)
-    search_retract: float = _hybrid(0.0, "rad", "hip brought back by while a leg retracts (< 0: forward)",
+    search_lift: float = _hybrid(0.0272, "m", "foot held up by while a leg retracts", high=0.2)
+    search_retract: float = _hybrid(0.348, "rad", "hip brought back by while a leg retracts (< 0: forward)",
                                     low=-1.0)
-    search_hold: float = _hybrid(0.2, "s", "how long a retraction holds before the foot is set down again",
+    search_hold: float = _hybrid(0.157, "s", "how long a retraction holds before the foot is set down again",
                                  high=5.0)
-    support_drop: float = _hybrid(0.044, "m", "how far a retracting leg's swinging neighbours lower their feet "
+    support_drop: float = _hybrid(0.0516, "m", "how far a retracting leg's swinging neighbours lower their feet "
                                   "to carry the body", high=0.2)
-    support_tilt: float = _hybrid(7.0, "deg", "body tilt (roll or pitch) beyond which the support acts",
+    support_tilt: float = _hybrid(1.25, "deg", "body tilt (roll or pitch) beyond which the support acts",
                                   high=90.0)
-    climb_drop: float = _hybrid(0.0, "m", "how far the stance legs at the other end of the body from a "
+    climb_drop: float = _hybrid(0.0162, "m", "how far the stance legs at the other end of the body from a "
                                 "stumbling front or rear leg raise their feet, pitching the body up towards it",
                                 low=-0.1, high=0.1)
-    reflex_tau: float = _hybrid(0.019, "s", "time constant the reflexes' offsets follow their goals with")
+    reflex_tau: float = _hybrid(0.0315, "s", "time constant the reflexes' offsets follow their goals with")
     rule2: float = _rules(0.3, "-", "excitation of lift-off by the rear neighbour's early stance")
     rule2_contra: float = _rules(0.1, "-", "the same from the opposite leg")
     rule3: float = _rules(0.4, "-", "excitation of lift-off by the front neighbour's late stance")
