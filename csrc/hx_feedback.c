@@ -12,7 +12,7 @@ struct hx_reflex {
     int *leg_idx;
     hx_reflex_par par;
     hx_leg_sensors sens;
-    double *prev_y, *prev_foot, *stance_t, *no_ground_t, *stumble_t, *search_t, *off_hip, *off_lift;
+    double *prev_y, *prev_foot, *swing_floor, *stance_t, *no_ground_t, *stumble_t, *search_t, *off_hip, *off_lift;
     int *swing, *flags, *found, *airborne;
     long *n_stumble, *n_search;
 };
@@ -30,7 +30,7 @@ hx_reflex *hx_reflex_new(int n_legs, const int *leg_idx, const hx_reflex_par *pa
     r->sens = *sensors;
     size_t n = (size_t)n_legs;
     r->leg_idx = malloc(sizeof(int) * n);
-    double **d[] = {&r->prev_y, &r->prev_foot, &r->stance_t, &r->no_ground_t, &r->stumble_t, &r->search_t, &r->off_hip, &r->off_lift};
+    double **d[] = {&r->prev_y, &r->prev_foot, &r->swing_floor, &r->stance_t, &r->no_ground_t, &r->stumble_t, &r->search_t, &r->off_hip, &r->off_lift};
     int ok = r->leg_idx != NULL;
     for (size_t k = 0; k < sizeof d / sizeof d[0]; ++k) ok = ok && (*d[k] = calloc(n, sizeof(double))) != NULL;
     ok = ok && (r->swing = calloc(n, sizeof(int))) && (r->flags = calloc(n, sizeof(int))) &&
@@ -48,7 +48,7 @@ hx_reflex *hx_reflex_new(int n_legs, const int *leg_idx, const hx_reflex_par *pa
 
 void hx_reflex_free(hx_reflex *r) {
     if (!r) return;
-    free(r->leg_idx); free(r->prev_y); free(r->prev_foot); free(r->stance_t); free(r->no_ground_t); free(r->stumble_t);
+    free(r->leg_idx); free(r->prev_y); free(r->prev_foot); free(r->swing_floor); free(r->stance_t); free(r->no_ground_t); free(r->stumble_t);
     free(r->search_t); free(r->off_hip); free(r->off_lift); free(r->swing); free(r->flags); free(r->found); free(r->airborne);
     free(r->n_stumble); free(r->n_search);
     free(r);
@@ -62,6 +62,7 @@ void hx_reflex_reset(hx_reflex *r) {
     memset(r->search_t, 0, n * sizeof(double));
     memset(r->off_hip, 0, n * sizeof(double));
     memset(r->off_lift, 0, n * sizeof(double));
+    memset(r->swing_floor, 0, n * sizeof(double));
     memset(r->swing, 0, n * sizeof(int));
     memset(r->flags, 0, n * sizeof(int));
     memset(r->airborne, 0, n * sizeof(int));
@@ -82,6 +83,7 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
             if (yl > r->prev_y[i] && !r->swing[i]) {
                 r->swing[i] = 1;
                 r->airborne[i] = 0;
+                r->swing_floor[i] = ctrl[L + i];  /* the stance level the swing lifts from */
             }
             else if (yl < r->prev_y[i] && r->swing[i]) {
                 r->swing[i] = 0;
@@ -96,11 +98,14 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
         int descending = !r->first && target < r->prev_foot[i] - 1e-9;
         int reached = foot - target < p->extend_tol;
         r->prev_foot[i] = target;
-        /* a swinging foot that has left the ground and is loaded again has struck something with its tip */
+        /* a swinging foot that has left the ground and is loaded again while its target is still above
+         * the stance level it lifted from has struck something with its tip (a touchdown at that
+         * level, as on flat ground, is none) */
         int tip_strike = 0;
         if (r->swing[i] && p->tip_stumble > 0.0) {
             if (load < 0.5 * p->tip_stumble) r->airborne[i] = 1;
-            else if (r->airborne[i] && load > p->tip_stumble) tip_strike = 1;
+            else if (r->airborne[i] && load > p->tip_stumble && target > r->swing_floor[i] + p->extend_tol)
+                tip_strike = 1;
         }
         if ((shin > p->stumble_force || tip_strike) && (r->swing[i] || r->stumble_t[i] > 0.0)) {
             if (r->stumble_t[i] <= 0.0) r->n_stumble[i]++;

@@ -33,7 +33,9 @@ typedef struct {
  * moves the hip back by stumble_retract [rad] until stumble_hold [s] after
  * the last strike; with tip_stumble > 0 [N], so does a swinging foot that
  * has left the ground (load below half of it) and is loaded above it again
- * before its swing ends (its tip struck a face).  Leg retraction: a stance leg whose foot has not carried
+ * before its swing ends while its foot target is still more than extend_tol
+ * above the stance level the swing lifted from (its tip struck a face or a
+ * block's top; a touchdown at the stance level, as on flat ground, is none).  Leg retraction: a stance leg whose foot has not carried
  * ground_load [N] since its stance began, although its foot target has
  * stopped descending and the foot stands within extend_tol [m] of it (it
  * reached down to where the ground should be), is, after search_delay [s]

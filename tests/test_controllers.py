@@ -32,7 +32,8 @@ def test_cpg_is_todays_controller_and_zero_gains_are_the_cpg():
     cpg = _walk(duration=2.0, controller="cpg").trajectory
     assert np.array_equal(default.qpos, cpg.qpos)
     closed = _walk(duration=2.0, mode="closed").trajectory
-    off = dict(stumble_lift=0.0, stumble_retract=0.0, search_lift=0.0, search_retract=0.0, support_drop=0.0)
+    off = dict(stumble_lift=0.0, stumble_retract=0.0, search_lift=0.0, search_retract=0.0, support_drop=0.0,
+               climb_drop=0.0)
     hybrid = _walk(duration=2.0, **REFLEXES_ONLY, **off).trajectory
     assert hybrid.meta["mode"] == "closed"
     np.testing.assert_array_equal(hybrid.qpos, closed.qpos)
@@ -48,9 +49,11 @@ def _offsets(**kw):
 def test_stumbling_correction_lifts_and_retracts_a_leg_that_strikes_a_step():
     # a 5 cm step is above the tripod's foot lift (3.5 cm) and reach: the front shins strike its face.
     # Only the stumbling correction acts here, so every offset is its own.
-    kw = dict(terrain="steps", terrain_start=0.3, step_height=0.05, steps=1, duration=6.0)
+    # recorded at every physics step: a strike can last one 2 ms step
+    rate = 500.0
+    kw = dict(terrain="steps", terrain_start=0.3, step_height=0.05, steps=1, duration=6.0, sample_rate=rate)
     r, dfoot, dhip = _offsets(**kw, stumble_lift=0.01, stumble_retract=0.15, search_lift=0.0, search_retract=0.0,
-                              support_drop=0.0)
+                              support_drop=0.0, tip_stumble=0.0, climb_drop=0.0)
     cfg, tr = r.config.controller, r.trajectory
     assert sum(tr.meta["reflexes"]["stumble_corrections"].values()) >= 1
     corrected = 0
@@ -58,9 +61,9 @@ def test_stumbling_correction_lifts_and_retracts_a_leg_that_strikes_a_step():
         active = dhip[:, i] < -1e-6
         starts = np.flatnonzero(active[1:] & ~active[:-1]) + 1
         for k in starts:
-            # no correction without a strike: the shin was hit in this sample or the one before
+            # no correction without a strike: the shin was hit in this physics step or the one before
             assert tr.stumble[k - 1:k + 1, i].max() > cfg.stumble_force, (leg, tr.t[k])
-            soon = slice(k, k + int(math.ceil(5 * cfg.reflex_tau * 100)) + 1)
+            soon = slice(k, k + int(math.ceil(5 * cfg.reflex_tau * rate)) + 1)
             # within five time constants: the foot is up and the hip back by most of the gains
             assert dhip[soon, i].min() <= -0.8 * cfg.stumble_retract, (leg, tr.t[k])
             assert dfoot[soon, i].max() >= min(0.8 * cfg.stumble_lift, 0.02 - tr.foot_target[k, i] - 0.005), leg
@@ -68,7 +71,7 @@ def test_stumbling_correction_lifts_and_retracts_a_leg_that_strikes_a_step():
         # and it clears: once the strikes stop, the offsets are gone within the hold and ten time constants
         hits = np.flatnonzero(tr.stumble[:, i] > cfg.stumble_force)
         if hits.size:
-            settle = hits[-1] + int(math.ceil((cfg.stumble_hold + 10 * cfg.reflex_tau) * 100))
+            settle = hits[-1] + int(math.ceil((cfg.stumble_hold + 10 * cfg.reflex_tau) * rate))
             assert np.abs(dhip[settle:, i]).max(initial=0.0) < 1e-3 * cfg.stumble_retract, leg
     assert corrected >= 1
 
@@ -77,7 +80,7 @@ def test_a_foot_tip_striking_a_face_in_mid_swing_is_a_stumble_and_the_body_pitch
     # shins off (a force no strike reaches): only a swinging foot that left the ground and is
     # loaded again before its swing ends counts; while a front leg's correction acts, the rear
     # legs in stance raise their feet by climb_drop (and the front legs for a rear leg's)
-    kw = dict(terrain="steps", terrain_start=0.3, step_height=0.045, steps=1, duration=8.0)
+    kw = dict(terrain="steps", terrain_start=0.3, step_height=0.045, steps=1, duration=8.0, sample_rate=500.0)
     r, dfoot, dhip = _offsets(**kw, stumble_force=1000.0, tip_stumble=5.0, stumble_lift=0.0, stumble_retract=0.1,
                               search_lift=0.0, search_retract=0.0, support_drop=0.0, climb_drop=0.03)
     cfg, tr = r.config.controller, r.trajectory
@@ -86,7 +89,7 @@ def test_a_foot_tip_striking_a_face_in_mid_swing_is_a_stumble_and_the_body_pitch
     for i, leg in enumerate(LEGS):
         active = dhip[:, i] < -1e-6
         for k in np.flatnonzero(active[1:] & ~active[:-1]) + 1:
-            # a strike by the tip: loaded above tip_stumble in this sample or the one before
+            # a strike by the tip: loaded above tip_stumble in this physics step or the one before
             assert tr.grf[k - 1:k + 1, i].max() > cfg.tip_stumble, (leg, tr.t[k])
             starts_seen += 1
     assert starts_seen >= 1
@@ -100,8 +103,8 @@ def test_a_foot_tip_striking_a_face_in_mid_swing_is_a_stumble_and_the_body_pitch
 def test_a_leg_over_a_gap_is_held_up_and_brought_back():
     kw = dict(terrain="gaps", terrain_start=0.4, gap_width=0.06, gap_spacing=0.5, field_length=1.0, duration=5.0)
     # only the retraction moves a foot here (no stumbling correction, no support by the neighbours)
-    r, dfoot, dhip = _offsets(**kw, stumble_lift=0.0, stumble_retract=0.0, support_drop=0.0, search_lift=0.02,
-                              search_retract=0.2)
+    r, dfoot, dhip = _offsets(**kw, stumble_lift=0.0, stumble_retract=0.0, support_drop=0.0, climb_drop=0.0,
+                              search_lift=0.02, search_retract=0.2)
     cfg, tr, arena = r.config.controller, r.trajectory, r.config.terrain
     searches = r.trajectory.meta["reflexes"]["retractions"]
     assert sum(searches.values()) >= 1
@@ -124,7 +127,7 @@ def test_a_leg_without_ground_has_its_swinging_neighbours_set_their_feet_down():
     # neighbours, if swinging, lower their feet by support_drop
     kw = dict(terrain="gaps", terrain_start=0.4, gap_width=0.06, gap_spacing=0.5, field_length=1.0, duration=5.0)
     r, dfoot, dhip = _offsets(**kw, stumble_lift=0.0, stumble_retract=0.0, search_lift=0.0, search_retract=0.0,
-                              support_drop=0.03, support_tilt=0.0)
+                              support_drop=0.03, support_tilt=0.0, climb_drop=0.0)
     cfg, tr = r.config.controller, r.trajectory
     assert sum(tr.meta["reflexes"]["retractions"].values()) >= 1
     lowered = dfoot <= -0.8 * cfg.support_drop
@@ -194,7 +197,7 @@ def test_load_feedback_on_the_robot_moves_the_swing_in_the_weights_direction():
     # and on flat ground the tripod's feet are unloaded when their neurons switch, so it changes nothing
     plain = _walk(duration=6.0, mode="closed").trajectory
     no_reflex = dict(stumble_lift=0.0, stumble_retract=0.0, search_lift=0.0, search_retract=0.0, support_drop=0.0,
-                     support_gating=0.0)
+                     support_gating=0.0, climb_drop=0.0)
 
     def swing_starts(tr, i):
         d = np.diff(tr.hip_target[:, i])

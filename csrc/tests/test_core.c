@@ -249,8 +249,9 @@ static void test_reflexes(void) {
 }
 
 /* Six legs: a front foot that left the ground in its swing and is loaded
- * again (its tip struck a face) starts the stumbling correction, a foot
- * still on the ground at lift-off does not; while LF's correction acts the
+ * again while its target is up (its tip struck a face) starts the stumbling
+ * correction, a foot still on the ground at lift-off does not, nor one
+ * that lands at the stance level; while LF's correction acts the
  * rear legs in stance raise their feet by climb_drop and the others keep
  * theirs. */
 static void test_tip_strike_and_climbing_posture(void) {
@@ -272,6 +273,7 @@ static void test_tip_strike_and_climbing_posture(void) {
         for (int i = 1; i < 6; ++i) y[i] -= 0.001;
         load[0] = k < 20 ? 20.0 : (k < 100 ? 0.0 : 10.0);   /* lifts off, then its tip hits at tick 100 */
         for (int i = 0; i < 12; ++i) ctrl[i] = 0.0;
+        ctrl[6] = k < 40 ? 0.0005 * k : 0.02;   /* LF's foot target lifts from 0 and stays up */
         hx_reflex_apply(r, y, dt, lo, hi, ctrl);
         hx_reflex_active(r, flags);
         if (k > 0 && k < 100 && (flags[0] & 1)) early = 1;
@@ -287,6 +289,18 @@ static void test_tip_strike_and_climbing_posture(void) {
     CHECK(!early, "no tip strike while the foot is still on the ground or in the air");
     CHECK(struck_at == 100, "tip strike at the load (%d)", struck_at);
     CHECK(posture_seen && posture_ok, "rear stance legs raised by climb_drop, the others not");
+    hx_reflex_reset(r);
+    int landed_strike = 0;
+    for (int k = 0; k < 300; ++k) {  /* a swing whose foot comes back down to the stance level and lands */
+        y[0] += 0.01;
+        load[0] = k < 20 ? 20.0 : (k < 150 ? 0.0 : 20.0);
+        for (int i = 0; i < 12; ++i) ctrl[i] = 0.0;
+        ctrl[6] = k < 150 ? 0.01 * sin(3.14159265358979 * k / 150.0) : 0.0;
+        hx_reflex_apply(r, y, dt, lo, hi, ctrl);
+        hx_reflex_active(r, flags);
+        if (flags[0] & 1) landed_strike = 1;
+    }
+    CHECK(!landed_strike, "a touchdown at the stance level is no strike");
     hx_reflex_free(r);
 }
 

@@ -50,12 +50,12 @@ class ControllerConfig:
                                   "lift-off unchanged", high=1000.0)
     stumble_force: float = _hybrid(0.302, "N", "shin contact force that counts as a stumble", low=0.0,
                                    high=1000.0, low_open=True)
-    tip_stumble: float = _hybrid(1.98, "N", "foot load that counts as a stumble when a swinging foot that has "
+    tip_stumble: float = _hybrid(5.0, "N", "foot load that counts as a stumble when a swinging foot that has "
                                  "left the ground is loaded again before its swing ends (0: only the shin "
                                  "counts)", high=1000.0)
     stumble_lift: float = _hybrid(0.0364, "m", "extra foot lift while a stumble is corrected", high=0.2)
     stumble_retract: float = _hybrid(0.0, "rad", "hip moved back while a stumble is corrected")
-    stumble_hold: float = _hybrid(0.0518, "s", "how long the correction lasts after the last strike", high=5.0)
+    stumble_hold: float = _hybrid(0.2, "s", "how long the correction lasts after the last strike", high=5.0)
     ground_load: float = _hybrid(2.89, "N", "foot load that counts as ground under a stance leg", high=100.0,
                                  low_open=True)
     search_delay: float = _hybrid(0.096, "s", "time in stance without ground before the leg retracts",
@@ -67,7 +67,7 @@ class ControllerConfig:
                                     low=-1.0)
     search_hold: float = _hybrid(0.157, "s", "how long a retraction holds before the foot is set down again",
                                  high=5.0)
-    support_drop: float = _hybrid(0.0516, "m", "how far a retracting leg's swinging neighbours lower their feet "
+    support_drop: float = _hybrid(0.0, "m", "how far a retracting leg's swinging neighbours lower their feet "
                                   "to carry the body", high=0.2)
     support_tilt: float = _hybrid(1.25, "deg", "body tilt (roll or pitch) beyond which the support acts",
                                   high=90.0)
