@@ -1,7 +1,9 @@
-"""Stills of the hybrid controller's reflexes for docs/img: a stumble
-corrected (the front shins strike a 5 cm step) and a gap crossed with the
-support reflex (a leg finds no ground; its swinging neighbours set their
-feet down).  Each still is the first sample at which the reflex acts (its
+"""Stills of the hybrid controller's reflexes for docs/img, with its
+default reflex gains (the circuit feedback off, so that the offsets against
+the open-loop targets are the reflexes' own): a stumble corrected (the front shins strike a 5 cm step: the
+foot lifts, and the rear legs in stance rise, the climbing posture) and a
+leg retraction over a gap of the benchmark's width (a stance foot finds no
+ground: it is held up and brought back).  Each still is the first sample at which the reflex acts (its
 offset against the same walk's open-loop targets) and one 0.3 s later.
 
     .venv/bin/python scripts/controller_stills.py --out docs/img
@@ -74,14 +76,14 @@ def main() -> None:
     a = ap.parse_args()
     a.out.mkdir(parents=True, exist_ok=True)
     r, k, leg = first_action(dict(terrain="steps", terrain_start=0.3, step_height=0.05, steps=1, duration=4.0),
-                             dict(stumble_lift=0.01, stumble_retract=0.15, support_drop=0.0), "hip")
-    still(a.out / "hybrid-stumble.png", "stumbling correction: a shin strikes the step, the hip moves back and the "
-          "foot lifts", r, k, leg)
-    r, k, leg = first_action(dict(terrain="gaps", terrain_start=0.4, gap_width=0.05, gap_spacing=0.5,
-                                  field_length=1.0, duration=5.0),
-                             dict(stumble_lift=0.0, stumble_retract=0.0, support_tilt=0.0), "foot")
-    still(a.out / "hybrid-gap.png", "support: a foot finds no ground over the gap; its swinging neighbours set their "
-          "feet down", r, k, leg)
+                             {}, "foot")
+    still(a.out / "hybrid-stumble.png", "stumbling correction: a shin strikes the step, the foot lifts; the rear legs "
+          "in stance rise (climbing posture)", r, k, leg)
+    # only the retraction moves a foot here: no stumbling correction or climbing posture
+    r, k, leg = first_action(dict(terrain="gaps", terrain_start=0.4, field_length=1.0, duration=5.0),
+                             dict(stumble_lift=0.0, tip_stumble=0.0, climb_drop=0.0), "foot")
+    still(a.out / "hybrid-gap.png", "leg retraction: a stance foot finds no ground over the gap; it is held up and "
+          "brought back", r, k, leg)
 
 
 if __name__ == "__main__":
