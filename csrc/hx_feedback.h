@@ -47,10 +47,8 @@ typedef struct {
  * by support_drop [m], so they land and carry the body the missing leg
  * would have.  Climbing posture: while a front leg's stumbling correction
  * acts, the rear legs in stance raise their foot targets by climb_drop [m]
- * (and while a rear leg's acts, the front legs in stance do), so the body
- * pitches about its other stance legs and lifts the stumbling leg's hip:
- * in a tripod, by about half of climb_drop, past the foot slide's reach on
- * a level body.  Offsets follow their goals with time constant smooth_tau
+ * (and while a rear leg's acts, the front legs in stance do), to pitch the
+ * body about its other stance legs and lift the stumbling leg's hip.  Offsets follow their goals with time constant smooth_tau
  * [s] (no jumps in the targets). */
 typedef struct {
     double stumble_force, stumble_lift, stumble_retract, stumble_hold;

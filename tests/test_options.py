@@ -28,7 +28,7 @@ CHANGED = {"circuit": "quadrature", "gait": "wave", "phase": 150.0, "freq": 1.5,
            "integrator": "rk4", "mode": "closed", "quality": "high", "spawn_clearance": 0.02,
            # gains whose 20 % change acts on no decision in a short walk: off, or well past it
            "stumble_force": 30.0, "load_feedback": 0.1, "ground_load": 10.0, "rule2": 0.0, "rule3": 0.0,
-           "touch_load": 0.0, "extend_tol": 0.001}
+           "touch_load": 0.0, "extend_tol": 0.001, "support_tilt": 45.0}
 #: Options that act only together with another (given in both runs).
 CONTEXT = {"transition": {"schedule": "0:gait=tripod;1.05:gait=ripple"}, "terrain": {"terrain_start": 0.3},
            "terrain_start": {"terrain": "steps"}, "steps": {"step_depth": 0.05},
@@ -38,7 +38,7 @@ CONTEXT = {"transition": {"schedule": "0:gait=tripod;1.05:gait=ripple"}, "terrai
            # the rough heightfield's every height depends on the field's size
            "field_length": {"terrain": "rough", "terrain_start": 0.3},
            "field_width": {"terrain": "rough", "terrain_start": 0.3},
-           "gap_width": {"terrain": "gaps", "terrain_start": 0.3, "gap_spacing": 0.1},
+           "gap_width": {"terrain": "gaps", "terrain_start": 0.3, "gap_spacing": 0.3},
            # a controller's gains act with that controller; the reflexes act where the ground is rough
            **{n: ({"controller": "rules"} if o.help.startswith("rules:") else
                   {"controller": "hybrid", "terrain": "mixed", "terrain_start": 0.3})
@@ -51,7 +51,7 @@ CONTEXT = {"transition": {"schedule": "0:gait=tripod;1.05:gait=ripple"}, "terrai
            # support's tilt gate on, the circuit feedback off so the legs reach the gaps in step)
            **{n: {"controller": "hybrid", "gait": "tripod", "terrain": "gaps", "terrain_start": 0.3,
                   "gap_width": 0.06, "gap_spacing": 0.3, "field_length": 1.0, "search_lift": 0.02,
-                  "search_retract": 0.2, "support_tilt": 0.0, "support_gating": 0.0, "load_feedback": 0.0}
+                  "search_retract": 0.2, "support_tilt": 0.0, "support_drop": 0.03, "support_gating": 0.0, "load_feedback": 0.0}
               for n in ("ground_load", "search_delay", "extend_tol", "search_hold", "support_drop", "support_tilt",
                         "reflex_tau", "search_lift", "search_retract")},
            # a swing that lands early: on a step's top
