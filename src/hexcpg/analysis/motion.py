@@ -15,17 +15,14 @@ FALL_TILT_DEG = 60.0
 FALL_REST_S = 0.5
 
 
-def _resting(touching: np.ndarray, t: np.ndarray, rest: float) -> np.ndarray:
-    """True from the sample at which a run of ``touching`` has lasted ``rest``."""
-    out = np.zeros_like(touching)
-    start = None
-    for k, on in enumerate(touching):
-        if not on:
-            start = None
-            continue
-        start = t[k] if start is None else start
-        out[k] = t[k] - start >= rest - 1e-9
-    return out
+def _first_rest(touching: np.ndarray, t: np.ndarray, rest: float) -> int | None:
+    """The sample at which the first run of ``touching`` lasting ``rest`` or longer begins."""
+    on = touching.astype(bool)
+    before = np.concatenate(([False], on[:-1]))
+    after = np.concatenate((on[1:], [False]))
+    starts, ends = np.flatnonzero(on & ~before), np.flatnonzero(on & ~after)
+    long = np.flatnonzero(t[ends] - t[starts] >= rest - 1e-9)
+    return int(starts[long[0]]) if long.size else None
 
 
 def body_touch_time(traj: Trajectory) -> float:
@@ -44,12 +41,9 @@ def fall_state(traj: Trajectory, ground_height=None) -> tuple[bool, float | None
     below the ground's surface, as a body falling through the floor does."""
     tilt = np.degrees(np.maximum(np.abs(traj.euler[:, 0]), np.abs(traj.euler[:, 1])))
     touching = traj.body_contact > 0.5
-    rested = _resting(touching, traj.t, FALL_REST_S)
     touched = np.zeros_like(touching)
-    if np.any(rested):  # the fall began when that touch did
-        k = int(np.argmax(rested))
-        while k > 0 and touching[k - 1]:
-            k -= 1
+    k = _first_rest(touching, traj.t, FALL_REST_S)
+    if k is not None:  # the fall began when that touch did
         touched[k] = True
     tipped = tilt > FALL_TILT_DEG
     below = (traj.pos[:, 2] < ground_height(traj.pos[:, 0], traj.pos[:, 1]) if ground_height is not None
