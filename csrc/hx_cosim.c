@@ -36,9 +36,7 @@ int hx_closed_loop_parts(const hx_loop_parts *parts, hx_physics_step_fn step, co
                 for (int i = 0; i < sense->n; ++i) sense->values[i] = *sense->src[i] * sense->scale[i];
                 hx_stepper_set_slots(st, sense->n, sense->slot, sense->values);
             }
-            /* the circuit's clock lags while the reflexes make it wait */
-            double tc = parts->reflex ? t - hx_reflex_lag(parts->reflex) : t;
-            int rc = hx_stepper_advance(st, tc, NULL, 0, NULL);
+            int rc = hx_stepper_advance(st, t, NULL, 0, NULL);
             if (rc != HX_OK) {
                 hx_stats s;
                 hx_stepper_stats(st, &s);

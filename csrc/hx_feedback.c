@@ -9,21 +9,13 @@
 
 struct hx_reflex {
     int n_legs, first;
-    double lag, rate, climb_t[2];  /* climb_t: how long each end's climbing posture still holds */  /* how far the circuit's clock is behind, and its rate in the next step */
     int *leg_idx;
     hx_reflex_par par;
     hx_leg_sensors sens;
-    double *prev_y, *prev_foot, *swing_floor, *stance_t, *no_ground_t, *stumble_t, *search_t, *lost_t, *hold_t, *hold_hip, *hold_foot, *off_hip, *off_lift;
-    int *swing, *flags, *found, *airborne, *placed, *searched, *holding, *lacking;
+    double *prev_y, *prev_foot, *swing_floor, *stance_t, *no_ground_t, *stumble_t, *search_t, *off_hip, *off_lift;
+    int *swing, *flags, *found, *airborne;
     long *n_stumble, *n_search;
 };
-
-/* whether a neighbour (front, rear or opposite; six legs) of leg i lacks ground */
-static int neighbour_lacks(const hx_reflex *r, int i) {
-    int side = i < 3 ? 0 : 3, pos = i % 3;
-    return r->lacking[i < 3 ? i + 3 : i - 3] || (pos > 0 && r->lacking[side + pos - 1]) ||
-           (pos < 2 && r->lacking[side + pos + 1]);
-}
 
 static double clampd(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
@@ -38,14 +30,12 @@ hx_reflex *hx_reflex_new(int n_legs, const int *leg_idx, const hx_reflex_par *pa
     r->sens = *sensors;
     size_t n = (size_t)n_legs;
     r->leg_idx = malloc(sizeof(int) * n);
-    double **d[] = {&r->prev_y, &r->prev_foot, &r->swing_floor, &r->stance_t, &r->no_ground_t, &r->stumble_t, &r->search_t, &r->lost_t, &r->hold_t, &r->hold_hip, &r->hold_foot, &r->off_hip, &r->off_lift};
+    double **d[] = {&r->prev_y, &r->prev_foot, &r->swing_floor, &r->stance_t, &r->no_ground_t, &r->stumble_t, &r->search_t, &r->off_hip, &r->off_lift};
     int ok = r->leg_idx != NULL;
     for (size_t k = 0; k < sizeof d / sizeof d[0]; ++k) ok = ok && (*d[k] = calloc(n, sizeof(double))) != NULL;
     ok = ok && (r->swing = calloc(n, sizeof(int))) && (r->flags = calloc(n, sizeof(int))) &&
          (r->found = calloc(n, sizeof(int))) &&
-         (r->airborne = calloc(n, sizeof(int))) && (r->placed = calloc(n, sizeof(int))) &&
-         (r->searched = calloc(n, sizeof(int))) &&
-         (r->holding = calloc(n, sizeof(int))) && (r->lacking = calloc(n, sizeof(int)));
+         (r->airborne = calloc(n, sizeof(int)));
     ok = ok && (r->n_stumble = calloc(n, sizeof(long))) && (r->n_search = calloc(n, sizeof(long)));
     if (!ok) {
         hx_reflex_free(r);
@@ -59,8 +49,7 @@ hx_reflex *hx_reflex_new(int n_legs, const int *leg_idx, const hx_reflex_par *pa
 void hx_reflex_free(hx_reflex *r) {
     if (!r) return;
     free(r->leg_idx); free(r->prev_y); free(r->prev_foot); free(r->swing_floor); free(r->stance_t); free(r->no_ground_t); free(r->stumble_t);
-    free(r->search_t); free(r->off_hip); free(r->off_lift); free(r->swing); free(r->flags); free(r->found); free(r->airborne); free(r->placed); free(r->searched); free(r->lost_t);
-    free(r->hold_t); free(r->hold_hip); free(r->hold_foot); free(r->holding); free(r->lacking);
+    free(r->search_t); free(r->off_hip); free(r->off_lift); free(r->swing); free(r->flags); free(r->found); free(r->airborne);
     free(r->n_stumble); free(r->n_search);
     free(r);
 }
@@ -77,25 +66,15 @@ void hx_reflex_reset(hx_reflex *r) {
     memset(r->swing, 0, n * sizeof(int));
     memset(r->flags, 0, n * sizeof(int));
     memset(r->airborne, 0, n * sizeof(int));
-    memset(r->placed, 0, n * sizeof(int));
-    memset(r->searched, 0, n * sizeof(int));
-    memset(r->lost_t, 0, n * sizeof(double));
-    memset(r->hold_t, 0, n * sizeof(double));
-    memset(r->holding, 0, n * sizeof(int));
-    memset(r->lacking, 0, n * sizeof(int));
     for (size_t i = 0; i < n; ++i) r->found[i] = 1;  /* a walk starts on the ground */
     memset(r->n_stumble, 0, n * sizeof(long));
     memset(r->n_search, 0, n * sizeof(long));
     r->first = 1;
-    r->lag = 0.0;
-    r->climb_t[0] = r->climb_t[1] = 0.0;
-    r->rate = 1.0;
 }
 
 void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo, const double *hi, double *ctrl) {
     const hx_reflex_par *p = &r->par;
     const int L = r->n_legs;
-    int waiting = 0;
     double a = p->smooth_tau > 0.0 ? 1.0 - exp(-dt / p->smooth_tau) : 1.0;
     for (int i = 0; i < L; ++i) {
         double yl = y[r->leg_idx[i]];
@@ -104,20 +83,13 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
             if (yl > r->prev_y[i] && !r->swing[i]) {
                 r->swing[i] = 1;
                 r->airborne[i] = 0;
-                r->placed[i] = 0;
                 r->swing_floor[i] = ctrl[L + i];  /* the stance level the swing lifts from */
-                r->holding[i] = -1;  /* whether it must stay down is decided below */
-                r->hold_t[i] = 0.0;
-                r->hold_hip[i] = ctrl[i];
-                r->hold_foot[i] = ctrl[L + i];
             }
             else if (yl < r->prev_y[i] && r->swing[i]) {
                 r->swing[i] = 0;
                 r->stance_t[i] = 0.0;
                 r->no_ground_t[i] = 0.0;
-                r->lost_t[i] = 0.0;
                 r->found[i] = 0;
-                r->searched[i] = 0;
             }
         }
         r->prev_y[i] = yl;
@@ -143,40 +115,22 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
         }
         if (!r->swing[i]) {
             r->stance_t[i] += dt;
-            if (load >= p->ground_load && r->search_t[i] <= 0.0) {
-                r->found[i] = 1;
-                r->lost_t[i] = 0.0;
-            }
-            int search = 0;
+            if (load >= p->ground_load && r->search_t[i] <= 0.0) r->found[i] = 1;
             if (r->search_t[i] > 0.0) {
                 r->search_t[i] -= dt;
-                if (r->search_t[i] <= 0.0) r->placed[i] = 1;  /* set down where it was brought back to */
             } else if (!r->found[i] && !descending && reached) {
                 /* the foot reached down to its stance position and found nothing since stance began */
                 r->no_ground_t[i] += dt;
-                search = r->no_ground_t[i] >= p->search_delay;  /* no ground where stance should be */
-            } else if (r->found[i] && !r->searched[i] && p->lost_delay > 0.0 && load < p->ground_load &&
-                       !descending && reached) {
-                /* the ground it found gave way (a foot that slid off an edge) */
-                r->lost_t[i] += dt;
-                search = r->lost_t[i] >= p->lost_delay;
-            }
-            if (search) {
-                r->search_t[i] = p->search_hold;
-                r->no_ground_t[i] = 0.0;
-                r->lost_t[i] = 0.0;
-                r->n_search[i]++;
-                r->found[i] = 1;  /* once per stance: set down again, the leg takes what it finds */
-                r->searched[i] = 1;
+                if (r->no_ground_t[i] >= p->search_delay) {  /* no ground where stance should be */
+                    r->search_t[i] = p->search_hold;
+                    r->no_ground_t[i] = 0.0;
+                    r->n_search[i]++;
+                    r->found[i] = 1;  /* once per stance: set down again, the leg takes what it finds */
+                }
             }
         } else {
             r->search_t[i] = 0.0;  /* a new swing ends the search */
         }
-        /* a stance leg that stands at its target without ground, or retracts: the circuit waits */
-        if (!r->swing[i] && (r->search_t[i] > 0.0 || (!r->found[i] && !descending && reached))) waiting = 1;
-        /* a stance leg that has not (or no longer) found ground, or is retracting */
-        r->lacking[i] = !r->swing[i] && (!r->found[i] || r->search_t[i] > 0.0 ||
-                                          (p->lost_delay > 0.0 && r->lost_t[i] > 0.0));
     }
     /* the body's tilt from upright: cos(tilt) = 1 - 2 (qx^2 + qy^2) */
     const double *q = r->sens.body_quat;
@@ -188,22 +142,8 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
     if (L == 6)
         for (int i = 0; i < L; ++i)
             if (r->stumble_t[i] > 0.0 && i % 3 != 1) stumbling_end |= (i % 3 == 0) ? 1 : 2;
-    for (int e = 0; e < 2; ++e) {  /* the posture outlasts the correction by climb_hold */
-        if (stumbling_end & (1 << e)) r->climb_t[e] = p->climb_hold;
-        else if (r->climb_t[e] > 0.0) r->climb_t[e] -= dt;
-        if (r->climb_t[e] > 0.0) stumbling_end |= 1 << e;
-    }
     for (int i = 0; i < L; ++i) {
         int stumbling = r->stumble_t[i] > 0.0, searching = r->search_t[i] > 0.0, supporting = 0;
-        /* a leg whose swing begins while a neighbour in stance lacks ground stays where it was */
-        if (r->holding[i] && L == 6) {
-            int keep = r->swing[i] && p->support_hold > 0.0 && r->hold_t[i] < p->support_hold &&
-                       neighbour_lacks(r, i);
-            r->holding[i] = keep;
-            if (keep) r->hold_t[i] += dt;
-        } else if (r->holding[i]) {
-            r->holding[i] = 0;
-        }
         if (L == 6 && r->swing[i] && tipping) {  /* a retracting neighbour needs this leg down */
             int side = i < 3 ? 0 : 3, pos = i % 3;
             supporting = r->search_t[i < 3 ? i + 3 : i - 3] > 0.0 ||
@@ -212,23 +152,17 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
         /* a stance leg at the other end from a stumbling one shortens: the body pitches up towards it */
         int climbing = L == 6 && !r->swing[i] && p->climb_drop != 0.0 &&
                        ((i % 3 == 2 && (stumbling_end & 1)) || (i % 3 == 0 && (stumbling_end & 2)));
-        double goal_lift = (r->holding[i] ? r->hold_foot[i] - ctrl[L + i] : 0.0) + (stumbling ? p->stumble_lift : 0.0) + (searching ? p->search_lift : 0.0) -
+        double goal_lift = (stumbling ? p->stumble_lift : 0.0) + (searching ? p->search_lift : 0.0) -
                            (supporting ? p->support_drop : 0.0) + (climbing ? p->climb_drop : 0.0);
-        double goal_hip = (stumbling ? p->stumble_retract : 0.0) + (searching ? p->search_retract : 0.0) +
-                          (r->placed[i] && !searching ? p->search_keep * p->search_retract : 0.0) +
-                          (r->holding[i] ? ctrl[i] - r->hold_hip[i] : 0.0);
+        double goal_hip = (stumbling ? p->stumble_retract : 0.0) + (searching ? p->search_retract : 0.0);
         r->off_lift[i] += a * (goal_lift - r->off_lift[i]);
         r->off_hip[i] += a * (goal_hip - r->off_hip[i]);
-        r->flags[i] = stumbling | (searching << 1) | ((supporting || r->holding[i]) << 2) | (climbing << 3);
+        r->flags[i] = stumbling | (searching << 1) | (supporting << 2) | (climbing << 3);
         ctrl[i] = clampd(ctrl[i] - r->off_hip[i], lo[0], hi[0]);
         ctrl[L + i] = clampd(ctrl[L + i] + r->off_lift[i], lo[1], hi[1]);
     }
     r->first = 0;
-    r->rate = waiting ? 1.0 - p->circuit_wait : 1.0;
-    r->lag += (1.0 - r->rate) * dt;
 }
-
-double hx_reflex_lag(const hx_reflex *r) { return r->lag; }
 
 void hx_reflex_active(const hx_reflex *r, int *flags) { memcpy(flags, r->flags, sizeof(int) * (size_t)r->n_legs); }
 

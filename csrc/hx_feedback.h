@@ -41,19 +41,7 @@ typedef struct {
  * reached down to where the ground should be), is, after search_delay [s]
  * of that, held up by search_lift
  * [m] and brought back by search_retract [rad] for search_hold [s], then
- * set down again (once per stance: then the leg takes what it finds), its
- * hip still search_keep x search_retract back until its next swing (0: the
- * hip returns to the mapping's target as the foot is set down).  With
- * lost_delay > 0 [s], a stance leg that found ground and then carries less
- * than ground_load for lost_delay while standing at its target (its foot
- * slid off an edge) retracts too, once per stance as well.  Support hold:
- * a leg whose swing begins while a neighbour (front, rear or opposite) is
- * in stance without ground (it has not found any yet, or retracts) keeps
- * its hip and foot where they were, up to support_hold [s] or until the
- * neighbour stands (0: off).  Waiting: while a stance leg stands at its
- * target without ground or retracts, the circuit's clock runs at
- * 1 - circuit_wait of real time (0: never slows; 1: the circuit stops, every
- * leg holds its phase, until the leg stands or its retraction ends).  Support: while a leg retracts and the body tilts (roll
+ * set down again (once per stance: then the leg takes what it finds).  Support: while a leg retracts and the body tilts (roll
  * or pitch) more than support_tilt [rad], its swinging neighbours (front,
  * rear and opposite; six legs in the body layout's order) lower their feet
  * by support_drop [m], so they land and carry the body the missing leg
@@ -65,7 +53,7 @@ typedef struct {
 typedef struct {
     double stumble_force, stumble_lift, stumble_retract, stumble_hold;
     double ground_load, search_delay, search_lift, search_retract, search_hold, extend_tol;
-    double support_drop, support_tilt, smooth_tau, climb_drop, tip_stumble, search_keep, lost_delay, support_hold, circuit_wait, climb_hold;
+    double support_drop, support_tilt, smooth_tau, climb_drop, tip_stumble;
 } hx_reflex_par;
 
 typedef struct hx_reflex hx_reflex;  /* opaque */
@@ -78,8 +66,6 @@ void hx_reflex_reset(hx_reflex *r);
 /* Add the reflexes' offsets to ctrl ([hip x n_legs, foot x n_legs]) from
  * the state y and the sensors; limits clamp the result. */
 void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo, const double *hi, double *ctrl);
-/* How far [s] the circuit's clock is behind real time (the waiting). */
-double hx_reflex_lag(const hx_reflex *r);
 /* Per leg: bit 1 while a stumbling correction acts, bit 2 while a
  * retraction acts, bit 4 while it supports a retracting neighbour, bit 8
  * while it holds the climbing posture. */

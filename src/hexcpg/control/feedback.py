@@ -70,15 +70,6 @@ class ControllerConfig:
                                     low=-1.0)
     search_hold: float = _hybrid(0.157, "s", "how long a retraction holds before the foot is set down again",
                                  high=5.0)
-    lost_delay: float = _hybrid(0.0, "s", "time a stance foot that found ground may carry less than ground_load "
-                                "while standing at its target before the leg retracts (it slid off an edge; 0: "
-                                "never)", high=5.0)
-    search_keep: float = _hybrid(0.0, "-", "fraction of search_retract the hip keeps after the foot is set down "
-                                 "again, until the leg's next swing (1: the foot stays where it was brought back to)")
-    support_hold: float = _hybrid(0.0, "s", "longest time a leg whose swing begins while a neighbour in stance "
-                                  "lacks ground keeps its hip and foot where they were (0: off)", high=5.0)
-    circuit_wait: float = _hybrid(0.0, "-", "how much the circuit slows while a stance leg stands at its target "
-                                  "without ground or retracts (0: not at all; 1: it stops until the leg stands)")
     support_drop: float = _hybrid(0.0, "m", "how far a retracting leg's swinging neighbours lower their feet "
                                   "to carry the body", high=0.2)
     support_tilt: float = _hybrid(1.25, "deg", "body tilt (roll or pitch) beyond which the support acts",
@@ -86,8 +77,6 @@ class ControllerConfig:
     climb_drop: float = _hybrid(0.0, "m", "how far the stance legs at the other end of the body from a "
                                 "stumbling front or rear leg raise their feet, pitching the body up towards it",
                                 low=-0.1, high=0.1)
-    climb_hold: float = _hybrid(0.0, "s", "how long the climbing posture outlasts the stumbling correction",
-                                high=5.0)
     reflex_tau: float = _hybrid(0.0315, "s", "time constant the reflexes' offsets follow their goals with")
     rule2: float = _rules(0.3, "-", "excitation of lift-off by the rear neighbour's early stance")
     rule2_contra: float = _rules(0.1, "-", "the same from the opposite leg")
