@@ -5,8 +5,10 @@ Per terrain (flat and the four seeded fields at their default difficulty,
 terrain seed 0): the closed-loop walk of each controller (cpg, hybrid,
 rules; circuit or rules, mapping, reflexes and recording, all in the C
 loop) against a bare ``mujoco.rollout`` of the same model for the same
-steps, replaying the hybrid walk's own recorded targets (held over each
-sample), so the physics meets the same contacts.  Target: hybrid / bare
+steps, replaying the hybrid walk's own targets recorded at every physics
+step, so that the bare physics retraces the same walk and meets the same
+contacts (the replay's end state is checked against the walk's).  Target:
+hybrid / bare
 <= 1.3.  The circuit's 5 s warm-up before the physics is excluded (the
 bare run has none); best of 3 each.
 
@@ -29,28 +31,42 @@ DURATION = 20.0
 TERRAINS = ("flat", "gaps", "blocks", "mixed", "rough")
 
 
-def timed_walk(terrain: str, controller: str):
+def _config(terrain: str, controller: str, **extra):
     field = {} if terrain == "flat" else {"terrain_seed": 0}
-    cfg = resolve(gait="tripod", controller=controller, terrain=terrain, duration=DURATION, video=False, **field)
-    sim, _ = make_simulation(cfg)
+    return resolve(gait="tripod", controller=controller, terrain=terrain, duration=DURATION, video=False,
+                   **field, **extra)
+
+
+def timed_walk(terrain: str, controller: str):
+    sim, _ = make_simulation(_config(terrain, controller))
     y_start = sim.controller.warm_start(sim.warmup, sim.seed)
     sim.controller.warm_start = lambda warmup, seed: y_start.copy()
     sim.run(DURATION, mode="closed")  # warm caches
-    return best_of(lambda: sim.run(DURATION, mode="closed")), sim
+    return best_of(lambda: sim.run(DURATION, mode="closed"))
 
 
-def bare(sim, traj) -> float:
+def bare(terrain: str) -> float:
+    """The bare rollout of the hybrid walk's own per-step targets; it must
+    end where the walk ended (else the physics met other contacts)."""
+    timestep = _config(terrain, "hybrid").physics.timestep
+    sim, _ = make_simulation(_config(terrain, "hybrid", sample_rate=1.0 / timestep))
+    traj = sim.run(DURATION, mode="closed")
     model = sim.model
     n_steps, every = sim.samples(DURATION)
+    assert every == 1
     targets = np.hstack([traj.hip_target, traj.foot_target])
-    ctrl = np.repeat(targets[1:], every, axis=0)[:n_steps][None]
+    ctrl = targets[1:n_steps + 1][None]
     d = initial_data(model, targets[0])
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     state0 = np.zeros(mujoco.mj_stateSize(model, spec))
     mujoco.mj_getState(model, d, state0, spec)
     data = [mujoco.MjData(model)]
     run = lambda: rollout.rollout(model, data, state0, ctrl, nstep=n_steps)  # noqa: E731
-    run()
+    states, _ = run()
+    qpos_end = states[0, -1, 1:1 + model.nq]  # FULLPHYSICS: time, qpos, ...
+    gap = float(np.max(np.abs(qpos_end - traj.qpos[-1])))
+    if gap > 1e-6:
+        raise SystemExit(f"{terrain}: the bare replay left the walk (end qpos differs by {gap:.3g})")
     return best_of(run)
 
 
@@ -59,12 +75,8 @@ def main() -> None:
     print(f"{'terrain':8s} {'bare':>8s} {'cpg':>8s} {'hybrid':>8s} {'rules':>8s}  hybrid/bare (target <= 1.3)")
     worst = 0.0
     for terrain in TERRAINS:
-        times = {}
-        for controller in ("cpg", "hybrid", "rules"):
-            times[controller], sim = timed_walk(terrain, controller)
-            if controller == "hybrid":
-                traj = sim.run(DURATION, mode="closed")
-                t_bare = bare(sim, traj)
+        times = {controller: timed_walk(terrain, controller) for controller in ("cpg", "hybrid", "rules")}
+        t_bare = bare(terrain)
         ratio = times["hybrid"] / t_bare
         worst = max(worst, ratio)
         print(f"{terrain:8s} {t_bare * 1e3:8.1f} {times['cpg'] * 1e3:8.1f} {times['hybrid'] * 1e3:8.1f} "

@@ -28,8 +28,14 @@ int hx_closed_loop_parts(const hx_loop_parts *parts, hx_physics_step_fn step, co
     hx_network_stepper *st = parts->stepper;
     const hx_sensing *sense = parts->sense;
     if ((st == NULL) == (parts->rules == NULL) || !parts->controller) return HX_ERR_BAD_ARGUMENT;
+    /* Time from the walk's global step index where t0 is a whole number of
+     * steps (as the recorder's chunks are): t0 + k dt would round
+     * differently for each chunking, so the circuit, and through the
+     * feedback the walk, would depend on how often it is recorded. */
+    const long long k_first = llround(t0 / dt);
+    const int on_grid = fabs((double)k_first * dt - t0) <= 1e-9 * fmax(1.0, fabs(t0));
     for (int k = 0; k < n_steps; ++k) {
-        double t = t0 + (double)k * dt;
+        double t = on_grid ? (double)(k_first + k) * dt : t0 + (double)k * dt;
         const double *y;
         if (st) {
             if (sense && sense->n > 0) {  /* what the physics senses now feeds the circuit up to t */

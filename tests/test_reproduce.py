@@ -1,6 +1,7 @@
 """Run folders are reproducible; both frictions act; the body's sizes are options."""
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 import hexcpg
@@ -62,3 +63,13 @@ def test_mujoco_warnings_go_to_logging_not_to_the_working_folder(tmp_path, monke
         hexcpg.walk(integrator="euler", timestep=0.02, solref=0.04, duration=3, video=False, mode="closed")
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
     assert any("Time =" in r.getMessage() for r in caplog.records)  # MuJoCo's message, with simulated time
+
+
+def test_a_closed_loop_walk_does_not_depend_on_how_often_it_is_recorded():
+    """The recorder runs the C loop in chunks of one sample; the walk (circuit
+    feedback included) must be the same at every sample rate, bit for bit."""
+    from hexcpg.sim import resolve
+    from hexcpg.sim.walk import simulate
+    runs = {rate: simulate(resolve(gait="tripod", controller="hybrid", terrain="blocks", terrain_seed=1, duration=3.0,
+                                   video=False, viewer=False, sample_rate=rate)).trajectory for rate in (100, 500)}
+    assert np.array_equal(runs[100].qpos, runs[500].qpos[::5])
