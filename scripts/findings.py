@@ -22,7 +22,7 @@ import numpy as np
 from scipy import stats
 
 import hexcpg
-from hexcpg.app.studies.limits import climb_limit
+from hexcpg.app.studies.limits import climb_limit, climb_succeeds
 from hexcpg.core.layout import LEGS
 
 
@@ -173,8 +173,9 @@ def limits() -> dict:
 
 
 def controller_limits() -> dict:
-    """Highest step and steepest ramp of the tripod preset per controller (bisection), and the
-    hybrid's highest step with the wave and ripple presets (their feet lift less)."""
+    """Highest step and steepest ramp of the tripod preset per controller (bisection), the
+    hybrid's highest step with the wave and ripple presets (their feet lift less), and the hybrid
+    tripod's climbs on a grid of step heights (40-60 mm every 0.5 mm)."""
     out = {}
     runs = [(c, "tripod", p) for c in ("cpg", "hybrid", "rules") for p in ("step_height", "slope")]
     runs += [("hybrid", g, "step_height") for g in ("wave", "ripple")]
@@ -182,6 +183,12 @@ def controller_limits() -> dict:
         res = climb_limit(param, gait=gait, controller=controller)
         key = f"{controller}_{param}" if gait == "tripod" else f"{controller}_{gait}_{param}"
         out[key] = {k: res[k] for k in ("passed", "failed", "tolerance", "unit", "below_failures")}
+    # success is not monotonic in the step's height: the hybrid tripod on a 0.5 mm grid as well
+    heights = [round(0.040 + 0.0005 * i, 4) for i in range(41)]
+    top = [climb_succeeds("step_height", h, gait="tripod", controller="hybrid")[0] for h in heights]
+    out["hybrid_step_height_grid"] = {"heights_m": heights, "reached_top": top,
+                                      "highest_passed": max((h for h, ok in zip(heights, top) if ok), default=None),
+                                      "passed_of": [sum(top), len(top)], "unit": "m"}
     return out
 
 

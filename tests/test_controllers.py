@@ -251,3 +251,15 @@ def test_a_controllers_run_folder_replays_and_has_its_viewer(tmp_path, controlle
     again = hexcpg.walk(**{**load_config_file(tmp_path / "run" / "config.toml"), "video": False, "viewer": False})
     assert again.config.controller == r.config.controller
     np.testing.assert_array_equal(again.trajectory.qpos, r.trajectory.qpos)
+
+
+def test_the_tuning_record_names_the_hybrids_defaults():
+    """docs/data/hybrid-gains.json records how the defaults were chosen; its
+    final "defaults" must be the code's, gain for gain."""
+    import json
+    from pathlib import Path
+
+    from hexcpg.control.feedback import ControllerConfig
+    record = json.loads((Path(__file__).parents[1] / "docs" / "data" / "hybrid-gains.json").read_text())
+    code = ControllerConfig()
+    assert record["defaults"] == {k: getattr(code, k) for k in record["defaults"]}
