@@ -7,14 +7,17 @@ rules; circuit or rules, mapping, reflexes and recording, all in the C
 loop) against a bare ``mujoco.rollout`` of the same model for the same
 steps, replaying the hybrid walk's own targets recorded at every physics
 step, so that the bare physics retraces the same walk and meets the same
-contacts (the replay's end state is checked against the walk's).  Target:
-hybrid / bare
-<= 1.3.  The circuit's 5 s warm-up before the physics is excluded (the
-bare run has none); best of 3 each.
+contacts (the replay's end state is checked against the walk's).
+Target: hybrid / bare <= 1.3.  The circuit's 5 s warm-up before the physics is excluded (the
+bare run has none).  The four runs of a terrain take turns, ROUNDS times,
+and each keeps its best: a spike of this machine's timing then hits one
+round of each, not one run's every try.
 
     .venv/bin/python benchmarks/bench_controllers.py
 """
 from __future__ import annotations
+
+import time
 
 import hexcpg  # first: it selects MuJoCo's headless OpenGL backend before mujoco loads
 
@@ -25,10 +28,10 @@ from hexcpg.sim.config import resolve
 from hexcpg.sim.physics import initial_data
 from hexcpg.sim.walk import make_simulation
 
-from bench_walk import best_of  # the same timing rule as the walk benchmark (this folder is on sys.path)
 
 DURATION = 20.0
 TERRAINS = ("flat", "gaps", "blocks", "mixed", "rough")
+ROUNDS = 7
 
 
 def _config(terrain: str, controller: str, **extra):
@@ -37,17 +40,19 @@ def _config(terrain: str, controller: str, **extra):
                    **field, **extra)
 
 
-def timed_walk(terrain: str, controller: str):
+def walk_runner(terrain: str, controller: str):
+    """A callable that runs the controller's walk (its caches warmed)."""
     sim, _ = make_simulation(_config(terrain, controller))
     y_start = sim.controller.warm_start(sim.warmup, sim.seed)
     sim.controller.warm_start = lambda warmup, seed: y_start.copy()
     sim.run(DURATION, mode="closed")  # warm caches
-    return best_of(lambda: sim.run(DURATION, mode="closed"))
+    return lambda: sim.run(DURATION, mode="closed")
 
 
-def bare(terrain: str) -> float:
-    """The bare rollout of the hybrid walk's own per-step targets; it must
-    end where the walk ended (else the physics met other contacts)."""
+def bare_runner(terrain: str):
+    """A callable for the bare rollout of the hybrid walk's own per-step
+    targets; it must end where the walk ended (else the physics met other
+    contacts)."""
     timestep = _config(terrain, "hybrid").physics.timestep
     sim, _ = make_simulation(_config(terrain, "hybrid", sample_rate=1.0 / timestep))
     traj = sim.run(DURATION, mode="closed")
@@ -67,16 +72,29 @@ def bare(terrain: str) -> float:
     gap = float(np.max(np.abs(qpos_end - traj.qpos[-1])))
     if gap > 1e-6:
         raise SystemExit(f"{terrain}: the bare replay left the walk (end qpos differs by {gap:.3g})")
-    return best_of(run)
+    return run
+
+
+def interleaved_best(runs: dict, rounds: int) -> dict:
+    """Each callable's best time over ``rounds`` turns taken in rotation."""
+    best = {k: float("inf") for k in runs}
+    for _ in range(rounds):
+        for k, fn in runs.items():
+            t = time.perf_counter()
+            fn()
+            best[k] = min(best[k], time.perf_counter() - t)
+    return best
 
 
 def main() -> None:
-    print(f"{DURATION:g} s walks, tripod preset; ms per walk (best of 3) and ratio to the bare rollout")
+    print(f"{DURATION:g} s walks, tripod preset; ms per walk (best of {ROUNDS}, in turns) and ratio to the bare rollout")
     print(f"{'terrain':8s} {'bare':>8s} {'cpg':>8s} {'hybrid':>8s} {'rules':>8s}  hybrid/bare (target <= 1.3)")
     worst = 0.0
     for terrain in TERRAINS:
-        times = {controller: timed_walk(terrain, controller) for controller in ("cpg", "hybrid", "rules")}
-        t_bare = bare(terrain)
+        runs = {controller: walk_runner(terrain, controller) for controller in ("cpg", "hybrid", "rules")}
+        runs["bare"] = bare_runner(terrain)
+        times = interleaved_best(runs, ROUNDS)
+        t_bare = times["bare"]
         ratio = times["hybrid"] / t_bare
         worst = max(worst, ratio)
         print(f"{terrain:8s} {t_bare * 1e3:8.1f} {times['cpg'] * 1e3:8.1f} {times['hybrid'] * 1e3:8.1f} "
