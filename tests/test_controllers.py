@@ -255,7 +255,7 @@ def test_a_controllers_run_folder_replays_and_has_its_viewer(tmp_path, controlle
 
 def test_the_tuning_record_names_the_hybrids_defaults():
     """docs/data/hybrid-gains.json records how the defaults were chosen; its
-    final "defaults" must be the code's, gain for gain."""
+    "defaults" must be the code's, gain for gain."""
     import json
     from pathlib import Path
 
