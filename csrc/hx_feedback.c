@@ -142,6 +142,8 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
     if (L == 6)
         for (int i = 0; i < L; ++i)
             if (r->stumble_t[i] > 0.0 && i % 3 != 1) stumbling_end |= (i % 3 == 0) ? 1 : 2;
+    /* both ends at once: each posture would shorten the legs the other needs, lowering the whole body */
+    if (stumbling_end == 3) stumbling_end = 0;
     for (int i = 0; i < L; ++i) {
         int stumbling = r->stumble_t[i] > 0.0, searching = r->search_t[i] > 0.0, supporting = 0;
         if (L == 6 && r->swing[i] && tipping) {  /* a retracting neighbour needs this leg down */

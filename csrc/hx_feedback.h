@@ -48,7 +48,8 @@ typedef struct {
  * would have.  Climbing posture: while a front leg's stumbling correction
  * acts, the rear legs in stance raise their foot targets by climb_drop [m]
  * (and while a rear leg's acts, the front legs in stance do), to pitch the
- * body about its other stance legs and lift the stumbling leg's hip.  Offsets follow their goals with time constant smooth_tau
+ * body about its other stance legs and lift the stumbling leg's hip; while
+ * a front and a rear leg's corrections act at once, neither posture does.  Offsets follow their goals with time constant smooth_tau
  * [s] (no jumps in the targets). */
 typedef struct {
     double stumble_force, stumble_lift, stumble_retract, stumble_hold;

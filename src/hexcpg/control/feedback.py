@@ -17,7 +17,9 @@ measured changes and a one-gain-at-a-time search, all on training seeds
 idea came from the benchmark's own seeds (0-19): a grid on their gaps
 fields showed the correction's hip retraction keeping legs in the gaps (3
 of 20 crossed with it, 18 without); its value was then set on the
-training seeds.
+training seeds.  The climbing posture (climb_drop) came last: with the
+rule that a front and a rear leg stumbling at once cancel it, 1.5 cm was
+the best of 0-3 cm on seeds 100-199, 300-399 and 400-499 (2 cm tied).
 """
 from __future__ import annotations
 
@@ -74,9 +76,9 @@ class ControllerConfig:
                                   "to carry the body", high=0.2)
     support_tilt: float = _hybrid(1.25, "deg", "body tilt (roll or pitch) beyond which the support acts",
                                   high=90.0)
-    climb_drop: float = _hybrid(0.0, "m", "how far the stance legs at the other end of the body from a "
-                                "stumbling front or rear leg raise their feet, pitching the body up towards it",
-                                low=-0.1, high=0.1)
+    climb_drop: float = _hybrid(0.015, "m", "how far the stance legs at the other end of the body from a "
+                                "stumbling front or rear leg raise their feet, pitching the body up towards it "
+                                "(not while a front and a rear leg stumble at once)", low=-0.1, high=0.1)
     reflex_tau: float = _hybrid(0.0315, "s", "time constant the reflexes' offsets follow their goals with")
     rule2: float = _rules(0.3, "-", "excitation of lift-off by the rear neighbour's early stance")
     rule2_contra: float = _rules(0.1, "-", "the same from the opposite leg")
