@@ -9,6 +9,7 @@
 
 struct hx_reflex {
     int n_legs, first;
+    double yaw0;  /* the body's heading at the first call: what the heading hold keeps */
     int *leg_idx;
     hx_reflex_par par;
     hx_leg_sensors sens;
@@ -136,6 +137,13 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
     const double *q = r->sens.body_quat;
     double qn = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
     double cos_tilt = qn > 0.0 ? 1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]) / qn : 1.0;
+    /* the body's heading (yaw about the world's z) and the hold's stroke scaling */
+    double yaw = qn > 0.0 ? atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), qn - 2.0 * (q[2] * q[2] + q[3] * q[3])) : 0.0;
+    if (r->first) r->yaw0 = yaw;
+    if (L == 6 && p->heading_gain != 0.0) {
+        double turned = remainder(yaw - r->yaw0, 6.283185307179586);  /* wrapped to [-pi, pi] */
+        for (int i = 0; i < L; ++i) ctrl[i] *= clampd(1.0 + (i < 3 ? 1.0 : -1.0) * p->heading_gain * turned, 0.0, 2.0);
+    }
     int tipping = cos_tilt < cos(p->support_tilt);
     /* which ends of the body stumble: 1 front, 2 rear (positions 0 and 2 of each side) */
     int stumbling_end = 0;

@@ -49,12 +49,18 @@ typedef struct {
  * acts, the rear legs in stance raise their foot targets by climb_drop [m]
  * (and while a rear leg's acts, the front legs in stance do), to pitch the
  * body about its other stance legs and lift the stumbling leg's hip; while
- * a front and a rear leg's corrections act at once, neither posture does.  Offsets follow their goals with time constant smooth_tau
+ * a front and a rear leg's corrections act at once, neither posture does.
+ * Heading hold: each hip target is scaled by 1 + s heading_gain (yaw - yaw0)
+ * (s = +1 for the left legs, -1 for the right ones; the factor clamped to
+ * [0, 2]; six legs only), yaw0 the body's heading at the first call, so a
+ * walk that has turned left lengthens its left strokes, shortens its right
+ * ones and turns back.  Offsets follow their goals with time constant smooth_tau
  * [s] (no jumps in the targets). */
 typedef struct {
     double stumble_force, stumble_lift, stumble_retract, stumble_hold;
     double ground_load, search_delay, search_lift, search_retract, search_hold, extend_tol;
     double support_drop, support_tilt, smooth_tau, climb_drop, tip_stumble;
+    double heading_gain;
 } hx_reflex_par;
 
 typedef struct hx_reflex hx_reflex;  /* opaque */

@@ -19,8 +19,9 @@ from hexcpg.core.layout import LEGS
 from hexcpg.sim import resolve
 
 BASE = dict(gait="tripod", video=False, viewer=False, warmup=2.0)
-#: Reflexes with nothing of the circuit feedback, so the offsets are measurable.
-REFLEXES_ONLY = dict(controller="hybrid", load_feedback=0.0, support_gating=0.0)
+#: Reflexes with nothing of the circuit feedback (and no heading hold, which scales the hip targets), so
+#: the offsets are measurable.
+REFLEXES_ONLY = dict(controller="hybrid", load_feedback=0.0, support_gating=0.0, heading_gain=0.0)
 
 
 def _walk(**kw):
@@ -263,3 +264,15 @@ def test_the_tuning_record_names_the_hybrids_defaults():
     record = json.loads((Path(__file__).parents[1] / "docs" / "data" / "hybrid-gains.json").read_text())
     code = ControllerConfig()
     assert record["defaults"] == {k: getattr(code, k) for k in record["defaults"]}
+
+
+def test_the_heading_hold_keeps_the_start_heading_and_leaves_a_commanded_turn_alone():
+    kw = dict(gait="tripod", controller="hybrid", duration=10.0, video=False, viewer=False)
+    # the tripod drifts a few degrees in 10 s on flat ground; with the hold every start phase drifts less
+    drift = {g: np.array([abs(hexcpg.walk(**kw, seed=s, heading_gain=g).trajectory.euler[-1, 2]) for s in range(6)])
+             for g in (0.0, 1.0)}
+    assert np.all(drift[1.0] < drift[0.0]) and drift[1.0].mean() < 0.5 * drift[0.0].mean()
+    # told to turn, the walk is the same whatever the gain: the hold is off
+    turning = [hexcpg.walk(**{**kw, "duration": 4.0}, turn=0.3, heading_gain=g).trajectory for g in (0.0, 1.0)]
+    np.testing.assert_array_equal(turning[0].qpos, turning[1].qpos)
+    assert turning[0].euler[-1, 2] > 0.2   # and it did turn (left)

@@ -48,10 +48,12 @@ CONTEXT = {"transition": {"schedule": "0:gait=tripod;1.05:gait=ripple"}, "terrai
                   "step_height": 0.05, "steps": 1} for n in CONTROLLER_OPTIONS
               if n.startswith("stumble_") or n in ("tip_stumble", "climb_drop")},
            # a leg finds no ground over a gap: the retraction and support act (their movement and the
-           # support's tilt gate on, the circuit feedback off so the legs reach the gaps in step)
+           # support's tilt gate on, the circuit feedback and the heading hold off so the legs reach the
+           # gaps in step)
            **{n: {"controller": "hybrid", "gait": "tripod", "terrain": "gaps", "terrain_start": 0.3,
                   "gap_width": 0.06, "gap_spacing": 0.3, "field_length": 1.0, "search_lift": 0.02,
-                  "search_retract": 0.2, "support_tilt": 0.0, "support_drop": 0.03, "support_gating": 0.0, "load_feedback": 0.0}
+                  "search_retract": 0.2, "support_tilt": 0.0, "support_drop": 0.03, "support_gating": 0.0, "load_feedback": 0.0,
+                  "heading_gain": 0.0}
               for n in ("ground_load", "search_delay", "extend_tol", "search_hold", "support_drop", "support_tilt",
                         "reflex_tau", "search_lift", "search_retract")},
            # a swing that lands early: on a step's top

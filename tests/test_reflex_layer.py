@@ -115,3 +115,35 @@ def test_no_posture_while_a_front_and_a_rear_leg_stumble_at_once(layer):
     off, flags = layer.steps(TRIPOD_A, layer.cfg.stumble_hold + settle)
     assert off[RF] == pytest.approx(drop, rel=1e-3) and flags[RF] & CLIMBING
     assert np.all(np.abs(off[[LF, LM, LR, RM, RR]]) < 1e-4 * drop)
+
+
+def _yawed(angle: float) -> np.ndarray:
+    """The body's orientation quaternion (w, x, y, z) turned by ``angle`` about the vertical."""
+    return np.array([np.cos(angle / 2), 0.0, 0.0, np.sin(angle / 2)])
+
+
+def _hips(layer: ReflexLayer, hip: float = 0.3) -> np.ndarray:
+    """One step's hip targets for a mapping that asks every hip for ``hip``."""
+    ctrl = np.concatenate((np.full(6, hip), np.full(6, STANCE)))
+    native.reflex_apply(layer.ptr, native.dptr(layer.y), DT, native.dptr(layer.lo), native.dptr(layer.hi),
+                        native.dptr(ctrl))
+    return ctrl[:6]
+
+
+@pytest.mark.parametrize("start", [0.0, 3.0])   # 3.0 + 0.2: the heading wraps past pi
+def test_the_heading_hold_scales_the_strokes_against_the_turn_since_the_start(start):
+    r = ReflexLayer(heading_gain=1.5, stumble_lift=0.0, climb_drop=0.0)
+    try:
+        r.load[:] = STANCE_LOAD
+        r.quat[:] = _yawed(start)
+        assert np.allclose(_hips(r), 0.3)            # the start heading is the one held
+        turned = 0.2                                 # turned left (counter-clockwise) since
+        r.quat[:] = _yawed(start + turned)
+        hips = _hips(r)
+        assert np.allclose(hips[:3], 0.3 * (1 + 1.5 * turned))   # the left strokes lengthen
+        assert np.allclose(hips[3:], 0.3 * (1 - 1.5 * turned))   # the right ones shorten: it turns back right
+        r.quat[:] = _yawed(start - 3.0)              # far round to the right: the factor stops at [0, 2]
+        hips = _hips(r)
+        assert np.allclose(hips[:3], 0.0) and np.allclose(hips[3:], 0.6)
+    finally:
+        r.close()

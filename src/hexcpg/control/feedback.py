@@ -79,6 +79,10 @@ class ControllerConfig:
     climb_drop: float = _hybrid(0.015, "m", "how far the stance legs at the other end of the body from a "
                                 "stumbling front or rear leg raise their feet, pitching the body up towards it "
                                 "(not while a front and a rear leg stumble at once)", low=-0.1, high=0.1)
+    heading_gain: float = _hybrid(1.0, "1/rad", "heading hold: each hip target is scaled by 1 + heading_gain x "
+                                  "the body's turn from its start heading on the left and 1 - that on the right, so "
+                                  "a walk that drifts turns back (off while the walk is told to turn: turn, a turn "
+                                  "schedule or osc_shift)", high=10.0)
     reflex_tau: float = _hybrid(0.0315, "s", "time constant the reflexes' offsets follow their goals with")
     rule2: float = _rules(0.3, "-", "excitation of lift-off by the rear neighbour's early stance")
     rule2_contra: float = _rules(0.1, "-", "the same from the opposite leg")

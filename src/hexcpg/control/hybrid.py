@@ -42,7 +42,7 @@ def reflex_par(cfg: ControllerConfig) -> native.ReflexPar:
     return native.ReflexPar(cfg.stumble_force, cfg.stumble_lift, cfg.stumble_retract, cfg.stumble_hold,
                             cfg.ground_load, cfg.search_delay, cfg.search_lift, cfg.search_retract,
                             cfg.search_hold, cfg.extend_tol, cfg.support_drop, math.radians(cfg.support_tilt),
-                            cfg.reflex_tau, cfg.climb_drop, cfg.tip_stumble)
+                            cfg.reflex_tau, cfg.climb_drop, cfg.tip_stumble, cfg.heading_gain)
 
 
 class Reflexes:

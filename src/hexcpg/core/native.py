@@ -16,7 +16,7 @@ import numpy as np
 _here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 #: Must equal HX_ABI_VERSION in csrc/hx_abi.h.
-ABI_VERSION = 5
+ABI_VERSION = 6
 
 
 def _load() -> C.CDLL:
@@ -73,7 +73,7 @@ class ReflexPar(C.Structure):
     _fields_ = [(n, C.c_double) for n in ("stumble_force", "stumble_lift", "stumble_retract", "stumble_hold",
                                           "ground_load", "search_delay", "search_lift", "search_retract",
                                           "search_hold", "extend_tol", "support_drop", "support_tilt",
-                                          "smooth_tau", "climb_drop", "tip_stumble")]
+                                          "smooth_tau", "climb_drop", "tip_stumble", "heading_gain")]
 
 
 class RulesPar(C.Structure):

@@ -3,7 +3,7 @@ arena built, run, timed.  (Analysis and files are above this layer.)"""
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 
@@ -40,11 +40,21 @@ def limits_of(cfg: WalkConfig) -> JointLimits:
     return JointLimits(r.hip_range, r.foot_range, r.hip_max_speed)
 
 
+def steers(cfg: WalkConfig) -> bool:
+    """Whether the walk is told to turn at any time (turn, a turn schedule,
+    a schedule's turn or the oscillator's shift)."""
+    c = cfg.circuit
+    return bool(c.get("turn") or c.get("osc_shift") or cfg.turn_schedule
+                or any(k.values.get("turn") for k in cfg.schedule or ()))
+
+
 def make_simulation(cfg: WalkConfig) -> tuple[Simulation, Circuit]:
     circuit = make_circuit(**cfg.circuit)
     kind, limits, tol = cfg.controller.controller, limits_of(cfg), dict(rtol=cfg.run.rtol, atol=cfg.run.atol)
     if kind == "hybrid":
-        controller = HybridController(circuit, cfg.mapping, limits, cfg.controller, **tol)
+        # the heading hold keeps the start heading: it would undo a commanded turn
+        feedback = replace(cfg.controller, heading_gain=0.0) if steers(cfg) else cfg.controller
+        controller = HybridController(circuit, cfg.mapping, limits, feedback, **tol)
         circuit = controller.circuit   # with its load feedback
     elif kind == "rules":
         controller = RulesController(circuit, cfg.mapping, limits, cfg.controller)
