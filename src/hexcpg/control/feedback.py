@@ -5,7 +5,8 @@ cpg:    the circuit, open loop (the seed's controller).
 hybrid: the circuit plus sensory feedback: each foot's load on its own leg
         neuron and its neighbours' loads (reflexes on the circuit's
         state), stumbling correction (shin or tip strikes), the climbing
-        posture, leg retraction and support (on the joint targets).
+        posture, leg retraction, support and the heading hold (on the joint
+        targets).
 rules:  no oscillator: six swing/stance state machines coupled by Walknet's
         coordination rules 1-3, through the same mapping.
 
@@ -19,7 +20,9 @@ fields showed the correction's hip retraction keeping legs in the gaps (3
 of 20 crossed with it, 18 without); its value was then set on the
 training seeds.  The climbing posture (climb_drop) came last: with the
 rule that a front and a rear leg stumbling at once cancel it, 1.5 cm was
-the best of 0-3 cm on seeds 100-199, 300-399 and 400-499 (2 cm tied).
+the best of 0-3 cm on seeds 100-199, 300-399 and 400-499 (2 cm tied);
+then the heading hold (heading_gain 1 of 0.5, 1 and 3, by the climbs of
+a 4-step staircase over 20 start phases and seeds 100-199's fields).
 """
 from __future__ import annotations
 

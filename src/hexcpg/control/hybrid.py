@@ -8,9 +8,9 @@
 - Support gating (on the circuit's state): each leg neuron reads its
   neighbours' loads too, so it lifts off late while they carry little.
 - Stumbling correction (a shin, or with ``tip_stumble`` a foot's tip, that
-  strikes something in swing), leg retraction, support by the neighbours
-  and the climbing posture (on the joint targets after the mapping): see
-  csrc/hx_feedback.h and :class:`ControllerConfig`.
+  strikes something in swing), leg retraction, support by the neighbours,
+  the climbing posture and the heading hold (on the joint targets after the
+  mapping): see csrc/hx_feedback.h and :class:`ControllerConfig`.
 """
 from __future__ import annotations
 
