@@ -220,10 +220,14 @@ class ClosedLoop:
         seen: dict[str, int] = {}
         warnings: list[dict] = []
         take_instability_time()  # forget an earlier run's
+        # made once: this loop runs per sample, and its Python is most of what the loop costs over the physics
+        out = (C.byref(work), C.byref(t_fail))
+        views = (d.qpos, d.qvel, d.sensordata, d.ctrl)   # views of MjData's buffers: they follow every step
+        step = native.closed_loop_parts
         for j in range(1, n_samples):
             k0 = (j - 1) * every
             ctl.apply(schedule, k0 * dt, loop.stepper, loop.net)
-            rc = native.closed_loop_parts(*args, k0 * dt, dt, every, C.byref(work), C.byref(t_fail))
+            rc = step(*args, k0 * dt, dt, every, *out)
             if rc == native.ERR_NONFINITE and not np.all(np.isfinite(d.qpos)):
                 raise _diverged(t_fail.value, dt)
             if rc != 0:
@@ -232,7 +236,8 @@ class ClosedLoop:
                 when = take_instability_time()  # its message names the step
                 ok = when is not None and k0 * dt - 0.5 * dt <= when <= (k0 + every) * dt + 0.5 * dt
                 raise _diverged(when if ok else k0 * dt, dt)
-            qpos[j], qvel[j], sens[j], ctrl[j], work_s[j] = d.qpos, d.qvel, d.sensordata, d.ctrl, work.value
+            qpos[j], qvel[j], sens[j], ctrl[j] = views
+            work_s[j] = work.value
             if j % per_update == 0 or j == n_samples - 1:  # once per simulated second: cheap
                 report_warnings(d, seen, (k0 + every) * dt, warnings)
                 bar.update(round(per_update * every * dt, 3))
