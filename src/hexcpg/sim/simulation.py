@@ -220,7 +220,7 @@ class ClosedLoop:
         seen: dict[str, int] = {}
         warnings: list[dict] = []
         take_instability_time()  # forget an earlier run's
-        # made once: this loop runs per sample, and its Python is most of what the loop costs over the physics
+        # made once: this loop runs per sample, and its Python (about 5 us a sample) is part of the loop's cost
         out = (C.byref(work), C.byref(t_fail))
         views = (d.qpos, d.qvel, d.sensordata, d.ctrl)   # views of MjData's buffers: they follow every step
         step = native.closed_loop_parts
