@@ -137,10 +137,10 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
     const double *q = r->sens.body_quat;
     double qn = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
     double cos_tilt = qn > 0.0 ? 1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]) / qn : 1.0;
-    /* the body's heading (yaw about the world's z) and the hold's stroke scaling */
-    double yaw = qn > 0.0 ? atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), qn - 2.0 * (q[2] * q[2] + q[3] * q[3])) : 0.0;
-    if (r->first) r->yaw0 = yaw;
+    /* the heading hold: the body's heading (yaw about the world's z), only when the hold acts */
     if (L == 6 && p->heading_gain != 0.0) {
+        double yaw = qn > 0.0 ? atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), qn - 2.0 * (q[2] * q[2] + q[3] * q[3])) : 0.0;
+        if (r->first) r->yaw0 = yaw;
         double turned = remainder(yaw - r->yaw0, 6.283185307179586);  /* wrapped to [-pi, pi] */
         for (int i = 0; i < L; ++i) ctrl[i] *= clampd(1.0 + (i < 3 ? 1.0 : -1.0) * p->heading_gain * turned, 0.0, 2.0);
     }
