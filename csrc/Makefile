@@ -1,6 +1,6 @@
 # The C core on its own: a static library and its test program.
 CC ?= cc
-CFLAGS ?= -std=c99 -O2 -Wall -Wextra -pedantic
+CFLAGS ?= -std=c99 -O2 -Wall -Wextra -pedantic -pthread
 BUILD ?= $(CURDIR)/build
 
 SRC = hx_solver.c hx_network.c hx_control.c hx_feedback.c hx_cosim.c hx_abi.c
@@ -16,7 +16,7 @@ $(BUILD)/libhexcpg.a: $(OBJ)
 	ar rcs $@ $^
 
 $(BUILD)/test_core: tests/test_core.c $(BUILD)/libhexcpg.a
-	$(CC) $(CFLAGS) -D_DEFAULT_SOURCE $< -L$(BUILD) -lhexcpg -lm -o $@
+	$(CC) $(CFLAGS) -D_DEFAULT_SOURCE $< -L$(BUILD) -lhexcpg -lm -pthread -o $@
 
 test: $(BUILD)/test_core
 	$(BUILD)/test_core

@@ -9,7 +9,7 @@ extern "C" {
 #endif
 
 /* Bumped whenever a public struct or signature changes. */
-#define HX_ABI_VERSION 6
+#define HX_ABI_VERSION 7
 
 enum {
     HX_SIZEOF_TABLEAU = 0, HX_SIZEOF_STATS, HX_SIZEOF_NETWORK, HX_SIZEOF_HOPF_PAR,

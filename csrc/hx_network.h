@@ -43,6 +43,9 @@ void hx_network_rhs(double t, const double *y, double *dydt, const int *mode, vo
 void hx_network_switch(double t, const double *y, double *g, void *net);
 
 /* Integrate one network from (t0, y0) to t1 with RKF45, sampling at t_out.
+ * The derivative runs over constants derived once per call (reciprocal time
+ * constants, gains folded into weights); hx_network_rhs is the same
+ * function read straight from the parameters.
  * stats (may be NULL) receives the counts and, on failure, t_fail. */
 int hx_network_integrate(const hx_network *net, const double *y0, double t0,
                          double t1, const double *t_out, int n_out,
@@ -50,13 +53,19 @@ int hx_network_integrate(const hx_network *net, const double *y0, double t0,
 
 /* A batch of networks with one structure and per-network parameters:
  * hopf_par, shift_par, thresh_par, in_w and y0 are stacked along the batch.
- * status[b] receives each network's return code. */
+ * status[b] receives each network's return code.  n_threads threads (<= 0:
+ * one per online processor, at most HX_MAX_THREADS) share the batch; each
+ * network's result does not depend on which thread ran it or how many did. */
+#define HX_MAX_THREADS 256
 int hx_network_integrate_batch(const hx_network *shape, int n_batch,
                                const hx_hopf_par *hopf_par, const hx_shift_par *shift_par,
                                const hx_thresh_par *thresh_par, const double *in_w,
                                const double *y0, double t0, double t1,
                                const double *t_out, int n_out, double rtol,
-                               double atol, double *y_out, hx_stats *stats, int *status);
+                               double atol, double *y_out, hx_stats *stats, int *status,
+                               int n_threads);
+/* Online processors (at least 1, at most HX_MAX_THREADS). */
+int hx_cpu_count(void);
 
 /* Closed-loop use: a solver bound to a network, advanced tick by tick
  * (opaque; the network's arrays must outlive it). */

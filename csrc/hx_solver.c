@@ -7,10 +7,17 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Step-size controller: h_new = h * clamp(SAFETY * err^(-1/(q+1))), q the
- * tableau's error order; after a rejection the factor lies in
- * [SHRINK_REJECTED, 1], after an acceptance in [SHRINK_ACCEPTED, GROW_MAX]. */
+/* Step-size control.  An accepted step of scaled error err sets the next
+ * step with a PI controller (Gustafsson 1991; Hairer & Wanner, Solving ODEs
+ * II, IV.2): h_new = h * SAFETY * err^(-PI_ALPHA/q1) * err_prev^(PI_BETA/q1),
+ * q1 = error_order + 1, err_prev the last accepted step's error (at least
+ * ERR_PREV_MIN); the factor lies in [SHRINK_ACCEPTED, GROW_MAX], and it may
+ * not exceed 1 right after a rejection.  A rejected step shrinks by
+ * SAFETY * err^(-1/q1), within [SHRINK_REJECTED, 1]. */
 static const double SAFETY = 0.9;
+static const double PI_ALPHA = 0.7;
+static const double PI_BETA = 0.4;
+static const double ERR_PREV_MIN = 1e-4;
 static const double GROW_MAX = 5.0;
 static const double SHRINK_ACCEPTED = 0.2;
 static const double SHRINK_REJECTED = 0.1;
@@ -39,13 +46,29 @@ static const double rkf45_b[6] = {16.0 / 135.0, 0.0, 6656.0 / 12825.0,
 /* b5 - b4, with b4 = (25/216, 0, 1408/2565, 2197/4104, -1/5, 0). */
 static const double rkf45_e[6] = {1.0 / 360.0, 0.0, -128.0 / 4275.0,
                                   -2197.0 / 75240.0, 1.0 / 50.0, 2.0 / 55.0};
-static const hx_tableau rkf45 = {"rkf45", 6, 5, 4, rkf45_c, rkf45_a, rkf45_b, rkf45_e};
+/* A free dense output for RKF45: the unique C1 continuous extension of order
+ * 4 built on the six stages and f(t + h, y_new) (a seventh "stage" that the
+ * next step reuses as its first), whose one remaining free coefficient
+ * minimises the integral over [0, 1] of the squared fifth-order residuals.
+ * Derived from the Butcher order conditions in exact rational arithmetic;
+ * tests/test_solver.py checks the order conditions, the end conditions
+ * w(1) = b, w'(0) = e_0, w'(1) = e_6, and the measured order.  Row j holds
+ * the coefficients of th, th^2, th^3, th^4 in w_j(th). */
+static const double rkf45_dense[28] = {
+    1.0, -247887.0 / 97960.0, 3352513.0 / 1322460.0, -156235.0 / 176328.0,
+    0.0, 0.0, 0.0, 0.0,
+    0.0, 18387968.0 / 3489825.0, -265781248.0 / 31408425.0, 409088.0 / 110205.0,
+    0.0, -195530803.0 / 61420920.0, 2319344339.0 / 276394140.0, -9119747.0 / 1939608.0,
+    0.0, 120057.0 / 122450.0, -164139.0 / 61225.0, 18618.0 / 12245.0,
+    0.0, -274176.0 / 134695.0, 567944.0 / 134695.0, -57774.0 / 26939.0,
+    0.0, 3.0 / 2.0, -4.0, 5.0 / 2.0};
+static const hx_tableau rkf45 = {"rkf45", 6, 5, 4, rkf45_c, rkf45_a, rkf45_b, rkf45_e, 4, 4, rkf45_dense};
 
 static const double rk4_c[4] = {0.0, 0.5, 0.5, 1.0};
 static const double rk4_a[16] = {0, 0, 0, 0, 0.5, 0, 0, 0, 0, 0.5, 0, 0, 0, 0, 1.0, 0};
 static const double rk4_b[4] = {1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0};
 static const double rk4_e[4] = {0, 0, 0, 0};
-static const hx_tableau rk4 = {"rk4", 4, 4, 0, rk4_c, rk4_a, rk4_b, rk4_e};
+static const hx_tableau rk4 = {"rk4", 4, 4, 0, rk4_c, rk4_a, rk4_b, rk4_e, 0, 0, NULL};
 
 const hx_tableau *hx_tableau_rkf45(void) { return &rkf45; }
 const hx_tableau *hx_tableau_rk4(void) { return &rk4; }
@@ -53,7 +76,7 @@ const hx_tableau *hx_tableau_rk4(void) { return &rk4; }
 /* ---- workspace ---------------------------------------------------------- */
 
 size_t hx_solver_work_doubles(int n, int n_switch, const hx_tableau *tab) {
-    return (size_t)(tab->stages + 7) * (size_t)n + 4u * (size_t)n_switch;
+    return (size_t)(tab->stages + 5) * (size_t)n + 4u * (size_t)n_switch;
 }
 
 size_t hx_solver_work_ints(int n_switch) { return (size_t)n_switch; }
@@ -102,7 +125,8 @@ int hx_solver_init(hx_solver *s, const hx_tableau *tab, int n, hx_rhs_fn f,
                    const double *y0, double rtol, double atol, double h0,
                    double *work_d, int *work_i) {
     if (!s || !tab || n <= 0 || !f || (n_switch > 0 && !g) || !(rtol >= 0.0) ||
-        !(atol >= 0.0) || (rtol == 0.0 && atol == 0.0) || tab->stages > HX_MAX_STAGES)
+        !(atol >= 0.0) || (rtol == 0.0 && atol == 0.0) || tab->stages > HX_MAX_STAGES ||
+        tab->error_order <= 0 || tab->dense_degree <= 0 || !tab->dense)
         return HX_ERR_BAD_ARGUMENT;
     memset(s, 0, sizeof *s);
     s->n = n;
@@ -119,17 +143,15 @@ int hx_solver_init(hx_solver *s, const hx_tableau *tab, int n, hx_rhs_fn f,
     s->y = w; w += n;
     s->ytmp = w; w += n;
     s->ynew = w; w += n;
-    s->yerr = w; w += n;
     s->fnew = w; w += n;
-    s->ymid = w; w += n;
-    s->fmid = w; w += n;
-    s->yint = s->yerr; /* scratch for interpolated states */
+    s->yint = w; w += n; /* interpolated states */
     s->g0 = w; w += s->n_switch;
     s->g1 = w; w += s->n_switch;
     s->gscratch = w; w += s->n_switch;
     s->theta = w;
     s->mode = work_i;
     memcpy(s->y, y0, sizeof(double) * (size_t)n);
+    s->err_prev = ERR_PREV_MIN;
     hx_solver_reset_modes(s);
     s->h = h0 > 0.0 && isfinite(h0) ? h0 : 0.0;
     return HX_OK;
@@ -142,7 +164,7 @@ hx_solver *hx_solver_new(const hx_tableau *tab, int n, hx_rhs_fn f, hx_switch_fn
     hx_solver *s = NULL;
     double *wd = NULL;
     int *wi = NULL;
-    if (tab && n > 0 && tab->stages <= HX_MAX_STAGES) {
+    if (tab && n > 0 && tab->stages <= HX_MAX_STAGES && tab->dense_degree > 0) {
         rc = HX_ERR_NO_MEMORY;
         s = malloc(sizeof *s);
         wd = malloc(sizeof(double) * hx_solver_work_doubles(n, n_switch > 0 ? n_switch : 0, tab));
@@ -213,41 +235,26 @@ static double rk_stages(hx_solver *s, double h, double *yout) {
     return isfinite(err) ? err : INFINITY;
 }
 
-static double rk_step(hx_solver *s, double h) {
-    s->mid_valid = 0;
-    return rk_stages(s, h, s->ynew);
-}
+static double rk_step(hx_solver *s, double h) { return rk_stages(s, h, s->ynew); }
 
-/* Quintic Hermite through the step's ends and a half-step midpoint: error
- * O(h^6), below the method's own local error, so samples and located
- * switching times are as accurate as the steps themselves. */
-static void ensure_midpoint(hx_solver *s, double h) {
-    if (s->mid_valid) return;
-    rk_stages(s, 0.5 * h, s->ymid);
-    s->f(s->t + 0.5 * h, s->ymid, s->fmid, s->mode, s->ctx);
-    s->stats.nfev++;
-    s->mid_valid = 1;
-}
-
-static void hermite(hx_solver *s, double h, double th, double *out) {
-    ensure_midpoint(s, h);
-    double p[6] = {1.0, th, th * th, th * th * th, th * th * th * th, th * th * th * th * th};
-    static const double B[6][6] = {
-        {1, 0, -23, 66, -68, 24},   /* y0      */
-        {0, 1, -6, 13, -12, 4},     /* h f0    */
-        {0, 0, 16, -32, 16, 0},     /* y(1/2)  */
-        {0, 0, -8, 32, -40, 16},    /* h f(1/2) */
-        {0, 0, 7, -34, 52, -24},    /* y1      */
-        {0, 0, -1, 5, -8, 4}};      /* h f1    */
-    double w[6];
-    for (int i = 0; i < 6; ++i) {
+/* The dense output at fraction th of the step of size h just computed (its
+ * stages in k, f at its end in fnew). */
+static void dense_eval(const hx_solver *s, double h, double th, double *out) {
+    const hx_tableau *tb = s->tab;
+    const int S = tb->stages, D = tb->dense_degree, n = s->n;
+    double w[HX_MAX_STAGES + 1];
+    for (int j = 0; j <= S; ++j) {
+        const double *d = tb->dense + (size_t)j * D;
         double acc = 0.0;
-        for (int j = 0; j < 6; ++j) acc += B[i][j] * p[j];
-        w[i] = acc;
+        for (int q = D - 1; q >= 0; --q) acc = (acc + d[q]) * th; /* Horner, no constant term */
+        w[j] = h * acc;
     }
-    for (int i = 0; i < s->n; ++i)
-        out[i] = w[0] * s->y[i] + w[1] * h * s->k[i] + w[2] * s->ymid[i] +
-                 w[3] * h * s->fmid[i] + w[4] * s->ynew[i] + w[5] * h * s->fnew[i];
+    for (int i = 0; i < n; ++i) {
+        double acc = w[S] * s->fnew[i];
+        for (int j = 0; j < S; ++j)
+            if (w[j] != 0.0) acc += w[j] * s->k[(size_t)j * n + i];
+        out[i] = s->y[i] + acc;
+    }
 }
 
 /* Fraction of the step where switching function j crosses (Illinois). */
@@ -257,7 +264,7 @@ static double locate_crossing(hx_solver *s, double h, int j) {
     for (int it = 0; it < LOCATE_MAX_ITER && (b - a) > LOCATE_TOL; ++it) {
         double c = (a * gb - b * ga) / (gb - ga);
         if (!(c > a && c < b)) c = 0.5 * (a + b);
-        hermite(s, h, c, s->yint);
+        dense_eval(s, h, c, s->yint);
         s->g(s->t + c * h, s->yint, s->gscratch, s->ctx);
         double gc = s->gscratch[j];
         if ((gc > 0.0) == (ga > 0.0)) {
@@ -279,7 +286,7 @@ static void emit(hx_solver *s, double h, const double *t_out, int n_out,
         double th = (t_out[*iout] - s->t) / h;
         if (th < 0.0) th = 0.0;
         if (th > 1.0) th = 1.0;
-        hermite(s, h, th, y_out + (size_t)(*iout) * s->n);
+        dense_eval(s, h, th, y_out + (size_t)(*iout) * s->n);
         (*iout)++;
     }
 }
@@ -292,10 +299,23 @@ static void accept(hx_solver *s, double h) {
     s->stats.n_accepted++;
 }
 
-/* The controller's factor for a step of scaled error err. */
-static double step_factor(const hx_solver *s, double err, double lo, double hi) {
-    double fac = err > 0.0 ? SAFETY * pow(err, -1.0 / (double)(s->tab->error_order + 1)) : hi;
-    return fmin(hi, fmax(lo, fac));
+/* The factor after a rejected step of scaled error err (> 1). */
+static double reject_factor(const hx_solver *s, double err) {
+    double fac = SAFETY * pow(err, -1.0 / (double)(s->tab->error_order + 1));
+    return fmin(1.0, fmax(SHRINK_REJECTED, fac));
+}
+
+/* The PI factor after an accepted step of scaled error err (<= 1). */
+static double accept_factor(const hx_solver *s, double err) {
+    const double q1 = (double)(s->tab->error_order + 1);
+    double hi = s->last_rejected ? 1.0 : GROW_MAX;
+    double fac = err > 0.0 ? SAFETY * pow(err, -PI_ALPHA / q1) * pow(s->err_prev, PI_BETA / q1) : hi;
+    return fmin(hi, fmax(SHRINK_ACCEPTED, fac));
+}
+
+static void note_accepted(hx_solver *s, double err) {
+    s->err_prev = fmax(err, ERR_PREV_MIN);
+    s->last_rejected = 0;
 }
 
 int hx_solver_advance(hx_solver *s, double t_end, const double *t_out,
@@ -334,21 +354,24 @@ int hx_solver_advance(hx_solver *s, double t_end, const double *t_out,
         double err = rk_step(s, h);
         if (err > 1.0) {
             s->stats.n_rejected++;
-            s->h = h * (isfinite(err) ? step_factor(s, err, SHRINK_REJECTED, 1.0) : SHRINK_NONFINITE);
+            s->h = h * (isfinite(err) ? reject_factor(s, err) : SHRINK_NONFINITE);
+            s->last_rejected = 1;
             if (s->h < h_floor(s->t)) return fail(s, isfinite(err) ? HX_ERR_STEP_TOO_SMALL : HX_ERR_NONFINITE);
             continue;
         }
         s->f(s->t + h, s->ynew, s->fnew, s->mode, s->ctx);
         s->stats.nfev++;
-        double h_next = h * step_factor(s, err, SHRINK_ACCEPTED, GROW_MAX);
+        double h_next = h * accept_factor(s, err);
         if (ns) {
             s->g(s->t + h, s->ynew, s->g1, s->ctx);
             double th_star = 2.0;
             for (int j = 0; j < ns; ++j) {
                 int before = s->g0[j] > 0.0, after = s->g1[j] > 0.0;
                 s->theta[j] = 2.0;
-                if (before == s->mode[j] && after != s->mode[j]) {
-                    s->theta[j] = locate_crossing(s, h, j);
+                if (after != s->mode[j]) {
+                    /* a switch already past at the step's start (a landing
+                     * that rounded onto the other side) flips there */
+                    s->theta[j] = before == s->mode[j] ? locate_crossing(s, h, j) : 0.0;
                     if (s->theta[j] < th_star) th_star = s->theta[j];
                 }
             }
@@ -361,6 +384,7 @@ int hx_solver_advance(hx_solver *s, double t_end, const double *t_out,
                     if (e2 > 1.0) { /* rare: retry with a smaller step */
                         s->stats.n_rejected++;
                         s->h = hs * 0.5;
+                        s->last_rejected = 1;
                         continue;
                     }
                     s->f(s->t + hs, s->ynew, s->fnew, s->mode, s->ctx);
@@ -368,26 +392,37 @@ int hx_solver_advance(hx_solver *s, double t_end, const double *t_out,
                     emit(s, hs, t_out, n_out, y_out, &iout, s->t + hs);
                     s->g(s->t + hs, s->ynew, s->g1, s->ctx);
                     accept(s, hs);
+                    note_accepted(s, e2);
                 }
                 /* Flip every switch that crosses at this instant; the landing
                  * may sit a rounding error short of the new side, so the
                  * flip follows the located time, not the sign there. */
                 double th_tol = th_star * (1.0 + 1e-9) + 1e-12;
                 for (int j = 0; j < ns; ++j) {
-                    if (s->theta[j] <= th_tol) {
+                    /* also every switch whose crossing the accurate landing
+                     * state shows to be behind it: two switches that cross
+                     * within the dense output's error of each other (legs
+                     * in phase) flip together */
+                    int past = s->theta[j] <= 1.0 && ((s->g0[j] > 0.0) != s->mode[j]);
+                    if (s->theta[j] <= th_tol || past) {
                         s->mode[j] = !s->mode[j];
                         s->stats.n_switches++;
                     }
                 }
                 s->f(s->t, s->y, s->k, s->mode, s->ctx);
                 s->stats.nfev++;
-                if (h_next > h) h_next = h;
-                s->h = h_next;
+                /* The first step after a switch: the controller's proposal
+                 * from the step that found the crossing, no longer than that
+                 * step.  (Re-estimating it from the new derivatives, as at
+                 * the start, cost 10 % more evaluations on the tripod
+                 * circuit at matched error: docs/solver.md.) */
+                s->h = fmin(h_next, h);
                 continue;
             }
         }
         emit(s, h, t_out, n_out, y_out, &iout, s->t + h);
         accept(s, h);
+        note_accepted(s, err);
         /* A step shortened to land on t_end says nothing about the next one. */
         if (!clipped || h_next > s->h) s->h = h_next;
         if (!all_finite(s->y, n)) return fail(s, HX_ERR_NONFINITE);

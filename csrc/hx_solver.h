@@ -21,7 +21,14 @@ extern "C" {
 /* Butcher tableau: a is row-major stages x stages (strictly lower part used),
  * b the weights of the propagated solution, e = b - b_hat the weights of the
  * error estimate (all zero for a fixed-step method).  The step-size
- * controller's exponent is -1/(error_order + 1). */
+ * controller's exponents follow from error_order.
+ *
+ * Dense output: the solution inside a step, y(t + th h) = y + h sum_j
+ * w_j(th) K_j, from the stages K_0..K_{stages-1} and K_stages = f(t + h,
+ * y_new), which the next step needs anyway, so a sample costs no
+ * right-hand-side evaluation.  w_j(th) = sum_k dense[j * dense_degree + k]
+ * th^(k+1); dense is (stages + 1) x dense_degree.  An adaptive method must
+ * have one (dense_degree > 0). */
 typedef struct {
     const char *name;
     int stages;
@@ -31,9 +38,12 @@ typedef struct {
     const double *a;
     const double *b;
     const double *e;
+    int dense_order;    /* order of the dense output, 0 if none */
+    int dense_degree;   /* its polynomial degree in th, 0 if none */
+    const double *dense;
 } hx_tableau;
 
-const hx_tableau *hx_tableau_rkf45(void);  /* Fehlberg 4(5), 5th order propagated */
+const hx_tableau *hx_tableau_rkf45(void);  /* Fehlberg 4(5), 5th order propagated, C1 4th-order dense output */
 const hx_tableau *hx_tableau_rk4(void);    /* classic RK4 */
 
 /* dy/dt = f(t, y; mode).  mode may be NULL when there are no switches. */
@@ -81,12 +91,13 @@ typedef struct {
     double *y;
     int *mode;
     double h;            /* next step size to try (kept across advance calls) */
+    double err_prev;     /* the last accepted step's scaled error (PI controller) */
+    int last_rejected;   /* the last attempt was rejected: the next step may not grow */
     int k1_valid;
     hx_stats stats;
     /* workspace */
     double *k;           /* stages * n */
-    double *ytmp, *ynew, *yerr, *fnew, *yint, *ymid, *fmid;
-    int mid_valid;
+    double *ytmp, *ynew, *fnew, *yint;
     double *g0, *g1, *gscratch, *theta;
     /* owned allocations (hx_solver_new), NULL for caller workspace */
     double *own_d;
@@ -119,9 +130,10 @@ double hx_solver_time(const hx_solver *s);
 void hx_solver_reset_modes(hx_solver *s);
 
 /* Adaptive integration to t_end.  Samples at t_out[0..n_out) (increasing,
- * within [t, t_end]) are written row-major into y_out (n_out x n) from a
- * quintic Hermite interpolant of each step.  Switching crossings are located
- * and the step is restarted there.  Every step, the first and those after a
+ * within [t, t_end]) are written row-major into y_out (n_out x n) from the
+ * tableau's dense output (no extra right-hand-side evaluation).  Switching
+ * crossings are located on the dense output and the step is restarted
+ * there.  Every step, the first and those after a
  * restart included, must be longer than the spacing of doubles at t, and one
  * call takes at most its step budget.  Returns HX_OK or an HX_ERR_* code
  * (stats.t_fail says when). */

@@ -147,6 +147,8 @@ class Circuit:
         return dict(self.spec.targets)
 
     def network(self) -> FlatNetwork:
+        """A fresh network of this circuit: its parameters may be edited in
+        place (turning, schedules) without touching the circuit."""
         net = FlatNetwork(self.spec)
         side_of = {name: leg[0] for leg, name in self.spec.legs.items()}
         base = {n.name: n for n in self.base_spec.neurons if isinstance(n, ThresholdNeuron)}
@@ -154,6 +156,12 @@ class Circuit:
                           swing_fraction(base[name], self.spec.oscillator.mu))
                          for r, name in enumerate(net.thresh_names) if name in base]
         return net
+
+    @cached_property
+    def _solve_network(self) -> FlatNetwork:
+        """The network :meth:`integrate` runs, built once per circuit and never
+        handed out (so never edited)."""
+        return self.network()
 
     def python_rhs(self):
         """The same right-hand side in numpy, ``f(t, y) -> dydt``: the scipy
@@ -211,7 +219,7 @@ class Circuit:
             raise HexcpgError(f"y0 has {y_init.size} states, the circuit has {self.n_states}")
         n_out = int(math.floor(duration * sample_rate + 1e-9)) + 1
         t = t0 + np.arange(n_out) / sample_rate
-        net = self.network()
+        net = self._solve_network
         y = np.zeros((n_out, self.n_states))
         stats = native.Stats()
         rc = native.network_integrate(C.byref(net.struct), native.dptr(y_init), t0, t0 + duration,
@@ -224,10 +232,15 @@ class Circuit:
         return CircuitSolution(self, t, y.T.copy(), SolverStats.of(stats))
 
     def integrate_batch(self, variants: list["Circuit"], duration: float, *, rtol: float = 1e-6,
-                        atol: float = 1e-9, sample_rate: float = 200.0) -> list["CircuitSolution"]:
-        """Integrate circuits of this one's structure (different parameters) in one C call."""
-        nets = [c.network() for c in variants]
-        shape = nets[0] if nets else self.network()
+                        atol: float = 1e-9, sample_rate: float = 200.0,
+                        threads: int | None = None) -> list["CircuitSolution"]:
+        """Integrate circuits of this one's structure (different parameters) in
+        one C call, on ``threads`` threads (default: one per core).  Each
+        circuit's result is the same, bit for bit, whatever the thread count."""
+        if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
+            raise HexcpgError(f"threads must be a whole number >= 1, got {threads!r}")
+        nets = [c._solve_network for c in variants]
+        shape = nets[0] if nets else self._solve_network
         for c, n in zip(variants, nets):
             if (n.n_states, n.n_shift, n.n_switch) != (shape.n_states, shape.n_shift, shape.n_switch) \
                     or not np.array_equal(n.in_ptr, shape.in_ptr) or not np.array_equal(n.in_src, shape.in_src):
@@ -246,7 +259,7 @@ class Circuit:
         rc = native.network_integrate_batch(C.byref(shape.struct), b, native.vptr(hopf), native.vptr(shift),
                                             native.vptr(thr), native.dptr(w), native.dptr(y0), 0.0, duration,
                                             native.dptr(t), n_out, rtol, atol, native.dptr(y),
-                                            C.cast(stats, C.c_void_p), native.iptr(status))
+                                            C.cast(stats, C.c_void_p), native.iptr(status), int(threads or 0))
         if rc == native.ERR_NO_MEMORY:
             raise MemoryError(native.STATUS_MESSAGES[rc])
         out = []

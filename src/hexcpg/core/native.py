@@ -16,7 +16,7 @@ import numpy as np
 _here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 #: Must equal HX_ABI_VERSION in csrc/hx_abi.h.
-ABI_VERSION = 6
+ABI_VERSION = 7
 
 
 def _load() -> C.CDLL:
@@ -50,7 +50,8 @@ STATUS_MESSAGES = {
 
 class Tableau(C.Structure):
     _fields_ = [("name", C.c_char_p), ("stages", C.c_int), ("order", C.c_int),
-                ("error_order", C.c_int), ("c", DP), ("a", DP), ("b", DP), ("e", DP)]
+                ("error_order", C.c_int), ("c", DP), ("a", DP), ("b", DP), ("e", DP),
+                ("dense_order", C.c_int), ("dense_degree", C.c_int), ("dense", DP)]
 
 
 class Stats(C.Structure):
@@ -159,7 +160,8 @@ network_integrate = _sig("hx_network_integrate", C.c_int, C.POINTER(Network), DP
                          C.c_double, DP, C.c_int, C.c_double, C.c_double, DP, C.POINTER(Stats))
 network_integrate_batch = _sig("hx_network_integrate_batch", C.c_int, C.POINTER(Network), C.c_int,
                                C.c_void_p, C.c_void_p, C.c_void_p, DP, DP, C.c_double, C.c_double, DP,
-                               C.c_int, C.c_double, C.c_double, DP, C.c_void_p, IP)
+                               C.c_int, C.c_double, C.c_double, DP, C.c_void_p, IP, C.c_int)
+cpu_count = _sig("hx_cpu_count", C.c_int)
 stepper_new = _sig("hx_stepper_new", C.c_void_p, C.POINTER(Network), DP, C.c_double, C.c_double,
                    C.c_double, IP)
 stepper_advance = _sig("hx_stepper_advance", C.c_int, C.c_void_p, C.c_double, DP, C.c_int, DP)
@@ -210,6 +212,10 @@ def tableau_arrays(tab) -> dict:
         "a": np.ctypeslib.as_array(t.a, (s * s,)).reshape(s, s).copy(),
         "b": np.ctypeslib.as_array(t.b, (s,)).copy(),
         "e": np.ctypeslib.as_array(t.e, (s,)).copy(),
+        "dense_order": t.dense_order,
+        # (stages + 1) x degree: w_j(th) = sum_k dense[j, k] th^(k+1); row `stages` weighs f(t + h, y_new)
+        "dense": (np.ctypeslib.as_array(t.dense, ((s + 1) * t.dense_degree,)).reshape(s + 1, t.dense_degree).copy()
+                  if t.dense_degree else np.zeros((s + 1, 0))),
     }
 
 
