@@ -22,7 +22,7 @@ setup(
                      "csrc/hx_cosim.c",
                      "csrc/hx_abi.c"],
             include_dirs=["csrc"],
-            extra_compile_args=["-std=c99", "-O2", "-pthread"],
+            extra_compile_args=["-std=c99", "-O3", "-pthread"],
             extra_link_args=["-pthread"],
             libraries=["m"],
         )

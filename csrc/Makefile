@@ -1,6 +1,6 @@
 # The C core on its own: a static library and its test program.
 CC ?= cc
-CFLAGS ?= -std=c99 -O2 -Wall -Wextra -pedantic -pthread
+CFLAGS ?= -std=c99 -O3 -Wall -Wextra -pedantic -pthread
 BUILD ?= $(CURDIR)/build
 
 SRC = hx_solver.c hx_network.c hx_control.c hx_feedback.c hx_cosim.c hx_abi.c

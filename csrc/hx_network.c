@@ -177,6 +177,7 @@ static int run_one(const hx_network *net, const double *y0, double t0, double t1
                             eval_switch, net->n_thresh, (void *)&e, t0, y0,
                             rtol, atol, 0.0, w->solver_d, w->solver_i);
     if (rc != HX_OK) return rc;
+    hx_solver_set_affine_switches(&s, 1);
     rc = hx_solver_advance(&s, t1, t_out, n_out, y_out);
     if (stats) {
         *stats = s.stats;
@@ -304,6 +305,7 @@ hx_network_stepper *hx_stepper_new(const hx_network *net, const double *y0,
         hx_stepper_free(st);
         return NULL;
     }
+    hx_solver_set_affine_switches(st->solver, 1);
     return st;
 }
 

@@ -76,7 +76,7 @@ const hx_tableau *hx_tableau_rk4(void) { return &rk4; }
 /* ---- workspace ---------------------------------------------------------- */
 
 size_t hx_solver_work_doubles(int n, int n_switch, const hx_tableau *tab) {
-    return (size_t)(tab->stages + 5) * (size_t)n + 4u * (size_t)n_switch;
+    return (size_t)(tab->stages + 5) * (size_t)n + (size_t)(tab->stages + 6) * (size_t)n_switch;
 }
 
 size_t hx_solver_work_ints(int n_switch) { return (size_t)n_switch; }
@@ -148,7 +148,8 @@ int hx_solver_init(hx_solver *s, const hx_tableau *tab, int n, hx_rhs_fn f,
     s->g0 = w; w += s->n_switch;
     s->g1 = w; w += s->n_switch;
     s->gscratch = w; w += s->n_switch;
-    s->theta = w;
+    s->theta = w; w += s->n_switch;
+    s->gproj = w;
     s->mode = work_i;
     memcpy(s->y, y0, sizeof(double) * (size_t)n);
     s->err_prev = ERR_PREV_MIN;
@@ -193,6 +194,7 @@ void hx_solver_free(hx_solver *s) {
 }
 
 void hx_solver_set_max_step(hx_solver *s, double h_max) { s->h_max = h_max > 0.0 ? h_max : 0.0; }
+void hx_solver_set_affine_switches(hx_solver *s, int affine) { s->switch_affine = affine != 0; }
 void hx_solver_set_step_budget(hx_solver *s, long max_steps) { s->max_steps = max_steps > 0 ? max_steps : 0; }
 void hx_solver_get_stats(const hx_solver *s, hx_stats *out) { *out = s->stats; }
 double hx_solver_time(const hx_solver *s) { return s->t; }
@@ -211,25 +213,35 @@ static int fail(hx_solver *s, int code) {
 static double rk_stages(hx_solver *s, double h, double *yout) {
     const hx_tableau *tb = s->tab;
     const int n = s->n, S = tb->stages;
+    const size_t bytes = sizeof(double) * (size_t)n;
+    /* loops over the state innermost (contiguous, vectorisable); zero
+     * coefficients skipped */
     for (int st = 1; st < S; ++st) {
-        for (int i = 0; i < n; ++i) {
-            double acc = 0.0;
-            for (int j = 0; j < st; ++j) acc += tb->a[st * S + j] * s->k[(size_t)j * n + i];
-            s->ytmp[i] = s->y[i] + h * acc;
+        memcpy(s->ytmp, s->y, bytes);
+        for (int j = 0; j < st; ++j) {
+            const double cj = h * tb->a[st * S + j];
+            if (cj == 0.0) continue;
+            const double *kj = s->k + (size_t)j * n;
+            for (int i = 0; i < n; ++i) s->ytmp[i] += cj * kj[i];
         }
         s->f(s->t + tb->c[st] * h, s->ytmp, s->k + (size_t)st * n, s->mode, s->ctx);
     }
     s->stats.nfev += S - 1;
+    double *est = s->ytmp; /* the error estimate h sum e_j k_j */
+    memcpy(yout, s->y, bytes);
+    memset(est, 0, bytes);
+    for (int j = 0; j < S; ++j) {
+        const double bj = h * tb->b[j], ej = h * tb->e[j];
+        const double *kj = s->k + (size_t)j * n;
+        if (bj != 0.0)
+            for (int i = 0; i < n; ++i) yout[i] += bj * kj[i];
+        if (ej != 0.0)
+            for (int i = 0; i < n; ++i) est[i] += ej * kj[i];
+    }
     double err = 0.0;
     for (int i = 0; i < n; ++i) {
-        double acc = 0.0, eacc = 0.0;
-        for (int j = 0; j < S; ++j) {
-            acc += tb->b[j] * s->k[(size_t)j * n + i];
-            eacc += tb->e[j] * s->k[(size_t)j * n + i];
-        }
-        yout[i] = s->y[i] + h * acc;
         double sc = s->rtol * 0.5 * (fabs(s->y[i]) + fabs(yout[i])) + s->atol;
-        double r = fabs(h * eacc) / sc;
+        double r = fabs(est[i]) / sc;
         if (!(r <= err)) err = r; /* also catches NaN */
     }
     return isfinite(err) ? err : INFINITY;
@@ -239,22 +251,59 @@ static double rk_step(hx_solver *s, double h) { return rk_stages(s, h, s->ynew);
 
 /* The dense output at fraction th of the step of size h just computed (its
  * stages in k, f at its end in fnew). */
+static void dense_weights(const hx_tableau *tb, double h, double th, double *w);
+
 static void dense_eval(const hx_solver *s, double h, double th, double *out) {
-    const hx_tableau *tb = s->tab;
-    const int S = tb->stages, D = tb->dense_degree, n = s->n;
+    const int S = s->tab->stages, n = s->n;
     double w[HX_MAX_STAGES + 1];
+    dense_weights(s->tab, h, th, w);
+    /* state innermost (contiguous, vectorisable); zero weights skipped */
+    for (int i = 0; i < n; ++i) out[i] = s->y[i] + w[S] * s->fnew[i];
+    for (int j = 0; j < S; ++j) {
+        const double wj = w[j];
+        if (wj == 0.0) continue;
+        const double *kj = s->k + (size_t)j * n;
+        for (int i = 0; i < n; ++i) out[i] += wj * kj[i];
+    }
+}
+
+/* The dense output's weights h w_j(th), j = 0..stages. */
+static void dense_weights(const hx_tableau *tb, double h, double th, double *w) {
+    const int S = tb->stages, D = tb->dense_degree;
     for (int j = 0; j <= S; ++j) {
         const double *d = tb->dense + (size_t)j * D;
         double acc = 0.0;
         for (int q = D - 1; q >= 0; --q) acc = (acc + d[q]) * th; /* Horner, no constant term */
         w[j] = h * acc;
     }
-    for (int i = 0; i < n; ++i) {
-        double acc = w[S] * s->fnew[i];
-        for (int j = 0; j < S; ++j)
-            if (w[j] != 0.0) acc += w[j] * s->k[(size_t)j * n + i];
-        out[i] = s->y[i] + acc;
+}
+
+/* For affine switches: g's linear part applied to every stage of the step
+ * (K_0..K_{S-1} and f at its end), into gproj (row j: the n_switch values). */
+static void project_stages(hx_solver *s) {
+    const int n = s->n, S = s->tab->stages, ns = s->n_switch;
+    double *g_zero = s->gproj + (size_t)(S + 1) * ns;
+    memset(s->yint, 0, sizeof(double) * (size_t)n);
+    s->g(s->t, s->yint, g_zero, s->ctx);
+    for (int j = 0; j <= S; ++j) {
+        const double *kj = j < S ? s->k + (size_t)j * n : s->fnew;
+        double *row = s->gproj + (size_t)j * ns;
+        s->g(s->t, kj, row, s->ctx);
+        for (int q = 0; q < ns; ++q) row[q] -= g_zero[q];
     }
+}
+
+/* Switching function j at fraction c of the step. */
+static double switch_at(hx_solver *s, double h, double c, int j) {
+    if (s->switch_affine) {
+        double w[HX_MAX_STAGES + 1], acc = s->g0[j];
+        dense_weights(s->tab, h, c, w);
+        for (int q = 0; q <= s->tab->stages; ++q) acc += w[q] * s->gproj[(size_t)q * s->n_switch + j];
+        return acc;
+    }
+    dense_eval(s, h, c, s->yint);
+    s->g(s->t + c * h, s->yint, s->gscratch, s->ctx);
+    return s->gscratch[j];
 }
 
 /* Fraction of the step where switching function j crosses (Illinois). */
@@ -264,9 +313,7 @@ static double locate_crossing(hx_solver *s, double h, int j) {
     for (int it = 0; it < LOCATE_MAX_ITER && (b - a) > LOCATE_TOL; ++it) {
         double c = (a * gb - b * ga) / (gb - ga);
         if (!(c > a && c < b)) c = 0.5 * (a + b);
-        dense_eval(s, h, c, s->yint);
-        s->g(s->t + c * h, s->yint, s->gscratch, s->ctx);
-        double gc = s->gscratch[j];
+        double gc = switch_at(s, h, c, j);
         if ((gc > 0.0) == (ga > 0.0)) {
             a = c; ga = gc;
             if (side == -1) gb *= 0.5;
@@ -365,8 +412,13 @@ int hx_solver_advance(hx_solver *s, double t_end, const double *t_out,
         if (ns) {
             s->g(s->t + h, s->ynew, s->g1, s->ctx);
             double th_star = 2.0;
+            int projected = 0;
             for (int j = 0; j < ns; ++j) {
                 int before = s->g0[j] > 0.0, after = s->g1[j] > 0.0;
+                if (after != s->mode[j] && before == s->mode[j] && s->switch_affine && !projected) {
+                    project_stages(s);
+                    projected = 1;
+                }
                 s->theta[j] = 2.0;
                 if (after != s->mode[j]) {
                     /* a switch already past at the step's start (a landing

@@ -99,6 +99,8 @@ typedef struct {
     double *k;           /* stages * n */
     double *ytmp, *ynew, *fnew, *yint;
     double *g0, *g1, *gscratch, *theta;
+    int switch_affine;   /* g is affine in y and independent of t (hx_solver_set_affine_switches) */
+    double *gproj;       /* (stages + 2) * n_switch: g's linear part applied to each stage, and g(0) */
     /* owned allocations (hx_solver_new), NULL for caller workspace */
     double *own_d;
     int *own_i;
@@ -121,6 +123,12 @@ hx_solver *hx_solver_new(const hx_tableau *tab, int n, hx_rhs_fn f, hx_switch_fn
                          double rtol, double atol, double h0, int *status);
 void hx_solver_free(hx_solver *s);
 void hx_solver_set_max_step(hx_solver *s, double h_max);
+/* Declare the switching functions affine in y and independent of t (a
+ * network's are: a weighted input sum minus a threshold).  A crossing is
+ * then located on the scalar polynomial g(y(t + th h)) = g(y) + sum_j w_j(th)
+ * (g(K_j) - g(0)), from S + 2 evaluations of g per located step, instead of
+ * a dense state and a call of g per iteration. */
+void hx_solver_set_affine_switches(hx_solver *s, int affine);
 void hx_solver_set_step_budget(hx_solver *s, long max_steps);
 void hx_solver_get_stats(const hx_solver *s, hx_stats *out);
 double hx_solver_time(const hx_solver *s);

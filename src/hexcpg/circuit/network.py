@@ -242,8 +242,13 @@ class Circuit:
         nets = [c._solve_network for c in variants]
         shape = nets[0] if nets else self._solve_network
         for c, n in zip(variants, nets):
-            if (n.n_states, n.n_shift, n.n_switch) != (shape.n_states, shape.n_shift, shape.n_switch) \
-                    or not np.array_equal(n.in_ptr, shape.in_ptr) or not np.array_equal(n.in_src, shape.in_src):
+            if n is not shape and ((n.n_states, n.n_shift, n.n_switch) != (shape.n_states, shape.n_shift,
+                                                                           shape.n_switch)
+                                   or not np.array_equal(n.in_ptr, shape.in_ptr)
+                                   or not np.array_equal(n.in_src, shape.in_src)
+                                   or not np.array_equal(n.hopf_idx, shape.hopf_idx)
+                                   or not np.array_equal(n.shift_idx, shape.shift_idx)
+                                   or not np.array_equal(n.thresh_idx, shape.thresh_idx)):
                 raise HexcpgError(f"circuit {c.name!r} differs in structure from the batch")
         b = len(nets)
         if b == 0:
@@ -253,7 +258,7 @@ class Circuit:
         stack = lambda attr: np.ascontiguousarray(np.concatenate([getattr(n, attr) for n in nets]))
         hopf, shift, thr, w = (stack(a) for a in ("hopf_par", "shift_par", "thresh_par", "in_w"))
         y0 = np.ascontiguousarray(np.concatenate([c.initial_state() for c in variants]))
-        y = np.zeros((b, n_out, shape.n_states))
+        y = np.empty((b, n_out, shape.n_states))  # the C core writes every sample of a run that succeeds
         stats = (native.Stats * b)()
         status = np.zeros(b, dtype=np.intc)
         rc = native.network_integrate_batch(C.byref(shape.struct), b, native.vptr(hopf), native.vptr(shift),
@@ -267,7 +272,7 @@ class Circuit:
             if status[i] != 0:
                 raise DivergenceError(f"circuit {i} of the batch failed at t = {stats[i].t_fail:.6g} s: "
                                       f"{native.STATUS_MESSAGES[int(status[i])]}", float(stats[i].t_fail))
-            out.append(CircuitSolution(c, t, y[i].T.copy(), SolverStats.of(stats[i])))
+            out.append(CircuitSolution(c, t, y[i].T, SolverStats.of(stats[i])))  # a view of the batch's array
         return out
 
 
@@ -282,8 +287,8 @@ class CircuitSolution:
 
     def __init__(self, circuit: Circuit, t: np.ndarray, y: np.ndarray, stats: SolverStats):
         self.circuit, self.t, self.y, self.stats = circuit, t, y, stats
-        big = np.abs(y) > STATE_LIMIT
-        if big.any():
+        if y.size and (y.max() > STATE_LIMIT or y.min() < -STATE_LIMIT):
+            big = np.abs(y) > STATE_LIMIT
             j = int(np.argmax(big.any(axis=0)))
             i = int(np.argmax(np.abs(y[:, j])))
             raise DivergenceError(f"the circuit is unstable: state {circuit.state_names[i]!r} reached "
