@@ -21,6 +21,7 @@ typedef struct {
     double *thresh_off;    /* n_thresh: bias / tau */
     int *free_slot;        /* slots no neuron owns (their derivative is 0) */
     int n_free;
+    int shift_single;      /* every phase-shift neuron has one input (the seed's chains) */
 } net_eval;
 
 static size_t eval_doubles(const hx_network *n) {
@@ -46,6 +47,9 @@ static void eval_bind(net_eval *e, const hx_network *n, double *wd, int *wi) {
     for (int i = 0; i < n->n_states; ++i)
         if (wi[i]) wi[m++] = i;
     e->n_free = m;
+    e->shift_single = 1;
+    for (int q = 0; q < n->n_shift; ++q)
+        if (n->in_ptr[q] != q || n->in_ptr[q + 1] != q + 1) e->shift_single = 0;
 }
 
 static void eval_refresh(net_eval *e) {
@@ -80,11 +84,18 @@ static void eval_rhs(double t, const double *y, double *dydt, const int *mode, v
         dydt[iy] = p->omega * x + rad * v;
     }
     const int *ptr = n->in_ptr, *src = n->in_src;
-    for (int q = 0; q < n->n_shift; ++q) {
-        int i = n->shift_idx[q];
-        double acc = -e->shift_rate[q] * y[i];
-        for (int p = ptr[q]; p < ptr[q + 1]; ++p) acc += e->shift_w[p] * y[src[p]];
-        dydt[i] = acc;
+    if (e->shift_single) { /* input q is row q's only one */
+        for (int q = 0; q < n->n_shift; ++q) {
+            int i = n->shift_idx[q];
+            dydt[i] = e->shift_w[q] * y[src[q]] - e->shift_rate[q] * y[i];
+        }
+    } else {
+        for (int q = 0; q < n->n_shift; ++q) {
+            int i = n->shift_idx[q];
+            double acc = -e->shift_rate[q] * y[i];
+            for (int p = ptr[q]; p < ptr[q + 1]; ++p) acc += e->shift_w[p] * y[src[p]];
+            dydt[i] = acc;
+        }
     }
     for (int r = 0; r < n->n_thresh; ++r) {
         int i = n->thresh_idx[r];

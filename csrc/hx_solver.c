@@ -210,34 +210,53 @@ static int fail(hx_solver *s, int code) {
  * returns the scaled error norm (Watts-Shampine test |err_i| <= rtol*|y_i| +
  * atol, with |y_i| the mean of the step's two ends), or INFINITY for a
  * non-finite result.  Stages 1.. are overwritten; k[0] is kept. */
+/* out[i] = base[i] + sum_{j<m} c[j] k[j n + i], one pass over the state with
+ * the stage sum in registers.  Called with m a constant in each case of
+ * combine() below, so the compiler unrolls the stage sum and vectorises the
+ * state loop. */
+#if defined(__GNUC__)
+#define HX_INLINE static inline __attribute__((always_inline))
+#else
+#define HX_INLINE static inline
+#endif
+HX_INLINE void combine_m(int m, double *restrict out, const double *restrict base, const double *restrict c,
+                         const double *restrict k, int n) {
+    for (int i = 0; i < n; ++i) {
+        double acc = 0.0;
+        for (int j = 0; j < m; ++j) acc += c[j] * k[(size_t)j * n + i];
+        out[i] = base ? base[i] + acc : acc;
+    }
+}
+
+static void combine(int m, double *restrict out, const double *restrict base, const double *restrict c,
+                    const double *restrict k, int n) {
+    switch (m) {
+        case 1: combine_m(1, out, base, c, k, n); break;
+        case 2: combine_m(2, out, base, c, k, n); break;
+        case 3: combine_m(3, out, base, c, k, n); break;
+        case 4: combine_m(4, out, base, c, k, n); break;
+        case 5: combine_m(5, out, base, c, k, n); break;
+        case 6: combine_m(6, out, base, c, k, n); break;
+        case 7: combine_m(7, out, base, c, k, n); break;
+        default: combine_m(m, out, base, c, k, n); break;
+    }
+}
+
 static double rk_stages(hx_solver *s, double h, double *yout) {
     const hx_tableau *tb = s->tab;
     const int n = s->n, S = tb->stages;
-    const size_t bytes = sizeof(double) * (size_t)n;
-    /* loops over the state innermost (contiguous, vectorisable); zero
-     * coefficients skipped */
+    double c[HX_MAX_STAGES] = {0.0};
     for (int st = 1; st < S; ++st) {
-        memcpy(s->ytmp, s->y, bytes);
-        for (int j = 0; j < st; ++j) {
-            const double cj = h * tb->a[st * S + j];
-            if (cj == 0.0) continue;
-            const double *kj = s->k + (size_t)j * n;
-            for (int i = 0; i < n; ++i) s->ytmp[i] += cj * kj[i];
-        }
+        for (int j = 0; j < st; ++j) c[j] = h * tb->a[st * S + j];
+        combine(st, s->ytmp, s->y, c, s->k, n);
         s->f(s->t + tb->c[st] * h, s->ytmp, s->k + (size_t)st * n, s->mode, s->ctx);
     }
     s->stats.nfev += S - 1;
+    for (int j = 0; j < S; ++j) c[j] = h * tb->b[j];
+    combine(S, yout, s->y, c, s->k, n);
     double *est = s->ytmp; /* the error estimate h sum e_j k_j */
-    memcpy(yout, s->y, bytes);
-    memset(est, 0, bytes);
-    for (int j = 0; j < S; ++j) {
-        const double bj = h * tb->b[j], ej = h * tb->e[j];
-        const double *kj = s->k + (size_t)j * n;
-        if (bj != 0.0)
-            for (int i = 0; i < n; ++i) yout[i] += bj * kj[i];
-        if (ej != 0.0)
-            for (int i = 0; i < n; ++i) est[i] += ej * kj[i];
-    }
+    for (int j = 0; j < S; ++j) c[j] = h * tb->e[j];
+    combine(S, est, NULL, c, s->k, n);
     double err = 0.0;
     for (int i = 0; i < n; ++i) {
         double sc = s->rtol * 0.5 * (fabs(s->y[i]) + fabs(yout[i])) + s->atol;
@@ -257,14 +276,10 @@ static void dense_eval(const hx_solver *s, double h, double th, double *out) {
     const int S = s->tab->stages, n = s->n;
     double w[HX_MAX_STAGES + 1];
     dense_weights(s->tab, h, th, w);
-    /* state innermost (contiguous, vectorisable); zero weights skipped */
-    for (int i = 0; i < n; ++i) out[i] = s->y[i] + w[S] * s->fnew[i];
-    for (int j = 0; j < S; ++j) {
-        const double wj = w[j];
-        if (wj == 0.0) continue;
-        const double *kj = s->k + (size_t)j * n;
-        for (int i = 0; i < n; ++i) out[i] += wj * kj[i];
-    }
+    /* the stages K_0..K_{S-1} and f at the step's end are S + 1 vectors:
+     * combine the stages, then add the last */
+    combine(S, out, s->y, w, s->k, n);
+    for (int i = 0; i < n; ++i) out[i] += w[S] * s->fnew[i];
 }
 
 /* The dense output's weights h w_j(th), j = 0..stages. */
