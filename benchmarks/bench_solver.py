@@ -146,8 +146,11 @@ def main() -> None:
         run_b = lambda n: circuit.integrate_batch(variants, a.duration, rtol=rt, atol=rt * 1e-3,
                                                   sample_rate=a.sample_rate, threads=n)
         run_b(1)
-        t1, s1 = best_of(lambda: run_b(1), 3)
-        tn, sn = best_of(lambda: run_b(a.threads), 3)
+        t1 = tn = math.inf
+        for _ in range(5):  # interleaved, best of 5 each: this VM's speed drifts between runs
+            d1, s1 = best_of(lambda: run_b(1), 1)
+            dn, sn = best_of(lambda: run_b(a.threads), 1)
+            t1, tn = min(t1, d1), min(tn, dn)
         same = all(np.array_equal(x.y, y.y) for x, y in zip(s1, sn))
         print(f"batch of {a.batch} circuits (phases 20..340 deg, {a.duration:g} s each):")
         print(f"  hexcpg 1 thread      : {t1:7.3f} s  {a.batch / t1:8.1f} circuits/s")

@@ -55,6 +55,14 @@ class FlatNetwork:
             self.n_switch, native.iptr(self.thresh_idx), native.vptr(self.thresh_par),
             native.iptr(self.in_ptr), native.iptr(self.in_src), native.dptr(self.in_w))
 
+    @cached_property
+    def structure(self) -> bytes:
+        """The network's wiring (sizes and every index array): networks with
+        the same structure run in one batch."""
+        sizes = np.array([self.n_states, self.n_shift, self.n_switch], dtype=np.intc)
+        return b"|".join(a.tobytes() for a in (sizes, self.hopf_idx, self.shift_idx, self.thresh_idx,
+                                                self.in_ptr, self.in_src))
+
     def set_turn(self, turn: float, mode: str = "amplitude") -> None:
         """Set the leg neurons' gain and bias in place for a new turn command."""
         f_left, f_right = side_factors(turn, mode)
@@ -198,10 +206,15 @@ class Circuit:
     def initial_state(self) -> np.ndarray:
         """Near rest: the oscillator at 10 % of its limit-cycle radius from
         its centre, all else 0."""
+        return self._initial_state.copy()
+
+    @cached_property
+    def _initial_state(self) -> np.ndarray:
         o = self.spec.oscillator
-        y0 = np.zeros(self.n_states)
-        y0[self.state_names.index(o.states[0])] = o.centre[0] + 0.1 * math.sqrt(o.mu)
-        y0[self.state_names.index(o.states[1])] = o.centre[1]
+        names = self.state_names
+        y0 = np.zeros(len(names))
+        y0[names.index(o.states[0])] = o.centre[0] + 0.1 * math.sqrt(o.mu)
+        y0[names.index(o.states[1])] = o.centre[1]
         return y0
 
     # -- running -----------------------------------------------------------
@@ -242,13 +255,7 @@ class Circuit:
         nets = [c._solve_network for c in variants]
         shape = nets[0] if nets else self._solve_network
         for c, n in zip(variants, nets):
-            if n is not shape and ((n.n_states, n.n_shift, n.n_switch) != (shape.n_states, shape.n_shift,
-                                                                           shape.n_switch)
-                                   or not np.array_equal(n.in_ptr, shape.in_ptr)
-                                   or not np.array_equal(n.in_src, shape.in_src)
-                                   or not np.array_equal(n.hopf_idx, shape.hopf_idx)
-                                   or not np.array_equal(n.shift_idx, shape.shift_idx)
-                                   or not np.array_equal(n.thresh_idx, shape.thresh_idx)):
+            if n.structure != shape.structure:
                 raise HexcpgError(f"circuit {c.name!r} differs in structure from the batch")
         b = len(nets)
         if b == 0:
@@ -268,11 +275,13 @@ class Circuit:
         if rc == native.ERR_NO_MEMORY:
             raise MemoryError(native.STATUS_MESSAGES[rc])
         out = []
+        check = bool(y.max() > STATE_LIMIT or y.min() < -STATE_LIMIT)  # one pass over the batch
         for i, c in enumerate(variants):
             if status[i] != 0:
                 raise DivergenceError(f"circuit {i} of the batch failed at t = {stats[i].t_fail:.6g} s: "
                                       f"{native.STATUS_MESSAGES[int(status[i])]}", float(stats[i].t_fail))
-            out.append(CircuitSolution(c, t, y[i].T, SolverStats.of(stats[i])))  # a view of the batch's array
+            # y[i].T: a view of the batch's array
+            out.append(CircuitSolution(c, t, y[i].T, SolverStats.of(stats[i]), check=check))
         return out
 
 
@@ -285,9 +294,11 @@ STATE_LIMIT = 1e9
 class CircuitSolution:
     """Samples of a circuit run: ``t`` [s], ``y`` (n_states x len(t)) as in scipy."""
 
-    def __init__(self, circuit: Circuit, t: np.ndarray, y: np.ndarray, stats: SolverStats):
+    def __init__(self, circuit: Circuit, t: np.ndarray, y: np.ndarray, stats: SolverStats, *,
+                 check: bool = True):
         self.circuit, self.t, self.y, self.stats = circuit, t, y, stats
-        if y.size and (y.max() > STATE_LIMIT or y.min() < -STATE_LIMIT):
+        # check=False: the caller has checked these samples already
+        if check and y.size and (y.max() > STATE_LIMIT or y.min() < -STATE_LIMIT):
             big = np.abs(y) > STATE_LIMIT
             j = int(np.argmax(big.any(axis=0)))
             i = int(np.argmax(np.abs(y[:, j])))
