@@ -342,13 +342,26 @@ static double locate_crossing(hx_solver *s, double h, int j) {
     return b; /* the first point on the new side */
 }
 
+static void note_sample(hx_solver *s, const double *row) {
+    double m = s->stats.sample_absmax;
+    for (int i = 0; i < s->n; ++i) m = fmax(m, fabs(row[i]));
+    s->stats.sample_absmax = m;
+}
+
+static void copy_sample(hx_solver *s, double *row) {
+    memcpy(row, s->y, sizeof(double) * (size_t)s->n);
+    note_sample(s, row);
+}
+
 static void emit(hx_solver *s, double h, const double *t_out, int n_out,
                  double *y_out, int *iout, double t_hi) {
     while (*iout < n_out && t_out[*iout] <= t_hi) {
         double th = (t_out[*iout] - s->t) / h;
         if (th < 0.0) th = 0.0;
         if (th > 1.0) th = 1.0;
-        dense_eval(s, h, th, y_out + (size_t)(*iout) * s->n);
+        double *row = y_out + (size_t)(*iout) * s->n;
+        dense_eval(s, h, th, row);
+        note_sample(s, row);
         (*iout)++;
     }
 }
@@ -385,7 +398,7 @@ int hx_solver_advance(hx_solver *s, double t_end, const double *t_out,
     const int n = s->n, ns = s->n_switch;
     int iout = 0;
     while (iout < n_out && t_out[iout] <= s->t) {
-        memcpy(y_out + (size_t)iout * n, s->y, sizeof(double) * (size_t)n);
+        copy_sample(s, y_out + (size_t)iout * n);
         iout++;
     }
     if (!s->k1_valid) {
@@ -495,7 +508,7 @@ int hx_solver_advance(hx_solver *s, double t_end, const double *t_out,
         if (!all_finite(s->y, n)) return fail(s, HX_ERR_NONFINITE);
     }
     while (iout < n_out) { /* samples at t_end within rounding */
-        memcpy(y_out + (size_t)iout * n, s->y, sizeof(double) * (size_t)n);
+        copy_sample(s, y_out + (size_t)iout * n);
         iout++;
     }
     return HX_OK;

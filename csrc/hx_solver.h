@@ -68,10 +68,13 @@ enum {
 #define HX_MIN_STEP_BUDGET 100000L
 #define HX_STEPS_PER_UNIT_TIME 100000.0
 
-/* Solver statistics; t_fail is where a failure happened (0 on success). */
+/* Solver statistics; t_fail is where a failure happened (0 on success);
+ * sample_absmax the largest |y_i| among the samples written (so a binding
+ * can check a run for runaway states without reading every sample again). */
 typedef struct {
     long nfev, n_accepted, n_rejected, n_switches;
     double t_fail;
+    double sample_absmax;
 } hx_stats;
 
 typedef struct {

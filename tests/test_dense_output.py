@@ -159,3 +159,25 @@ def test_bad_thread_counts_are_refused(threads):
     c = reference_circuit(gait="tripod")
     with pytest.raises(HexcpgError, match="threads must be a whole number >= 1"):
         c.integrate_batch([c], 1.0, threads=threads)
+
+
+def _self_loop(weight: float):
+    """The tripod circuit with one chain neuron feeding itself (loop gain 2 x weight)."""
+    import dataclasses
+
+    from hexcpg.circuit.network import Circuit
+    spec = reference_circuit(gait="tripod").spec
+    neurons = tuple(dataclasses.replace(n, inputs=n.inputs + (("y3", weight),)) if n.name == "y3" else n
+                    for n in spec.neurons)
+    return Circuit(dataclasses.replace(spec, neurons=neurons))
+
+
+def test_a_runaway_state_is_reported_from_the_solvers_sample_maximum():
+    from hexcpg.core.errors import DivergenceError
+    runaway, stable = _self_loop(3.0), _self_loop(0.1)
+    with pytest.raises(DivergenceError, match=r"state 'y3' reached .* by t = 0\.\d+ s"):
+        runaway.integrate(2.0)
+    with pytest.raises(DivergenceError, match=r"state 'y3' reached"):
+        stable.integrate_batch([stable, runaway], 2.0)
+    ok = stable.integrate_batch([stable], 2.0)[0]
+    assert ok.stats.n_switches > 0 and np.max(np.abs(ok.y)) < 1e3  # amplified, bounded

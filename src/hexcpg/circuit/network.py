@@ -242,7 +242,8 @@ class Circuit:
         if rc != 0:
             raise DivergenceError(f"circuit integration failed at t = {stats.t_fail:.6g} s: "
                                   f"{native.STATUS_MESSAGES[rc]}", stats.t_fail)
-        return CircuitSolution(self, t, y.T.copy(), SolverStats.of(stats))
+        return CircuitSolution(self, t, y.T.copy(), SolverStats.of(stats),
+                               check=not stats.sample_absmax <= STATE_LIMIT)
 
     def integrate_batch(self, variants: list["Circuit"], duration: float, *, rtol: float = 1e-6,
                         atol: float = 1e-9, sample_rate: float = 200.0,
@@ -275,13 +276,13 @@ class Circuit:
         if rc == native.ERR_NO_MEMORY:
             raise MemoryError(native.STATUS_MESSAGES[rc])
         out = []
-        check = bool(y.max() > STATE_LIMIT or y.min() < -STATE_LIMIT)  # one pass over the batch
         for i, c in enumerate(variants):
             if status[i] != 0:
                 raise DivergenceError(f"circuit {i} of the batch failed at t = {stats[i].t_fail:.6g} s: "
                                       f"{native.STATUS_MESSAGES[int(status[i])]}", float(stats[i].t_fail))
             # y[i].T: a view of the batch's array
-            out.append(CircuitSolution(c, t, y[i].T, SolverStats.of(stats[i]), check=check))
+            out.append(CircuitSolution(c, t, y[i].T, SolverStats.of(stats[i]),
+                                       check=not stats[i].sample_absmax <= STATE_LIMIT))
         return out
 
 
@@ -297,7 +298,7 @@ class CircuitSolution:
     def __init__(self, circuit: Circuit, t: np.ndarray, y: np.ndarray, stats: SolverStats, *,
                  check: bool = True):
         self.circuit, self.t, self.y, self.stats = circuit, t, y, stats
-        # check=False: the caller has checked these samples already
+        # check=False: the solver reported every sample within the limit
         if check and y.size and (y.max() > STATE_LIMIT or y.min() < -STATE_LIMIT):
             big = np.abs(y) > STATE_LIMIT
             j = int(np.argmax(big.any(axis=0)))

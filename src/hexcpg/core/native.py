@@ -56,7 +56,7 @@ class Tableau(C.Structure):
 
 class Stats(C.Structure):
     _fields_ = [("nfev", C.c_long), ("n_accepted", C.c_long), ("n_rejected", C.c_long),
-                ("n_switches", C.c_long), ("t_fail", C.c_double)]
+                ("n_switches", C.c_long), ("t_fail", C.c_double), ("sample_absmax", C.c_double)]
 
 
 class JointLimits(C.Structure):
