@@ -15,6 +15,7 @@ nav:
   - Command line: cli.md
   - Python API: api.md
   - trajectory.csv columns: trajectory.md
+  - The circuit solver: solver.md
   - Architecture: architecture.md
 hooks:
   - docs/hooks.py

@@ -17,9 +17,9 @@ its dense output and PI control), then timed (best of several):
 Targets: >= 400x scipy RK45 and >= 3x numbalsoda on one circuit.
 
 Batch: --batch circuits (phases 20..340 deg) at the tolerances found above:
-hexcpg's integrate_batch on 1 and 2 threads (target scaling >= 1.8x, results
-bit-identical) against numbalsoda in a 2-thread parallel numba loop (target
->= 4x).
+hexcpg's integrate_batch on 1 and 2 threads, seven adjacent pairs of runs
+(target: median scaling >= 1.8x, results bit-identical), against numbalsoda
+in a 2-thread parallel numba loop (target >= 4x, against hexcpg's median).
 
     .venv/bin/python benchmarks/bench_solver.py [--batch 1000] [--target-error 1.6e-5]
 """
@@ -146,16 +146,22 @@ def main() -> None:
         run_b = lambda n: circuit.integrate_batch(variants, a.duration, rtol=rt, atol=rt * 1e-3,
                                                   sample_rate=a.sample_rate, threads=n)
         run_b(1)
-        t1 = tn = math.inf
-        for _ in range(5):  # interleaved, best of 5 each: this VM's speed drifts between runs
+        # 7 adjacent pairs (1 thread, then n): a VM's speed drifts between
+        # runs, so the scaling is the median of the pairs' ratios
+        pairs = []
+        for _ in range(7):
             d1, s1 = best_of(lambda: run_b(1), 1)
             dn, sn = best_of(lambda: run_b(a.threads), 1)
-            t1, tn = min(t1, d1), min(tn, dn)
+            pairs.append((d1, dn))
+        t1, tn = (float(np.median([p[k] for p in pairs])) for k in (0, 1))
+        ratios = sorted(d1 / dn for d1, dn in pairs)
         same = all(np.array_equal(x.y, y.y) for x, y in zip(s1, sn))
         print(f"batch of {a.batch} circuits (phases 20..340 deg, {a.duration:g} s each):")
-        print(f"  hexcpg 1 thread      : {t1:7.3f} s  {a.batch / t1:8.1f} circuits/s")
-        print(f"  hexcpg {a.threads} threads     : {tn:7.3f} s  {a.batch / tn:8.1f} circuits/s  "
-              f"scaling {t1 / tn:.2f}x (target >= 1.8x)  bit-identical: {same}")
+        print(f"  hexcpg 1 thread      : {t1:7.3f} s  {a.batch / t1:8.1f} circuits/s  (median of 7)")
+        print(f"  hexcpg {a.threads} threads     : {tn:7.3f} s  {a.batch / tn:8.1f} circuits/s  (median of 7)  "
+              f"bit-identical: {same}")
+        print(f"  scaling 1 -> {a.threads} threads: {float(np.median(ratios)):.2f}x median of 7 adjacent pairs "
+              f"(range {ratios[0]:.2f}-{ratios[-1]:.2f}; target >= 1.8x)")
         if peer is not None:
             import numba
 

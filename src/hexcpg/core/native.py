@@ -146,6 +146,7 @@ tableau_rk4 = _sig("hx_tableau_rk4", C.POINTER(Tableau))
 solver_new = _sig("hx_solver_new", C.c_void_p, C.POINTER(Tableau), C.c_int, C.c_void_p, C.c_void_p,
                   C.c_int, C.c_void_p, C.c_double, DP, C.c_double, C.c_double, C.c_double, IP)
 solver_free = _sig("hx_solver_free", None, C.c_void_p)
+solver_set_affine_switches = _sig("hx_solver_set_affine_switches", None, C.c_void_p, C.c_int)
 solver_set_max_step = _sig("hx_solver_set_max_step", None, C.c_void_p, C.c_double)
 solver_set_step_budget = _sig("hx_solver_set_step_budget", None, C.c_void_p, C.c_long)
 solver_get_stats = _sig("hx_solver_get_stats", None, C.c_void_p, C.POINTER(Stats))

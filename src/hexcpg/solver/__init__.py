@@ -1,4 +1,4 @@
-"""Python face of the C solver: adaptive RKF45 and fixed-step RK4.
+"""Python face of the C solver: adaptive RKF45 (with its dense output) and fixed-step RK4.
 
 ``rkf45`` integrates a user's own ODE given as a Python callable, or a
 compiled circuit (then the right-hand side runs in C with no Python calls).
@@ -130,6 +130,8 @@ def rkf45(fun, t_span: Sequence[float], y0, *, t_eval=None, rtol: float = 1e-6,
             raise MemoryError(STATUS_MESSAGES[status.value])
         raise HexcpgError(STATUS_MESSAGES[status.value])
     try:
+        if isinstance(fun, Circuit):
+            _core.solver_set_affine_switches(s, 1)  # a network's switches are input sums minus thresholds
         if max_step is not None:
             _core.solver_set_max_step(s, positive("max_step", max_step, "s"))
         y_out = np.zeros((t_eval.size, n))
