@@ -18,7 +18,7 @@ setup(
     ext_modules=[
         Extension(
             "hexcpg.libhexcpg",
-            sources=["csrc/hx_solver.c", "csrc/hx_network.c", "csrc/hx_control.c", "csrc/hx_feedback.c",
+            sources=["csrc/hx_solver.c", "csrc/hx_methods.c", "csrc/hx_network.c", "csrc/hx_control.c", "csrc/hx_feedback.c",
                      "csrc/hx_cosim.c",
                      "csrc/hx_abi.c"],
             include_dirs=["csrc"],

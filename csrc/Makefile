@@ -3,12 +3,12 @@ CC ?= cc
 CFLAGS ?= -std=c99 -O3 -Wall -Wextra -pedantic -pthread
 BUILD ?= $(CURDIR)/build
 
-SRC = hx_solver.c hx_network.c hx_control.c hx_feedback.c hx_cosim.c hx_abi.c
+SRC = hx_solver.c hx_methods.c hx_network.c hx_control.c hx_feedback.c hx_cosim.c hx_abi.c
 OBJ = $(SRC:%.c=$(BUILD)/%.o)
 
 all: $(BUILD)/libhexcpg.a $(BUILD)/test_core
 
-$(BUILD)/%.o: %.c hx_solver.h hx_network.h hx_control.h hx_feedback.h hx_cosim.h hx_abi.h
+$(BUILD)/%.o: %.c hx_solver.h hx_kernels.h hx_network.h hx_control.h hx_feedback.h hx_cosim.h hx_abi.h
 	@mkdir -p $(BUILD)
 	$(CC) $(CFLAGS) -c $< -o $@
 

@@ -1,6 +1,7 @@
 /* Explicit Runge-Kutta stepping with error control and switching events.
  * See hx_solver.h for the contract. */
 #include "hx_solver.h"
+#include "hx_kernels.h"
 
 #include <float.h>
 #include <math.h>
@@ -29,49 +30,6 @@ static const double FLOOR_ULPS = 16.0;
  * fraction of the step. */
 enum { LOCATE_MAX_ITER = 80 };
 static const double LOCATE_TOL = 1e-14;
-
-/* ---- tableaux (data) ---------------------------------------------------- */
-
-static const double rkf45_c[6] = {0.0, 1.0 / 4.0, 3.0 / 8.0, 12.0 / 13.0, 1.0, 1.0 / 2.0};
-static const double rkf45_a[36] = {
-    0, 0, 0, 0, 0, 0,
-    1.0 / 4.0, 0, 0, 0, 0, 0,
-    3.0 / 32.0, 9.0 / 32.0, 0, 0, 0, 0,
-    1932.0 / 2197.0, -7200.0 / 2197.0, 7296.0 / 2197.0, 0, 0, 0,
-    439.0 / 216.0, -8.0, 3680.0 / 513.0, -845.0 / 4104.0, 0, 0,
-    -8.0 / 27.0, 2.0, -3544.0 / 2565.0, 1859.0 / 4104.0, -11.0 / 40.0, 0};
-/* Watts & Shampine's RKF45 propagates the fifth-order solution. */
-static const double rkf45_b[6] = {16.0 / 135.0, 0.0, 6656.0 / 12825.0,
-                                  28561.0 / 56430.0, -9.0 / 50.0, 2.0 / 55.0};
-/* b5 - b4, with b4 = (25/216, 0, 1408/2565, 2197/4104, -1/5, 0). */
-static const double rkf45_e[6] = {1.0 / 360.0, 0.0, -128.0 / 4275.0,
-                                  -2197.0 / 75240.0, 1.0 / 50.0, 2.0 / 55.0};
-/* A free dense output for RKF45: the unique C1 continuous extension of order
- * 4 built on the six stages and f(t + h, y_new) (a seventh "stage" that the
- * next step reuses as its first), whose one remaining free coefficient
- * minimises the integral over [0, 1] of the squared fifth-order residuals.
- * Derived from the Butcher order conditions in exact rational arithmetic;
- * tests/test_solver.py checks the order conditions, the end conditions
- * w(1) = b, w'(0) = e_0, w'(1) = e_6, and the measured order.  Row j holds
- * the coefficients of th, th^2, th^3, th^4 in w_j(th). */
-static const double rkf45_dense[28] = {
-    1.0, -247887.0 / 97960.0, 3352513.0 / 1322460.0, -156235.0 / 176328.0,
-    0.0, 0.0, 0.0, 0.0,
-    0.0, 18387968.0 / 3489825.0, -265781248.0 / 31408425.0, 409088.0 / 110205.0,
-    0.0, -195530803.0 / 61420920.0, 2319344339.0 / 276394140.0, -9119747.0 / 1939608.0,
-    0.0, 120057.0 / 122450.0, -164139.0 / 61225.0, 18618.0 / 12245.0,
-    0.0, -274176.0 / 134695.0, 567944.0 / 134695.0, -57774.0 / 26939.0,
-    0.0, 3.0 / 2.0, -4.0, 5.0 / 2.0};
-static const hx_tableau rkf45 = {"rkf45", 6, 5, 4, rkf45_c, rkf45_a, rkf45_b, rkf45_e, 4, 4, rkf45_dense};
-
-static const double rk4_c[4] = {0.0, 0.5, 0.5, 1.0};
-static const double rk4_a[16] = {0, 0, 0, 0, 0.5, 0, 0, 0, 0, 0.5, 0, 0, 0, 0, 1.0, 0};
-static const double rk4_b[4] = {1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0};
-static const double rk4_e[4] = {0, 0, 0, 0};
-static const hx_tableau rk4 = {"rk4", 4, 4, 0, rk4_c, rk4_a, rk4_b, rk4_e, 0, 0, NULL};
-
-const hx_tableau *hx_tableau_rkf45(void) { return &rkf45; }
-const hx_tableau *hx_tableau_rk4(void) { return &rk4; }
 
 /* ---- workspace ---------------------------------------------------------- */
 
@@ -210,53 +168,21 @@ static int fail(hx_solver *s, int code) {
  * returns the scaled error norm (Watts-Shampine test |err_i| <= rtol*|y_i| +
  * atol, with |y_i| the mean of the step's two ends), or INFINITY for a
  * non-finite result.  Stages 1.. are overwritten; k[0] is kept. */
-/* out[i] = base[i] + sum_{j<m} c[j] k[j n + i], one pass over the state with
- * the stage sum in registers.  Called with m a constant in each case of
- * combine() below, so the compiler unrolls the stage sum and vectorises the
- * state loop. */
-#if defined(__GNUC__)
-#define HX_INLINE static inline __attribute__((always_inline))
-#else
-#define HX_INLINE static inline
-#endif
-HX_INLINE void combine_m(int m, double *restrict out, const double *restrict base, const double *restrict c,
-                         const double *restrict k, int n) {
-    for (int i = 0; i < n; ++i) {
-        double acc = 0.0;
-        for (int j = 0; j < m; ++j) acc += c[j] * k[(size_t)j * n + i];
-        out[i] = base ? base[i] + acc : acc;
-    }
-}
-
-static void combine(int m, double *restrict out, const double *restrict base, const double *restrict c,
-                    const double *restrict k, int n) {
-    switch (m) {
-        case 1: combine_m(1, out, base, c, k, n); break;
-        case 2: combine_m(2, out, base, c, k, n); break;
-        case 3: combine_m(3, out, base, c, k, n); break;
-        case 4: combine_m(4, out, base, c, k, n); break;
-        case 5: combine_m(5, out, base, c, k, n); break;
-        case 6: combine_m(6, out, base, c, k, n); break;
-        case 7: combine_m(7, out, base, c, k, n); break;
-        default: combine_m(m, out, base, c, k, n); break;
-    }
-}
-
 static double rk_stages(hx_solver *s, double h, double *yout) {
     const hx_tableau *tb = s->tab;
     const int n = s->n, S = tb->stages;
     double c[HX_MAX_STAGES] = {0.0};
     for (int st = 1; st < S; ++st) {
         for (int j = 0; j < st; ++j) c[j] = h * tb->a[st * S + j];
-        combine(st, s->ytmp, s->y, c, s->k, n);
+        hx_combine(st, s->ytmp, s->y, c, s->k, n);
         s->f(s->t + tb->c[st] * h, s->ytmp, s->k + (size_t)st * n, s->mode, s->ctx);
     }
     s->stats.nfev += S - 1;
     for (int j = 0; j < S; ++j) c[j] = h * tb->b[j];
-    combine(S, yout, s->y, c, s->k, n);
+    hx_combine(S, yout, s->y, c, s->k, n);
     double *est = s->ytmp; /* the error estimate h sum e_j k_j */
     for (int j = 0; j < S; ++j) c[j] = h * tb->e[j];
-    combine(S, est, NULL, c, s->k, n);
+    hx_combine(S, est, NULL, c, s->k, n);
     double err = 0.0;
     for (int i = 0; i < n; ++i) {
         double sc = s->rtol * 0.5 * (fabs(s->y[i]) + fabs(yout[i])) + s->atol;
@@ -270,27 +196,14 @@ static double rk_step(hx_solver *s, double h) { return rk_stages(s, h, s->ynew);
 
 /* The dense output at fraction th of the step of size h just computed (its
  * stages in k, f at its end in fnew). */
-static void dense_weights(const hx_tableau *tb, double h, double th, double *w);
-
 static void dense_eval(const hx_solver *s, double h, double th, double *out) {
     const int S = s->tab->stages, n = s->n;
     double w[HX_MAX_STAGES + 1];
-    dense_weights(s->tab, h, th, w);
+    hx_dense_weights(s->tab, h, th, w);
     /* the stages K_0..K_{S-1} and f at the step's end are S + 1 vectors:
      * combine the stages, then add the last */
-    combine(S, out, s->y, w, s->k, n);
+    hx_combine(S, out, s->y, w, s->k, n);
     for (int i = 0; i < n; ++i) out[i] += w[S] * s->fnew[i];
-}
-
-/* The dense output's weights h w_j(th), j = 0..stages. */
-static void dense_weights(const hx_tableau *tb, double h, double th, double *w) {
-    const int S = tb->stages, D = tb->dense_degree;
-    for (int j = 0; j <= S; ++j) {
-        const double *d = tb->dense + (size_t)j * D;
-        double acc = 0.0;
-        for (int q = D - 1; q >= 0; --q) acc = (acc + d[q]) * th; /* Horner, no constant term */
-        w[j] = h * acc;
-    }
 }
 
 /* For affine switches: g's linear part applied to every stage of the step
@@ -312,7 +225,7 @@ static void project_stages(hx_solver *s) {
 static double switch_at(hx_solver *s, double h, double c, int j) {
     if (s->switch_affine) {
         double w[HX_MAX_STAGES + 1], acc = s->g0[j];
-        dense_weights(s->tab, h, c, w);
+        hx_dense_weights(s->tab, h, c, w);
         for (int q = 0; q <= s->tab->stages; ++q) acc += w[q] * s->gproj[(size_t)q * s->n_switch + j];
         return acc;
     }
@@ -510,43 +423,6 @@ int hx_solver_advance(hx_solver *s, double t_end, const double *t_out,
     while (iout < n_out) { /* samples at t_end within rounding */
         copy_sample(s, y_out + (size_t)iout * n);
         iout++;
-    }
-    return HX_OK;
-}
-
-int hx_fixed_integrate(const hx_tableau *tab, int n, hx_rhs_fn f,
-                       hx_switch_fn g, int n_switch, void *ctx, double t0,
-                       double *y, double h, long n_steps, int save_every,
-                       double *y_out, double *work, int *mode, long *nfev) {
-    if (!tab || n <= 0 || !f || !(h > 0.0) || n_steps < 0 || tab->stages > HX_MAX_STAGES)
-        return HX_ERR_BAD_ARGUMENT;
-    const int S = tab->stages;
-    double *k = work, *ytmp = work + (size_t)S * n, *gv = ytmp + n;
-    long saved = 0;
-    for (long step = 0; step < n_steps; ++step) {
-        double t = t0 + (double)step * h;
-        if (n_switch > 0) {
-            g(t, y, gv, ctx);
-            for (int j = 0; j < n_switch; ++j) mode[j] = gv[j] > 0.0;
-        }
-        f(t, y, k, mode, ctx);
-        for (int st = 1; st < S; ++st) {
-            for (int i = 0; i < n; ++i) {
-                double acc = 0.0;
-                for (int j = 0; j < st; ++j) acc += tab->a[st * S + j] * k[(size_t)j * n + i];
-                ytmp[i] = y[i] + h * acc;
-            }
-            f(t + tab->c[st] * h, ytmp, k + (size_t)st * n, mode, ctx);
-        }
-        if (nfev) *nfev += S;
-        for (int i = 0; i < n; ++i) {
-            double acc = 0.0;
-            for (int j = 0; j < S; ++j) acc += tab->b[j] * k[(size_t)j * n + i];
-            y[i] += h * acc;
-        }
-        if (!all_finite(y, n)) return HX_ERR_NONFINITE;
-        if (save_every > 0 && y_out && (step + 1) % save_every == 0)
-            memcpy(y_out + (size_t)(saved++) * n, y, sizeof(double) * (size_t)n);
     }
     return HX_OK;
 }
