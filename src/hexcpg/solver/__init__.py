@@ -41,7 +41,10 @@ class OdeResult:
 
 
 def tableau(name: str = "rkf45") -> dict:
-    """The Butcher tableau the C core uses, as arrays: c, a, b, e (= b - b_hat)."""
+    """The Butcher tableau the C core uses, as arrays: c, a, b, e (= b - b_hat),
+    and the dense output: ``dense`` ((stages + 1) x degree; the sample at
+    fraction th of a step is y + h sum_j w_j(th) K_j with w_j(th) = sum_k
+    dense[j, k] th^(k+1), K_stages = f at the step's end) and its order."""
     if name == "rkf45":
         return _core.tableau_arrays(_core.tableau_rkf45())
     if name == "rk4":
