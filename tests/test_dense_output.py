@@ -181,3 +181,11 @@ def test_a_runaway_state_is_reported_from_the_solvers_sample_maximum():
         stable.integrate_batch([stable, runaway], 2.0)
     ok = stable.integrate_batch([stable], 2.0)[0]
     assert ok.stats.n_switches > 0 and np.max(np.abs(ok.y)) < 1e3  # amplified, bounded
+
+
+def test_an_integrated_circuit_still_pickles_and_its_copy_integrates_alike():
+    import pickle
+    c = reference_circuit(gait="tripod")
+    a = c.integrate(2.0)
+    copy = pickle.loads(pickle.dumps(c))
+    np.testing.assert_array_equal(copy.integrate(2.0).y, a.y)

@@ -165,6 +165,13 @@ class Circuit:
                          for r, name in enumerate(net.thresh_names) if name in base]
         return net
 
+    def __getstate__(self) -> dict:
+        # the cached network holds C pointers: a copy (pickle, a worker
+        # process, Dask) builds its own when it first integrates
+        state = self.__dict__.copy()
+        state.pop("_solve_network", None)
+        return state
+
     @cached_property
     def _solve_network(self) -> FlatNetwork:
         """The network :meth:`integrate` runs, built once per circuit and never
