@@ -142,7 +142,7 @@ def test_legs_in_phase_switch_together():
         assert np.max(np.abs(legs[ia] - legs[ib])) < 1e-5
 
 
-@pytest.mark.parametrize("threads", [1, 2, 3])
+@pytest.mark.parametrize("threads", [1, 2, 3, np.int64(2)])
 def test_batch_is_bit_identical_whatever_the_thread_count(threads):
     base = reference_circuit(gait="tripod")
     variants = [reference_circuit(phase=p) for p in np.linspace(30.0, 330.0, 7)]

@@ -258,7 +258,8 @@ class Circuit:
         """Integrate circuits of this one's structure (different parameters) in
         one C call, on ``threads`` threads (default: one per core).  Each
         circuit's result is the same, bit for bit, whatever the thread count."""
-        if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
+        if threads is not None and (isinstance(threads, bool) or not isinstance(threads, (int, np.integer))
+                                    or threads < 1):
             raise HexcpgError(f"threads must be a whole number >= 1, got {threads!r}")
         nets = [c._solve_network for c in variants]
         shape = nets[0] if nets else self._solve_network
