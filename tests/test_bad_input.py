@@ -23,7 +23,8 @@ QUICK = dict(duration=1.0, video=False)
 
 REFUSED = [  # options -> the message's start (checked before anything runs)
     (dict(alpha=1e12), "alpha must satisfy 0 < alpha <= 1000"),
-    (dict(freq=1e6), "freq must satisfy 0 < freq <= 20 Hz"),
+    (dict(freq=1e6), "freq must satisfy 0.01 <= freq <= 20 Hz"),
+    (dict(freq=1e-300), "freq must satisfy 0.01 <= freq <= 20 Hz"),
     (dict(friction=1e3), "friction must satisfy 0 < friction <= 5"),
     (dict(ground_friction=0.0), "ground_friction must satisfy 0 < ground_friction"),
     (dict(solref=1e-9), "solref must be >= 2 x timestep"),
@@ -128,9 +129,15 @@ def test_damaged_run_folders_are_refused(tmp_path):
     analyze_folder(run)  # a whole folder analyses
     lines = (run / "trajectory.csv").read_text().splitlines()
     (run / "trajectory.csv").write_text("\n".join(lines[: len(lines) // 2]) + "\n")
-    with pytest.raises(HexcpgError, match="does not belong to"):
+    with pytest.raises(HexcpgError, match="trajectory.csv was changed after the walk wrote it"):
         analyze_folder(run)
+    (run / "trajectory.csv").write_text("\n".join(lines) + "\n")
+    analyze_folder(run)  # restored: whole again
     (run / "summary.json").write_text("{}")
+    with pytest.raises(HexcpgError, match="summary.json was changed after the walk wrote it"):
+        analyze_folder(run)
+    from hexcpg.core.folders import update_manifest
+    update_manifest(run, ["summary.json"])  # a manifest made to match: the content is checked too
     with pytest.raises(HexcpgError, match="is not a hexcpg walk summary"):
         analyze_folder(run)
 

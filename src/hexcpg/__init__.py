@@ -20,17 +20,31 @@ if "MUJOCO_GL" not in _os.environ and _sys.platform.startswith("linux") and not 
         except (ImportError, AttributeError, OSError):  # pragma: no cover - no EGL here
             pass
 
-from .app.versions import hexcpg_version as _hexcpg_version  # noqa: E402
-from .app.walk import WalkResult, walk  # noqa: E402
-from .circuit import Circuit, CircuitSolution, load_circuit, make_circuit  # noqa: E402
-from .core.errors import DivergenceError, HexcpgError  # noqa: E402
-from .core.layout import LEGS  # noqa: E402
-from .core.trajectory import Trajectory  # noqa: E402
-from .sim import Simulation, build_model, resolve  # noqa: E402
-from .sim.presets import GAITS, quadrature_circuit, reference_circuit  # noqa: E402
+# The public names are imported when first used (PEP 562), so that `hexcpg`
+# on the command line reaches its Ctrl-C handler before the heavy imports
+# (MuJoCo, matplotlib, scipy) start: a Ctrl-C then exits quietly with 130.
+_PUBLIC = {
+    "WalkResult": ".app.walk", "walk": ".app.walk", "Circuit": ".circuit", "CircuitSolution": ".circuit",
+    "load_circuit": ".circuit", "make_circuit": ".circuit", "DivergenceError": ".core.errors",
+    "HexcpgError": ".core.errors", "LEGS": ".core.layout", "Trajectory": ".core.trajectory",
+    "Simulation": ".sim", "build_model": ".sim", "resolve": ".sim", "GAITS": ".sim.presets",
+    "quadrature_circuit": ".sim.presets", "reference_circuit": ".sim.presets",
+}
 
-__version__ = _hexcpg_version()
+__all__ = sorted(_PUBLIC)
 
-__all__ = ["Circuit", "CircuitSolution", "DivergenceError", "GAITS", "HexcpgError", "LEGS", "Simulation",
-           "Trajectory", "WalkResult", "build_model", "load_circuit", "make_circuit", "quadrature_circuit",
-           "reference_circuit", "resolve", "walk"]
+
+def __getattr__(name: str):
+    if name == "__version__":
+        from .app.versions import hexcpg_version
+        return hexcpg_version()
+    if name in _PUBLIC:
+        import importlib
+        value = getattr(importlib.import_module(_PUBLIC[name], __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'hexcpg' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_PUBLIC, "__version__"])

@@ -2,32 +2,57 @@
 // any two numeric columns; a point whose trajectory was kept links to its
 // own replay page.
 export function sweepPage(data, root) {
+  // Every name and value is data: it goes into the page as text (textContent),
+  // never as HTML, so a parameter such as '<img onerror=...>' shows as written.
   const cols = data.columns;
   let rows = data.rows.slice();
   let sortKey = null, sortDir = 1;
-  root.innerHTML = `<h2>${data.title}</h2>
-    <p>x <select id="sx"></select> y <select id="sy"></select></p>
-    <canvas id="scatter" width="640" height="360"></canvas>
-    <div id="table"></div>`;
+  const el = (tag, text, attrs = {}) => {
+    const e = document.createElement(tag);
+    if (text !== undefined) e.textContent = String(text);
+    for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
+    return e;
+  };
+  root.replaceChildren();
+  root.append(el("h2", data.title));
+  const pick = el("p");
+  pick.append("x ", el("select", undefined, { id: "sx" }), " y ", el("select", undefined, { id: "sy" }));
+  root.append(pick, el("canvas", undefined, { id: "scatter", width: "640", height: "360" }),
+              el("div", undefined, { id: "table" }));
   const numeric = cols.filter((c) => rows.some((r) => typeof r[c] === "number"));
   for (const id of ["sx", "sy"]) {
     const sel = root.querySelector("#" + id);
-    sel.innerHTML = numeric.map((c) => `<option>${c}</option>`).join("");
+    sel.replaceChildren(...numeric.map((c) => el("option", c, { value: c })));
     sel.onchange = draw;
   }
   root.querySelector("#sx").value = data.x || numeric[0];
   root.querySelector("#sy").value = data.y || numeric[Math.min(1, numeric.length - 1)];
   const unit = (c) => (data.units[c] ? ` [${data.units[c]}]` : "");
+  // a replay link is a page beside this one: viewer-<16 hex digits>.html, nothing else
+  const safeLink = (href) => typeof href === "string" && /^viewer-[0-9a-f]{16}\.html$/.test(href);
 
   function table() {
-    const head = cols.map((c) => `<th data-c="${c}">${c}${unit(c)}${c === sortKey ? (sortDir > 0 ? " ▲" : " ▼") : ""}</th>`);
-    const body = rows.map((r) => "<tr>" + cols.map((c) => {
-      const v = r[c];
-      const text = typeof v === "number" ? Number(v.toPrecision(4)) : v ?? "-";
-      return c === "point_id" && r.replay ? `<td><a href="${r.replay}">${text}</a></td>` : `<td>${text}</td>`;
-    }).join("") + "</tr>");
-    root.querySelector("#table").innerHTML = `<table><tr>${head.join("")}</tr>${body.join("")}</table>`;
-    for (const th of root.querySelectorAll("th[data-c]")) th.onclick = () => sortBy(th.dataset.c);
+    const t = el("table"), head = el("tr");
+    for (const c of cols) {
+      const th = el("th", c + unit(c) + (c === sortKey ? (sortDir > 0 ? " \u25b2" : " \u25bc") : ""));
+      th.dataset.c = c;
+      th.onclick = () => sortBy(c);
+      head.append(th);
+    }
+    t.append(head);
+    for (const r of rows) {
+      const tr = el("tr");
+      for (const c of cols) {
+        const v = r[c];
+        const text = typeof v === "number" ? Number(v.toPrecision(4)) : v ?? "-";
+        const td = el("td");
+        if (c === "point_id" && safeLink(r.replay)) td.append(el("a", text, { href: r.replay }));
+        else td.textContent = String(text);
+        tr.append(td);
+      }
+      t.append(tr);
+    }
+    root.querySelector("#table").replaceChildren(t);
   }
 
   function sortBy(c) {

@@ -90,9 +90,11 @@ class Replay {
     } catch (e) { // no WebGL (e.g. a headless browser without a GPU): the panels still work
       this.has3d = false;
       this.webglError = String(e && e.message ? e.message : e);
-      root.querySelector("#view3d").innerHTML =
-        `<p style="padding:1em">The 3D view needs WebGL, which this browser does not offer here ` +
-        `(${this.webglError}). The time panels and controls still work.</p>`;
+      const note = document.createElement("p");
+      note.style.padding = "1em";
+      note.textContent = `The 3D view needs WebGL, which this browser does not offer here (${this.webglError}). ` +
+        "The time panels and controls still work.";
+      root.querySelector("#view3d").replaceChildren(note);
     }
     this.buildPanels(root);
     this.buildControls(root);
@@ -351,7 +353,16 @@ class Replay {
 }
 
 function summaryTable(el, rows) {
-  el.innerHTML = "<table>" + rows.map(([k, v]) => `<tr><th>${k}</th><td>${v}</td></tr>`).join("") + "</table>";
+  // values come from the run's files: text, never HTML
+  const table = document.createElement("table");
+  for (const [k, v] of rows) {
+    const tr = document.createElement("tr"), th = document.createElement("th"), td = document.createElement("td");
+    th.textContent = String(k);
+    td.textContent = String(v);
+    tr.append(th, td);
+    table.append(tr);
+  }
+  el.replaceChildren(table);
 }
 
 function start() {

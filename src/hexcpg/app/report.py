@@ -1,7 +1,6 @@
 """`hexcpg analyze`: the gait analysis of a run folder, as files and a table."""
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -10,10 +9,11 @@ from ..analysis.metrics import formatted, gait_document, leg_table, metric_value
 from ..analysis.results import WalkAnalysis, analyze_walk
 from ..core.errors import HexcpgError
 from ..core.files import file_digest, save_figure, write_json
+from ..core.folders import MANIFEST, locked, read_manifest, write_manifest
 from ..core.layout import LEGS
 from ..core.trajectory import Trajectory
-from ..sim.config import load_config_file, resolve
 from .figures.gait import gait_figure, phases_figure
+from .run_files import load_run
 
 
 def write_gait_files(traj: Trajectory, a: WalkAnalysis, out: Path, summary: dict) -> list[str]:
@@ -55,33 +55,19 @@ def analyze_folder(folder: Path) -> WalkAnalysis:
     """Re-analyse a run folder from its trajectory.csv and config.toml;
     rewrite its gait files and summary."""
     folder = Path(folder)
-    if not (folder / "trajectory.csv").exists():
-        raise HexcpgError(f"{folder} has no trajectory.csv (run hexcpg walk --out {folder} first)")
-    if not (folder / "config.toml").exists():
-        raise HexcpgError(f"{folder} has no config.toml (written by hexcpg walk since version 0.2)")
-    try:
-        summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
-    except (FileNotFoundError, json.JSONDecodeError, UnicodeDecodeError):
-        raise HexcpgError(f"{folder}/summary.json is missing or not valid JSON") from None
-    if not isinstance(summary, dict) or "parameters" not in summary or "robot_mass_kg" not in summary:
-        raise HexcpgError(f"{folder}/summary.json is not a hexcpg walk summary")
-    for name, digest in (summary.get("files_sha256") or {}).items():
-        if not (folder / name).exists() or file_digest(folder / name) != digest:
-            raise HexcpgError(f"{folder}/{name} does not belong to {folder}/summary.json (another run wrote it); "
-                              "rerun the walk")
-    cfg = resolve(**load_config_file(folder / "config.toml"))
-    try:
-        traj = Trajectory.from_csv(folder / "trajectory.csv")
-    except (ValueError, KeyError, IndexError) as e:
-        raise HexcpgError(f"{folder}/trajectory.csv is damaged: {e}") from None
+    summary, cfg, traj = load_run(folder)
     a = analyze_walk(traj, cfg, summary.get("target_phases_deg") or {}, summary["robot_mass_kg"])
     if not a.gait:
         raise HexcpgError(a.gait_error)
-    files = write_gait_files(traj, a, folder, summary)
-    summary["gait"] = a.short()
-    if a.climb:
-        summary["climb"] = a.climb
-    write_json(folder / "summary.json", summary)  # the checked files are unchanged
+    with locked(folder):
+        manifest = read_manifest(folder) or {}
+        (folder / MANIFEST).unlink(missing_ok=True)  # visibly incomplete until the new digests are written
+        files = write_gait_files(traj, a, folder, summary)
+        summary["gait"] = a.short()
+        if a.climb:
+            summary["climb"] = a.climb
+        write_json(folder / "summary.json", summary)  # the trajectory and config are unchanged
+        write_manifest(folder, {**manifest, **{n: file_digest(folder / n) for n in (*files, "summary.json")}})
     print_gait_table(a)
     print(f"wrote {folder}/: {', '.join(files)}")
     return a

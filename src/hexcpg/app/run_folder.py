@@ -2,31 +2,28 @@
 path.png, gait.json, gait.png, phases.png, walk.mp4 and viewer.html."""
 from __future__ import annotations
 
-import contextlib
-import fcntl
 import json
-import os
 import shutil
-import tempfile
 from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
 
 from ..core.errors import HexcpgError
-from ..core.files import VECTOR_FORMATS, file_digest, save_figure, write_json, write_text
+from ..core.files import VECTOR_FORMATS, save_figure, write_json, write_text
+from ..core.folders import check_inside, check_writable, commit, locked, staging_folder
 from .config_file import config_toml
 from .figures.path import path_figure
 from .report import write_gait_files
 from .versions import software_versions
 from .video import RenderSettings, render_video
 from .viewer import write_viewer
+from .run_files import CONFIG_FILE, RUN_FILES
 from .runs import WalkResult
 
 #: Body colour of each gait in a scheduled walk's video (blended through transitions).
 GAIT_COLOURS = {"wave": (0.2, 0.45, 0.85, 1.0), "ripple": (0.2, 0.7, 0.35, 1.0), "tripod": (0.9, 0.5, 0.1, 1.0),
                 None: (0.5, 0.5, 0.5, 1.0)}
-CONFIG_FILE = "config.toml"
 
 
 def schedule_colours(frames):
@@ -45,56 +42,23 @@ def schedule_colours(frames):
     return at
 
 
-#: Every file a walk may write; a new run removes those it did not write itself.
-_FIGURES = ("path.png", "gait.png", "phases.png")
-RUN_FILES = ("trajectory.csv", CONFIG_FILE, "summary.json", "walk.mp4", "gait.json", "viewer.html", *_FIGURES,
-             *(f.replace(".png", "." + ext) for f in _FIGURES for ext in VECTOR_FORMATS))
-#: Files whose SHA-256 summary.json records, so that a folder mixing runs is detected.
-CHECKED_FILES = ("trajectory.csv", CONFIG_FILE)
-LOCK_FILE = ".hexcpg.lock"
-TMP_PREFIX = ".hexcpg-tmp-"
-
-
-def _alive(pid: str) -> bool:
-    try:
-        os.kill(int(pid), 0)
-    except (ValueError, ProcessLookupError):
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
-@contextlib.contextmanager
-def locked(out: Path):
-    """Hold ``out``'s write lock (one writer at a time), or a one-line error."""
-    fh = open(out / LOCK_FILE, "a")
-    try:
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise HexcpgError(f"another hexcpg is writing into {out}; wait for it or choose another --out") from None
-        yield
-    finally:
-        fh.close()
-
-
 def holds_a_run(out: Path) -> str | None:
     """What run ``out`` already holds (a short description), or None."""
     if not (out / "summary.json").exists() and not (out / "trajectory.csv").exists():
         return None
     try:
-        s = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+        s = json.loads(check_inside(out, out / "summary.json").read_text(encoding="utf-8"))
         c = s["parameters"]["circuit"]
         what = f"gait {c.get('gait') or '-'}, phase {c.get('phase')}, {s['parameters']['run']['duration']:g} s"
-    except (OSError, ValueError, KeyError, TypeError):
+    except (OSError, ValueError, KeyError, TypeError, HexcpgError):
         what = "files of an earlier walk"
     return what
 
 
 def check_out(out: Path, overwrite: bool = True) -> Path:
-    """``out`` if a run folder can be written there, else a one-line error.
-    Without ``overwrite`` a folder that already holds a run is refused."""
+    """``out`` if a run folder can be written there (created and proved
+    writable), else a one-line error.  Without ``overwrite`` a folder that
+    already holds a run is refused."""
     out = Path(out)
     if not str(out).strip():
         raise HexcpgError("--out must name a folder, got ''")
@@ -105,40 +69,29 @@ def check_out(out: Path, overwrite: bool = True) -> Path:
         if held:
             raise HexcpgError(f"{out} already holds a run ({held}); give --overwrite to replace it (other files "
                               "are kept) or choose another --out")
-    return out
+    return check_writable(out)
 
 
 def write_run(result: WalkResult, out: Path, progress: bool = False, overwrite: bool = True) -> dict:
     """Write every file of the run into ``out`` as one unit: all files go to
     a temporary folder inside it first, then, under the folder's lock, the
-    previous run's files are removed and the new ones moved in, summary.json
-    last.  A walk killed before that leaves the old run as it was.  Returns
-    the summary (with the list of files written)."""
+    previous run's files are removed and the new ones moved in, the
+    manifest last (hexcpg.core.folders).  A walk killed before that leaves
+    the old run as it was; one killed during the move leaves a folder that
+    every reader refuses as incomplete.  Returns the summary (with the list
+    of files written)."""
     out = check_out(out)
-    out.mkdir(parents=True, exist_ok=True)
-    with locked(out):
-        for stale in out.glob(TMP_PREFIX + "*"):  # left by a killed walk (its process is gone)
-            if not _alive(stale.name[len(TMP_PREFIX):].split("-")[0]):
-                shutil.rmtree(stale, ignore_errors=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f"{TMP_PREFIX}{os.getpid()}-", dir=out))
+    tmp = staging_folder(out)
     try:
         summary, files = _write_files(result, tmp, progress)
         files += [p.name for p in sorted(tmp.iterdir()) if p.suffix.lstrip(".") in VECTOR_FORMATS
                   and p.name not in files]  # the figures' vector copies (--format)
-        summary["files_sha256"] = {name: file_digest(tmp / name) for name in CHECKED_FILES}
         write_json(tmp / "summary.json", summary)
         with locked(out):
             if not overwrite and holds_a_run(out):  # another walk finished into it meanwhile
                 raise HexcpgError(f"{out} received another run while this one walked; nothing of this one was "
                                   "written (give --overwrite to replace it)")
-            for name in RUN_FILES:
-                if name not in files:
-                    (out / name).unlink(missing_ok=True)
-            (out / "summary.json").unlink(missing_ok=True)  # the old run is no longer complete
-            for name in files:
-                if name != "summary.json":
-                    os.replace(tmp / name, out / name)
-            os.replace(tmp / "summary.json", out / "summary.json")
+            commit(tmp, out, files, RUN_FILES)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     summary["files"] = files

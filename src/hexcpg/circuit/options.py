@@ -22,6 +22,9 @@ TURN_MODES = ("amplitude", "reverse")
 #: robot's hips (5 rad/s) cannot follow faster, and a stiffer oscillator
 #: only costs solver steps.
 MAX_FREQ, MAX_ALPHA, MAX_MU, MAX_SHIFT = 20.0, 1000.0, 100.0, 10.0
+#: Lowest stepping frequency [Hz]: a 100 s stride; slower only freezes the
+#: legs for the whole walk (a frequency of 1e-300 Hz was accepted before).
+MIN_FREQ = 0.01
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -42,11 +45,11 @@ class CircuitOptions:
     osc_shift: float = option(0.0, unit="unit", help="steering by the oscillator: moves the Hopf limit "
                               "cycle's centre by this much away from the left legs' mean phase (quadrature "
                               "circuit; the side it turns to depends on the gait, see the turning docs)", low=-MAX_SHIFT, high=MAX_SHIFT, affects="circuit")
-    freq: float | None = option(None, unit="Hz", help="stepping frequency (omega = 2 pi freq)", low=0.0,
-                                low_open=True, high=MAX_FREQ, affects="circuit", schedule=True,
+    freq: float | None = option(None, unit="Hz", help="stepping frequency (omega = 2 pi freq)", low=MIN_FREQ,
+                                high=MAX_FREQ, affects="circuit", schedule=True,
                                 default_text=f"the gait's, else {COMMON_FREQ:g}")
     omega: float | None = option(None, unit="rad/s", help="oscillator angular frequency (instead of freq)",
-                                 low=0.0, low_open=True, high=2 * math.pi * MAX_FREQ, affects="circuit",
+                                 low=2 * math.pi * MIN_FREQ, high=2 * math.pi * MAX_FREQ, affects="circuit",
                                  default_text="2 pi freq")
     thresh: float | None = option(None, unit="unit", help="leg-neuron threshold; sets the swing fraction",
                                   low=-100.0, high=100.0, affects="circuit", schedule=True,

@@ -38,7 +38,7 @@ from ..core.layout import LEGS
 from .network import Circuit
 from .neurons import phase_shift_constants
 from .turning import spec_with_oscillator_shift, spec_with_turn
-from .options import TURN_MODES
+from .options import OPTIONS, TURN_MODES
 from .spec import CircuitSpec, Oscillator, PhaseShiftNeuron, ThresholdNeuron
 
 _NEURON_KEYS = {"phase_shift": {"name", "kind", "inputs", "phase", "tau", "k"},
@@ -51,6 +51,14 @@ def _num(where: str, v, *, positive: bool = False) -> float:
     if positive and v <= 0:
         raise HexcpgError(f"{where} must be > 0, got {v!r}")
     return float(v)
+
+
+def _declared(option: str, where: str, v) -> float:
+    """A circuit-file value held to the range its option declares (the same
+    range and error as the flag and the TOML config)."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise HexcpgError(f"{where} must be a finite number, got {v!r}")
+    return float(OPTIONS[option].coerce(v, where))
 
 
 def _terms(where: str, v) -> tuple[tuple[str, float], ...]:
@@ -79,11 +87,11 @@ def spec_from_dict(data: dict, source: str = "circuit") -> CircuitSpec:
     if "omega" in osc and "freq" in osc:
         raise HexcpgError("oscillator: give freq or omega, not both")
     if "omega" in osc:
-        omega = _num("oscillator.omega", osc["omega"], positive=True)
+        omega = _declared("omega", "oscillator.omega", osc["omega"])
     else:
-        omega = 2 * math.pi * _num("oscillator.freq", osc.get("freq", 1.25), positive=True)
-    oscillator = Oscillator((states[0], states[1]), _num("oscillator.alpha", osc.get("alpha", 5.0), positive=True),
-                            _num("oscillator.mu", osc.get("mu", 2.25), positive=True), omega,
+        omega = 2 * math.pi * _declared("freq", "oscillator.freq", osc.get("freq", 1.25))
+    oscillator = Oscillator((states[0], states[1]), _declared("alpha", "oscillator.alpha", osc.get("alpha", 5.0)),
+                            _declared("mu", "oscillator.mu", osc.get("mu", 2.25)), omega,
                             _centre(osc.get("centre", [0.0, 0.0])))
     neurons = []
     raw = data.get("neuron", [])
@@ -116,12 +124,12 @@ def spec_from_dict(data: dict, source: str = "circuit") -> CircuitSpec:
             else:
                 if "tau" not in n or "k" not in n:
                     raise HexcpgError(f"{where}: needs phase (degrees) or both tau and k")
-                neurons.append(PhaseShiftNeuron(name, inputs, _num(f"{where}: tau", n["tau"], positive=True),
+                neurons.append(PhaseShiftNeuron(name, inputs, _declared("tau1", f"{where}: tau", n["tau"]),
                                                 _num(f"{where}: k", n["k"])))
         else:
-            neurons.append(ThresholdNeuron(name, inputs, _num(f"{where}: tau", n.get("tau", 0.2), positive=True),
+            neurons.append(ThresholdNeuron(name, inputs, _declared("tau1", f"{where}: tau", n.get("tau", 0.2)),
                                            _num(f"{where}: gain", n.get("gain", 5.0)),
-                                           _num(f"{where}: thresh", n.get("thresh", 0.0)),
+                                           _declared("thresh", f"{where}: thresh", n.get("thresh", 0.0)),
                                            _num(f"{where}: bias", n.get("bias", 0.0))))
     outputs_raw = data.get("outputs")
     if not isinstance(outputs_raw, dict):
@@ -168,22 +176,22 @@ def apply_overrides(spec: CircuitSpec, **options) -> CircuitSpec:
         raise HexcpgError("give freq or omega, not both")
     omega = options.get("omega")
     if options.get("freq") is not None:
-        omega = 2 * math.pi * _num("freq", options["freq"], positive=True)
+        omega = 2 * math.pi * _declared("freq", "freq", options["freq"])
     if omega is not None:
-        spec = spec.retuned(_num("omega", omega, positive=True))
+        spec = spec.retuned(_declared("omega", "omega", omega))
     if any(options.get(k) is not None for k in ("alpha", "mu")):
         spec = replace(spec, oscillator=replace(
             spec.oscillator,
-            alpha=_num("alpha", o.alpha if options.get("alpha") is None else options["alpha"], positive=True),
-            mu=_num("mu", o.mu if options.get("mu") is None else options["mu"], positive=True)))
+            alpha=_declared("alpha", "alpha", o.alpha if options.get("alpha") is None else options["alpha"]),
+            mu=_declared("mu", "mu", o.mu if options.get("mu") is None else options["mu"])))
     if options.get("osc_shift"):
-        spec = spec_with_oscillator_shift(spec, _num("osc_shift", options["osc_shift"]))
+        spec = spec_with_oscillator_shift(spec, _declared("osc_shift", "osc_shift", options["osc_shift"]))
     new = []
     for n in spec.neurons:
         if isinstance(n, ThresholdNeuron):
-            n = replace(n, tau=_num("tau1", options["tau1"], positive=True) if options.get("tau1") is not None else n.tau,
-                        gain=_num("gain", options["gain"]) if options.get("gain") is not None else n.gain,
-                        thresh=_num("thresh", options["thresh"]) if options.get("thresh") is not None else n.thresh)
+            n = replace(n, tau=_declared("tau1", "tau1", options["tau1"]) if options.get("tau1") is not None else n.tau,
+                        gain=_declared("gain", "gain", options["gain"]) if options.get("gain") is not None else n.gain,
+                        thresh=_declared("thresh", "thresh", options["thresh"]) if options.get("thresh") is not None else n.thresh)
         new.append(n)
     return replace(spec, neurons=tuple(new)).validate()
 

@@ -8,9 +8,10 @@ from __future__ import annotations
 import argparse
 import logging
 import re
+import sqlite3
 import sys
 
-from ..core.errors import HexcpgError
+from ..core.errors import HexcpgError, describe_os_error
 from ..app.versions import hexcpg_version
 from ..core.files import set_figure_format
 from ..core.progress import set_quiet
@@ -88,6 +89,12 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except MemoryError as e:
         print(f"hexcpg: error: out of memory ({e})", file=sys.stderr)
+        return 2
+    except OSError as e:  # a file fault not met where it happened: still one line naming the path
+        print(f"hexcpg: error: {describe_os_error(e)}", file=sys.stderr)
+        return 2
+    except sqlite3.Error as e:
+        print(f"hexcpg: error: the results store: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("hexcpg: interrupted", file=sys.stderr)

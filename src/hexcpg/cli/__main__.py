@@ -1,6 +1,4 @@
 """``python -m hexcpg.cli``."""
-import sys
+from .._launch import run
 
-from . import main
-
-sys.exit(main())
+run()

@@ -38,6 +38,8 @@ def circuit_kwargs(a: argparse.Namespace) -> dict:
 
 
 def run_cpg(a: argparse.Namespace) -> int:
+    for name in ("duration", "rtol", "atol", "sample_rate"):  # the ranges their declarations state
+        OPTIONS[name].coerce(getattr(a, name), "--" + name.replace("_", "-"))
     kw = circuit_kwargs(a)
     circuit = circuit_with_preset(**kw)
     for w in silent_legs(circuit.spec):

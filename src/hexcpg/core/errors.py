@@ -1,6 +1,8 @@
 """The one exception type users see: a clear, one-line message."""
 from __future__ import annotations
 
+import errno
+
 
 class HexcpgError(ValueError):
     """Bad input or a failed run; the message names the field and the limit."""
@@ -38,3 +40,17 @@ def positive(name: str, value: object, unit: str = "") -> float:
     if v <= 0:
         raise HexcpgError(f"{name} must be > 0{(' ' + unit) if unit else ''}, got {v:g}")
     return v
+
+
+def os_cause(e: OSError) -> str:
+    """What an OSError means, in words (without its path)."""
+    cause = e.strerror or str(e) or type(e).__name__
+    if e.errno == errno.EFBIG:
+        cause += " (the file size limit, ulimit -f, was reached)"
+    return cause
+
+
+def describe_os_error(e: OSError) -> str:
+    """An OSError as 'PATH: cause' (the path when the error names one)."""
+    name = e.filename if e.filename is not None else ""
+    return f"{name}: {os_cause(e)}" if name else os_cause(e)

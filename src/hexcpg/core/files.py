@@ -13,21 +13,35 @@ from typing import Callable
 
 import numpy as np
 
-from .errors import HexcpgError
+from .errors import HexcpgError, describe_os_error, os_cause
 
 
 def atomic_write(path: Path, write: Callable, mode: str = "w") -> None:
     """Call ``write(fh)`` on a temporary file beside ``path``, then move it
     into place; on any failure the temporary file is removed."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.is_dir():
+        raise HexcpgError(f"{path} is a folder; a file is meant here")
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC
     try:
-        with open(tmp, mode, **({"newline": "", "encoding": "utf-8"} if "b" not in mode else {})) as fh:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            fd = os.open(tmp, flags, 0o644)
+        except FileExistsError:  # left by a killed process of the same pid, or planted: never followed
+            tmp.unlink()
+            fd = os.open(tmp, flags, 0o644)
+    except OSError as e:
+        raise HexcpgError(f"cannot write {path}: {describe_os_error(e)}") from None
+    try:
+        with open(fd, mode, **({"newline": "", "encoding": "utf-8"} if "b" not in mode else {})) as fh:
             write(fh)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
+    except OSError as e:  # a full disk, the file size limit, a folder gone read-only
+        tmp.unlink(missing_ok=True)
+        raise HexcpgError(f"cannot write {path}: {os_cause(e)}") from None
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
@@ -63,11 +77,23 @@ def read_csv(path: Path) -> tuple[list[str], np.ndarray]:
     return header, data
 
 
+#: Largest TOML file read (a 100000-point experiment of [[points]] is ~6 MB).
+MAX_TOML_BYTES = 16 * 2**20
+
+
 def read_toml(path, what: str) -> dict:
-    """A TOML file as a dict, or a one-line error naming the file (``what``: its role)."""
+    """A TOML file as a dict, or a one-line error naming the file (``what``:
+    its role).  Its size is checked before it is read, its nesting while
+    it is parsed (tomllib recurses: 3000 levels overflowed the stack)."""
     p = Path(path)
     try:
+        size = p.stat().st_size
+        if size > MAX_TOML_BYTES:
+            raise HexcpgError(f"{what} file {str(p)!r} is {size / 2**20:.1f} MiB; at most "
+                              f"{MAX_TOML_BYTES // 2**20} MiB")
         return tomllib.loads(p.read_text(encoding="utf-8"))
+    except RecursionError:
+        raise HexcpgError(f"{what} file {str(p)!r} is nested too deeply to be a hexcpg file") from None
     except FileNotFoundError:
         raise HexcpgError(f"{what} file {str(p)!r} does not exist") from None
     except IsADirectoryError:
@@ -76,6 +102,8 @@ def read_toml(path, what: str) -> dict:
         raise HexcpgError(f"{what} file {str(p)!r} is not UTF-8 text") from None
     except tomllib.TOMLDecodeError as e:
         raise HexcpgError(f"{what} file {str(p)!r} is not valid TOML: {e}") from None
+    except OSError as e:
+        raise HexcpgError(f"{what} file {str(p)!r} cannot be read: {e.strerror or e}") from None
 
 
 def _clean(obj):

@@ -27,7 +27,7 @@ from ..core.options import TABLES, Option, option, options_of, validate_fields
 from ..robot.arenas import TERRAIN_OPTIONS, Arena, make_arena
 from ..robot.config import PHYSICS_OPTIONS, ROBOT_OPTIONS, PhysicsConfig, RobotConfig
 from .presets import GAIT, gait_of, preset_circuit_values, preset_mapping
-from .schedule import Keyframe, resolve_schedule
+from .schedule import Keyframe, check_length, resolve_schedule
 
 #: Largest number of physics steps and of trajectory values a walk may
 #: need; beyond these it is refused before anything is allocated.
@@ -160,6 +160,7 @@ class WalkConfig:
 
 def parse_turn_schedule(name: str, value) -> tuple[tuple[float, float], ...]:
     """[[t, v], ...] or "t:v,t:v" -> validated pairs: times increasing, values in [-1, 1]."""
+    check_length(name, value)
     if isinstance(value, str):
         pairs = []
         for item in value.replace(" ", "").split(","):
@@ -277,6 +278,9 @@ def _run_config(v: dict, physics: PhysicsConfig, turn_schedule, frames) -> RunCo
     if kw["sample_rate"] is None:
         kw["sample_rate"] = 1.0 / (max(1, round(0.01 / physics.timestep)) * physics.timestep)
     run = RunConfig(**kw)
+    if frames and frames[-1].time >= run.duration:
+        raise HexcpgError(f"schedule keyframe at {frames[-1].time:g} s is not before the walk's end "
+                          f"(duration {run.duration:g} s): it would never take effect")
     if run.settle >= run.duration:
         raise HexcpgError(f"settle ({run.settle:g} s) must be shorter than duration ({run.duration:g} s)")
     steps_per_sample = 1.0 / (run.sample_rate * physics.timestep)

@@ -39,7 +39,21 @@ class Keyframe:
     gait: str | None
 
 
+#: Most keyframes a schedule may hold, and most characters of its text form:
+#: checked before anything is parsed (a 50 MB --schedule grew to 1.9 GB).
+MAX_KEYFRAMES, MAX_SCHEDULE_CHARS = 1000, 100_000
+
+
+def check_length(name: str, value) -> None:
+    """A schedule's text or list refused by its length, before it is parsed."""
+    if isinstance(value, str) and len(value) > MAX_SCHEDULE_CHARS:
+        raise HexcpgError(f"{name} is {len(value)} characters long; at most {MAX_SCHEDULE_CHARS}")
+    if isinstance(value, (list, tuple)) and len(value) > MAX_KEYFRAMES:
+        raise HexcpgError(f"{name} has {len(value)} entries; at most {MAX_KEYFRAMES}")
+
+
 def parse_schedule_string(text: str, default_transition: float) -> list[dict]:
+    check_length("schedule", text)
     frames = []
     for part in [p for p in text.split(";") if p.strip()]:
         if ":" not in part:
@@ -70,6 +84,7 @@ def resolve_schedule(raw, base_circuit: dict, base_mapping: dict, default_transi
     next keyframe, values in range) and fill in every value."""
     if isinstance(raw, str):
         raw = parse_schedule_string(raw, default_transition)
+    check_length("schedule", raw)
     if not isinstance(raw, list) or not raw:
         raise HexcpgError("schedule must be a non-empty list of keyframes")
     if base_circuit.get("circuit", "reference") not in BUILT_IN:

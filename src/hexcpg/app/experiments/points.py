@@ -19,6 +19,7 @@ from ...analysis.metrics import metric_values
 from ...analysis.results import analyze_walk
 from ...circuit import Circuit
 from ...core.errors import HexcpgError
+from ...core.files import file_digest
 from ...sim.batch import rollout_many
 from ...sim.config import WalkConfig, resolve
 from ...sim.simulation import OpenLoop, OpenLoopJob, Simulation
@@ -38,9 +39,11 @@ def _failure(e: BaseException, t0: float) -> dict:
 def _result(analysis, cfg: WalkConfig, trajectory, keep_dir: str | None, options: dict, t0: float,
             timing: dict) -> dict:
     error = None if analysis.gait else f"gait analysis: {analysis.gait_error}"
-    if keep_dir:
-        trajectory.to_csv(Path(keep_dir) / f"{point_id(options)}.csv")
     m = metric_values(analysis)
+    if keep_dir:  # its digest goes into the row (and the row's checksum): a replay page checks it
+        kept = Path(keep_dir) / f"{point_id(options)}.csv"
+        trajectory.to_csv(kept)
+        m["trajectory_sha256"] = file_digest(kept)
     if analysis.gait and cfg.schedule:  # the series is only worth storing for scheduled walks
         m["class_over_time"] = analysis.class_over_time
     m["wall_s"] = time.perf_counter() - t0

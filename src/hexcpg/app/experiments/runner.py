@@ -12,6 +12,8 @@ the missing ones.
 """
 from __future__ import annotations
 
+import asyncio
+import contextlib
 import ctypes
 import importlib.util
 import multiprocessing as mp
@@ -21,10 +23,12 @@ import sys
 import threading
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 from ...core.errors import HexcpgError
 from ...core.files import write_text
+from ...core.folders import check_inside, check_writable
 from ...core.progress import bar_disabled
 from .points import evaluate_batch, evaluate_point
 from .spec import Experiment
@@ -48,17 +52,26 @@ def _bar(total: int, done: int, enabled: bool):
 def run_sweep(exp: Experiment, out: Path, *, workers: int | None = None, scheduler: str | None = None,
               dask: bool = False, keep_trajectories: bool = False, progress: bool = True) -> dict:
     """Run every point of ``exp`` not yet in ``out``'s store."""
+    out = check_writable(Path(out))
     store = ResultStore(out)
-    store.attach(exp)
-    if exp.source_text is not None:  # the experiment as run, beside its results
-        write_text(Path(out) / "experiment.toml", exp.source_text)
-    done = store.done_ids()
+    try:
+        store.attach(exp)
+        if exp.source_text is not None:  # the experiment as run, beside its results
+            write_text(out / "experiment.toml", exp.source_text)
+        done = store.done_ids()
+    except BaseException:
+        store.close()
+        raise
     ids = exp.point_ids
     pending = [(pid, p) for pid, p in zip(ids, exp.points) if pid not in done]
     keep = None
     if keep_trajectories:
-        keep = str(Path(out) / "trajectories")
-        os.makedirs(keep, exist_ok=True)
+        keep = str(check_inside(out, out / "trajectories"))
+        try:
+            os.makedirs(keep, exist_ok=True)
+        except OSError as e:
+            store.close()
+            raise HexcpgError(f"cannot make {keep}: {e.strerror or e}") from None
     workers = workers or os.cpu_count() or 1
     # Dask's worker processes, one per core: each keeps its BLAS/OpenMP to one
     # thread, or the small linear algebra of the metrics oversubscribes the cores
@@ -68,18 +81,31 @@ def run_sweep(exp: Experiment, out: Path, *, workers: int | None = None, schedul
     t0 = time.perf_counter()
     n_new = 0
     cost = Cost()
+    finished = False
     try:
         if pending and (scheduler or dask):
             n_new = _run_dask(pending, store, bar, keep, scheduler, workers, cost)
         elif pending:
             n_new = _run_local(pending, store, bar, keep, workers, cost)
+        finished = True
     finally:
         bar.close()
-        total = store.count()
-        store.close()
+        store.close(finished=finished)
+    total = recorded_on_disk(out, store)
     wall = time.perf_counter() - t0
     return {"points": len(ids), "already_done": len(ids) - len(pending), "ran": n_new, "recorded": total,
             "wall_s": wall, "cost_s": cost.totals(wall)}
+
+
+def recorded_on_disk(out: Path, written: ResultStore) -> int:
+    """How many results the store on disk holds, read through a new
+    connection after the sweep closed its own: what "recorded" reports."""
+    written.check_present()
+    check = ResultStore(out, readonly=True)
+    try:
+        return check.count()
+    finally:
+        check.close()
 
 
 class Cost:
@@ -142,7 +168,13 @@ def _run_local(pending, store, bar, keep, workers, cost: Cost) -> int:
         futs = [ex.submit(evaluate_batch, [item], keep, 1) for item in pending]
         try:
             for i, f in enumerate(as_completed(futs)):
-                done += f.result()
+                try:
+                    done += f.result()
+                except BrokenProcessPool:
+                    n_new += _commit(store, done, bar, cost)  # what finished before stays recorded
+                    raise HexcpgError(f"a sweep worker process died (killed, or out of memory); the {store.count()} "
+                                      "points recorded so far are kept: rerun the same command to compute the "
+                                      "rest") from None
                 if len(done) >= size or time.perf_counter() - last > 0.5 or i == len(futs) - 1:
                     n_new += _commit(store, done, bar, cost)
                     done, last = [], time.perf_counter()
@@ -177,6 +209,16 @@ def local_cluster(workers: int):
         return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
 
 
+def _dask_result(future) -> list[tuple[str, dict]]:
+    """A task's (point id, result) list, or an error naming what the cluster
+    returned instead (a lost scheduler gives an exception, not results)."""
+    results = future.result()  # a lost scheduler or worker raises here
+    if not isinstance(results, list):
+        raise HexcpgError(f"a Dask task returned {type(results).__name__} instead of results; the points "
+                          "recorded so far are kept: rerun the same command to compute the rest")
+    return results
+
+
 def _run_dask(pending, store, bar, keep, scheduler, workers, cost: Cost) -> int:
     _need_dask()
     from distributed import Client
@@ -196,10 +238,17 @@ def _run_dask(pending, store, bar, keep, scheduler, workers, cost: Cost) -> int:
         chunks = [pending[i:i + DASK_BATCH] for i in range(0, len(pending), DASK_BATCH)]
         futs = [client.submit(evaluate_batch, c, keep, 1, key=f"hexcpg-points-{c[0][0]}", pure=False)
                 for c in chunks]
-        for _f, results in dask_completed(futs, with_results=True):
-            n_new += _commit(store, results, bar, cost)
+        try:
+            for f in dask_completed(futs):
+                n_new += _commit(store, _dask_result(f), bar, cost)
+        except HexcpgError:
+            raise
+        except (Exception, asyncio.CancelledError) as e:  # noqa: BLE001 - points never raise: the cluster failed
+            raise HexcpgError(f"the Dask cluster failed ({type(e).__name__}: {e}); the {store.count()} points "
+                              "recorded so far are kept: rerun the same command to compute the rest") from None
     finally:
-        client.close()
+        with contextlib.suppress(Exception, asyncio.CancelledError):  # a dead scheduler cannot be told goodbye
+            client.close(timeout=5)
         if cluster is not None:
             cluster.close()
     return n_new

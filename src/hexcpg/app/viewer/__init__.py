@@ -21,12 +21,14 @@ import numpy as np
 
 from ...analysis.metrics import formatted
 from ...core.errors import HexcpgError
-from ...core.files import file_digest, write_text
+from ...core.files import write_text
+from ...core.folders import locked, update_manifest
 from ...core.layout import LEGS
 from ...core.trajectory import Trajectory
 from ...sim.config import WalkConfig, load_config_file, resolve
 from ...sim.simulation import cached_model
 from ...sim.walk import make_simulation
+from ..run_files import load_run
 
 #: Frames per simulated second in the page (the trajectory's rate or less).
 MAX_FRAME_RATE = 50.0
@@ -128,21 +130,11 @@ def viewer_data(folder: Path, summary: dict | None = None) -> dict:
     """Everything the page shows, from a run folder (``summary``: its
     summary.json's content, when that is not written yet)."""
     folder = Path(folder)
-    for name in ("trajectory.csv", "config.toml"):
-        if not (folder / name).is_file():
-            raise HexcpgError(f"{folder} has no {name}: not a hexcpg walk folder (run hexcpg walk --out {folder})")
-    try:
+    if summary is None:  # a finished folder: the same checks as analyze (manifest, summary, finite trajectory)
+        summary, cfg, traj = load_run(folder)
+    else:  # the walk writing its own staging folder
+        cfg = resolve(**load_config_file(folder / "config.toml"))
         traj = Trajectory.from_csv(folder / "trajectory.csv")
-    except (ValueError, KeyError, IndexError) as e:
-        raise HexcpgError(f"{folder}/trajectory.csv is damaged: {e}") from None
-    if traj.t.size < 2:
-        raise HexcpgError(f"{folder}/trajectory.csv has fewer than two samples")
-    if summary is None:
-        for name, digest in ((_read_json(folder / "summary.json") or {}).get("files_sha256") or {}).items():
-            if (folder / name).exists() and file_digest(folder / name) != digest:
-                raise HexcpgError(f"{folder}/{name} does not belong to {folder}/summary.json (another run wrote "
-                                  "it); rerun the walk")
-    cfg = resolve(**load_config_file(folder / "config.toml"))
     model = cached_model(cfg.robot, cfg.terrain, cfg.physics)
     rate = 1.0 / float(np.median(np.diff(traj.t)))
     frames = np.arange(0, traj.t.size, max(1, int(round(rate / MAX_FRAME_RATE))))
@@ -155,7 +147,6 @@ def viewer_data(folder: Path, summary: dict | None = None) -> dict:
         series.update(circuit_series(cfg, t))
     else:
         series.update(commanded_leg_series(cfg, traj.hip_target[frames]))
-    summary = summary if summary is not None else (_read_json(folder / "summary.json") or {})
     gait = _read_json(folder / "gait.json")
     title = f"hexcpg walk: {cfg.gait or 'phase ' + str(cfg.circuit.get('phase'))}, {cfg.terrain.name} terrain"
     return {"kind": "walk", "title": title, "t": _b64(t), "bodies": list(range(1, model.nbody)),
@@ -192,7 +183,9 @@ table{border-collapse:collapse}th,td{padding:2px 8px;text-align:left;border-bott
 def page(data: dict) -> str:
     """The self-contained HTML of a walk (or sweep) page."""
     bundle = resources.files(__package__).joinpath("bundle.js").read_text(encoding="utf-8")
-    payload = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
+    # every <, > and & as a JSON escape: no value can end the script element or open a comment in it
+    payload = (json.dumps(data, separators=(",", ":")).replace("<", "\\u003c").replace(">", "\\u003e")
+               .replace("&", "\\u0026"))
     body = "" if data["kind"] == "sweep" else f"""<h3>{html.escape(data['title'])}</h3>
 <div id="wrap"><div id="left"><div id="view3d"></div>
 <div id="bar"><button id="play">play</button> <button id="back">&lt;</button> <button id="fwd">&gt;</button>
@@ -210,6 +203,12 @@ speed <select id="speed"><option>0.25</option><option>0.5</option><option select
 def write_viewer(folder: Path, out: Path | None = None, summary: dict | None = None) -> Path:
     """Write a walk folder's viewer page (default FOLDER/viewer.html)."""
     folder = Path(folder)
-    target = Path(out) if out is not None else folder / "viewer.html"
-    write_text(target, page(viewer_data(folder, summary)))
-    return target
+    if out is not None or summary is not None:
+        target = Path(out) if out is not None else folder / "viewer.html"
+        write_text(target, page(viewer_data(folder, summary)))
+        return target
+    text = page(viewer_data(folder))
+    with locked(folder):  # the page is part of the run: its manifest line follows it
+        write_text(folder / "viewer.html", text)
+        update_manifest(folder, ["viewer.html"])
+    return folder / "viewer.html"

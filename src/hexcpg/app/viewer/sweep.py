@@ -3,13 +3,14 @@ any two columns; each point whose trajectory was kept (--keep-trajectories)
 gets its own replay page beside it, linked from the table."""
 from __future__ import annotations
 
-import json
 import shutil
 import tempfile
 from pathlib import Path
 
 from ...analysis.metrics import BY_NAME
-from ...core.files import write_text
+from ...core.errors import HexcpgError
+from ...core.files import file_digest, write_text
+from ...core.folders import check_inside
 from ...sim.config import resolve
 from ..config_file import config_toml
 from ..experiments.store import open_existing
@@ -19,22 +20,27 @@ from . import page, viewer_data
 def sweep_data(folder: Path) -> dict:
     store = open_existing(folder)
     try:
-        varied, rows = store.rows()
-        ids = [pid for pid, in store.db.execute("SELECT p.point_id FROM points p JOIN results r USING (point_id) "
-                                                "ORDER BY p.idx")]
-        params = [json.loads(p) for p, in store.db.execute("SELECT p.params FROM points p JOIN results r "
-                                                          "USING (point_id) ORDER BY p.idx")]
+        varied, rows = store.rows()  # damaged rows are reported and left out
+        kept = {pid: m.get("trajectory_sha256") for pid, _p, m in store.full_metrics(with_ids=True)}
+        params = {pid: p for pid, p, _m in store.full_metrics(with_ids=True)}
         name = store.meta().get("name", folder.name)
     finally:
         store.close()
     metrics = ["status", "speed", "gait_class", "slip", "duty", "cot", "fell", "heading_change", "radius"]
     cols = ["point_id", *varied, *[m for m in metrics if m not in varied]]
     out_rows = []
-    for pid, p, r in zip(ids, params, rows):
+    for r in rows:
+        pid = r["point_id"]
         rec = {"point_id": pid, **{c: r.get(c) for c in cols if c != "point_id"}}
-        if (folder / "trajectories" / f"{pid}.csv").exists():
+        csv = folder / "trajectories" / f"{pid}.csv"
+        if kept.get(pid) and csv.exists():
+            check_inside(folder, folder / "trajectories")
+            check_inside(folder, csv)
+            if file_digest(csv) != kept[pid]:
+                raise HexcpgError(f"{csv} is not the trajectory the sweep recorded for point {pid} (its SHA-256 "
+                                  "differs); rerun that point or remove the file")
             rec["replay"] = f"viewer-{pid}.html"
-            rec["_params"] = p
+            rec["_params"] = params[pid]
         out_rows.append(rec)
     units = {c: BY_NAME[c].unit for c in cols if c in BY_NAME and BY_NAME[c].unit not in ("", "-")}
     return {"kind": "sweep", "title": f"hexcpg sweep {name}: {len(out_rows)} points", "columns": cols,
@@ -53,9 +59,8 @@ def write_sweep_viewer(folder: Path, out: Path | None = None) -> tuple[Path, int
         with tempfile.TemporaryDirectory() as tmp:  # a run folder for the point, from its stored options
             shutil.copy(folder / "trajectories" / f"{rec['point_id']}.csv", Path(tmp) / "trajectory.csv")
             write_text(Path(tmp) / "config.toml", config_toml(resolve(**params), {}))
-            write_text(folder / rec["replay"], page(viewer_data(Path(tmp))))
+            write_text(folder / rec["replay"], page(viewer_data(Path(tmp), summary={})))  # checked above
             replays += 1
     target = Path(out) if out is not None else folder / "viewer.html"
     write_text(target, page(data))
     return target, replays
-
