@@ -188,8 +188,8 @@ def test_malformed_circuit_files_name_the_field(tmp_path, mutate, match):
 
 
 @pytest.mark.parametrize("kwargs,match", [
-    ({"omega": -1.0}, r"omega must satisfy 0 < omega <= 125.664 rad/s, got -1"),
-    ({"freq": 0.0}, r"freq must satisfy 0 < freq <= 20 Hz, got 0"),
+    ({"omega": -1.0}, r"omega must satisfy 0.0628319 <= omega <= 125.664 rad/s, got -1"),
+    ({"freq": 0.0}, r"freq must satisfy 0.01 <= freq <= 20 Hz, got 0"),
     ({"gait": "gallop"}, "gait must be one of wave, ripple, tripod"),
     ({"phase": 360.0}, r"phase must satisfy 0 <= phase < 360 deg, got 360"),
     ({"alpha": -2.0}, r"alpha must satisfy 0 < alpha <= 1000 1/s, got -2"),

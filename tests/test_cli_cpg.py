@@ -39,7 +39,7 @@ def test_cpg_quadrature_and_phase(hexcpg_cli, tmp_path):
 
 
 @pytest.mark.parametrize("args,match", [
-    (["--omega", "-1"], "omega must satisfy 0 < omega <= 125.664 rad/s, got -1"),
+    (["--omega", "-1"], "omega must satisfy 0.0628319 <= omega <= 125.664 rad/s, got -1"),
     (["--phase", "400"], "phase must satisfy 0 <= phase < 360 deg, got 400"),
     (["--circuit", "nope.toml"], "circuit file 'nope.toml' does not exist"),
     (["--duration", "0"], "duration must be > 0 s"),

@@ -55,7 +55,7 @@ def test_schedule_modes_agree():
     ("0:gait=wave;5:gait=ripple;3:gait=tripod", "schedule times must increase"),
     ("2:gait=wave", r"schedule\[0\].time must be 0"),
     ("0:gait=wave;5:phase=400", r"schedule\[1\]: phase must satisfy 0 <= phase < 360 deg"),
-    ("0:gait=wave;5:freq=-1", r"schedule\[1\]: freq must satisfy 0 < freq <= 20 Hz"),
+    ("0:gait=wave;5:freq=-1", r"schedule\[1\]: freq must satisfy 0.01 <= freq <= 20 Hz"),
     ("0:gait=gallop", r"schedule\[0\].gait must be one of"),
     ("0:gait=wave;5:speed=2", r"schedule\[1\]: unknown key 'speed'"),
     ("0:gait=wave,transition=8;5:gait=tripod", r"schedule\[0\].transition \(8 s\) runs past"),

@@ -56,7 +56,7 @@ def test_experiment_points_are_the_grid_product_plus_extras(tmp_path):
     ("[grid]\nfreq = []\n", r"grid.freq is empty"),
     ("[grid]\nfreq = \"fast\"\n", r"grid.freq must be a list of values or a range table"),
     ("[base]\nduration = \"long\"\n", "duration must be a number"),
-    ("[grid]\nfreq = [1.0, -2.0]\n", r"freq must satisfy 0 < freq <= 20 Hz, got -2"),
+    ("[grid]\nfreq = [1.0, -2.0]\n", r"freq must satisfy 0.01 <= freq <= 20 Hz, got -2"),
     ("[grid]\ngait = [\"gallop\"]\n", "gait must be one of"),
     ("[grid]\nfreq = { start = 1, stop = 2 }\n", "a range needs num or step"),
     ("[base]\nvideo = true\n", "sweeps do not render video"),

@@ -168,9 +168,18 @@ def options_of(cls, table: str) -> list[Option]:
     return list(_declared(cls, table))
 
 
+#: (option, type, value) already found valid: a check is pure, and a sweep
+#: validates the same defaults once per point (100000 points took 41 s).
+_VALID: set = set()
+
+
 def validate_fields(obj, table: str) -> None:
     """Check every declared field of ``obj`` against its declaration."""
     for o in _declared(type(obj), table):
         v = getattr(obj, o.name)
         if v is not None and o.type in (float, int, bool, str):
-            o.coerce(v)
+            key = (id(o), type(v), v)
+            if key not in _VALID:
+                o.coerce(v)
+                if len(_VALID) < 100_000:
+                    _VALID.add(key)

@@ -22,7 +22,8 @@ import signal
 import sys
 import threading
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
@@ -63,7 +64,7 @@ def run_sweep(exp: Experiment, out: Path, *, workers: int | None = None, schedul
         store.close()
         raise
     ids = exp.point_ids
-    pending = [(pid, p) for pid, p in zip(ids, exp.points) if pid not in done]
+    pending = Pending(exp, [i for i, pid in enumerate(ids) if pid not in done])
     keep = None
     if keep_trajectories:
         keep = str(check_inside(out, out / "trajectories"))
@@ -106,6 +107,27 @@ def recorded_on_disk(out: Path, written: ResultStore) -> int:
         return check.count()
     finally:
         check.close()
+
+
+class Pending(Sequence):
+    """The (point id, options) still to run, each built when it is submitted."""
+
+    def __init__(self, exp: Experiment, index: list[int]):
+        self._ids, self._points, self._index = exp.point_ids, exp.points, index
+
+    def __len__(self) -> int:
+        return len(self._index)
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [(self._ids[j], self._points[j]) for j in self._index[i]]
+        j = self._index[i]
+        return self._ids[j], self._points[j]
+
+
+#: Tasks in flight per worker: enough to keep every worker busy, few enough
+#: that a 100000-point sweep never holds all its points at once.
+IN_FLIGHT_PER_WORKER = 4
 
 
 class Cost:
@@ -160,22 +182,29 @@ def _run_local(pending, store, bar, keep, workers, cost: Cost) -> int:
         for i in range(0, len(pending), size):
             n_new += _commit(store, evaluate_batch(pending[i:i + size], keep, 1), bar, cost)
         return n_new
-    # one point per task: a worker never waits for another at the end of a batch
+    # one point per task: a worker never waits for another at the end of a batch;
+    # at most IN_FLIGHT_PER_WORKER tasks per worker submitted at a time
     done: list[tuple[str, dict]] = []
     last = time.perf_counter()
+    window = IN_FLIGHT_PER_WORKER * workers
     with ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=_pool_context(),
                              initializer=_die_with_parent) as ex:
-        futs = [ex.submit(evaluate_batch, [item], keep, 1) for item in pending]
         try:
-            for i, f in enumerate(as_completed(futs)):
-                try:
-                    done += f.result()
-                except BrokenProcessPool:
-                    n_new += _commit(store, done, bar, cost)  # what finished before stays recorded
-                    raise HexcpgError(f"a sweep worker process died (killed, or out of memory); the {store.count()} "
-                                      "points recorded so far are kept: rerun the same command to compute the "
-                                      "rest") from None
-                if len(done) >= size or time.perf_counter() - last > 0.5 or i == len(futs) - 1:
+            nxt, running = 0, set()
+            while nxt < len(pending) or running:
+                while nxt < len(pending) and len(running) < window:
+                    running.add(ex.submit(evaluate_batch, [pending[nxt]], keep, 1))
+                    nxt += 1
+                finished, running = wait(running, return_when=FIRST_COMPLETED)
+                for f in finished:
+                    try:
+                        done += f.result()
+                    except BrokenProcessPool:
+                        n_new += _commit(store, done, bar, cost)  # what finished before stays recorded
+                        raise HexcpgError(f"a sweep worker process died (killed, or out of memory); the "
+                                          f"{store.count()} points recorded so far are kept: rerun the same command "
+                                          "to compute the rest") from None
+                if len(done) >= size or time.perf_counter() - last > 0.5 or not (running or nxt < len(pending)):
                     n_new += _commit(store, done, bar, cost)
                     done, last = [], time.perf_counter()
         except BaseException:
@@ -235,12 +264,20 @@ def _run_dask(pending, store, bar, keep, scheduler, workers, cost: Cost) -> int:
         client = Client(cluster)
     n_new = 0
     try:
-        chunks = [pending[i:i + DASK_BATCH] for i in range(0, len(pending), DASK_BATCH)]
-        futs = [client.submit(evaluate_batch, c, keep, 1, key=f"hexcpg-points-{c[0][0]}", pure=False)
-                for c in chunks]
-        try:
-            for f in dask_completed(futs):
+        starts = iter(range(0, len(pending), DASK_BATCH))
+
+        def submit(i: int):
+            chunk = pending[i:i + DASK_BATCH]
+            return client.submit(evaluate_batch, chunk, keep, 1, key=f"hexcpg-points-{chunk[0][0]}", pure=False)
+
+        try:  # at most IN_FLIGHT_PER_WORKER tasks per worker on the cluster at a time
+            cores = max(workers, sum(w.get("nthreads", 1) for w in client.scheduler_info().get("workers", {}).values()))
+            queue = dask_completed([submit(i) for _n, i in zip(range(IN_FLIGHT_PER_WORKER * cores), starts)])
+            for f in queue:
                 n_new += _commit(store, _dask_result(f), bar, cost)
+                i = next(starts, None)
+                if i is not None:
+                    queue.add(submit(i))
         except HexcpgError:
             raise
         except (Exception, asyncio.CancelledError) as e:  # noqa: BLE001 - points never raise: the cluster failed

@@ -21,9 +21,10 @@ from __future__ import annotations
 from importlib import resources
 
 import hashlib
-import itertools
 import json
 import math
+from array import array
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -38,18 +39,35 @@ from ...sim.config import OPTIONS, resolve
 _FORBIDDEN = {name for name, o in OPTIONS.items() if not o.sweep and o.table == "video"}
 
 
+class LazyPoints(Sequence):
+    """An experiment's points, each built when it is asked for from the
+    grids' value lists (so 100000 points hold a few MB, not every dict)."""
+
+    def __init__(self, make: Callable[[int], dict], index: array):
+        self._make, self._index = make, index
+
+    def __len__(self) -> int:
+        return len(self._index)
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self._make(j) for j in self._index[i]]
+        return self._make(self._index[i])
+
+
 @dataclass(frozen=True)
 class Experiment:
     name: str
     description: str
-    points: tuple[dict, ...]        # full option dicts, in run order
+    points: Sequence[dict]          # full option dicts, in run order (built lazily)
     varied: tuple[str, ...]         # parameter names that differ between points
     source_hash: str
     source_text: str | None = None  # the experiment file as read (kept in the sweep folder)
+    ids: tuple[str, ...] = ()       # each point's id, in run order
 
     @property
     def point_ids(self) -> list[str]:
-        return [point_id(p) for p in self.points]
+        return list(self.ids) if self.ids else [point_id(p) for p in self.points]
 
 
 #: Most points one experiment may have (checked before any point is built).
@@ -73,6 +91,52 @@ def point_id(options: dict) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
+def _range_size(where: str, v: dict) -> int:
+    """How many values a range table {start, stop, num | step} holds, without
+    making them; an empty or oversized range is refused by name."""
+    try:
+        start, stop = float(v["start"]), float(v["stop"])
+    except (KeyError, TypeError, ValueError):
+        raise HexcpgError(f"{where}: a range needs numeric start and stop") from None
+    if not (math.isfinite(start) and math.isfinite(stop)):
+        raise HexcpgError(f"{where}: start and stop must be finite")
+    if "num" in v and "step" in v:
+        raise HexcpgError(f"{where}: give num or step, not both")
+    if "num" in v:
+        num = v["num"]
+        if isinstance(num, bool) or not isinstance(num, int) or not 1 <= num <= MAX_POINTS:
+            raise HexcpgError(f"{where}.num must be a whole number in [1, {MAX_POINTS}], got {num!r}")
+        return num
+    if "step" not in v:
+        raise HexcpgError(f"{where}: a range needs num or step")
+    try:
+        step = float(v["step"])
+    except (TypeError, ValueError):
+        raise HexcpgError(f"{where}.step must be a number, got {v['step']!r}") from None
+    if not (step > 0 and math.isfinite(step)):
+        raise HexcpgError(f"{where}.step must be > 0, got {step:g}")
+    if stop < start:
+        raise HexcpgError(f"{where}: the range from {start:g} to {stop:g} by {step:g} is empty (stop < start)")
+    n = (stop - start) / step + 1
+    if n > MAX_POINTS:
+        raise HexcpgError(f"{where}: {n:.3g} values; at most {MAX_POINTS}")
+    return int(math.floor(n + 1e-9))
+
+
+def _size(name: str, v) -> int:
+    """How many values grid entry ``name`` holds (checked before any is made)."""
+    if isinstance(v, dict):
+        unknown = set(v) - {"start", "stop", "num", "step"}
+        if unknown:
+            raise HexcpgError(f"grid.{name}: unknown range field {sorted(unknown)[0]!r} (use start, stop, num or step)")
+        return _range_size(f"grid.{name}", v)
+    if not isinstance(v, list):
+        raise HexcpgError(f"grid.{name} must be a list of values or a range table {{start, stop, num}}")
+    if not v:
+        raise HexcpgError(f"grid.{name} is empty: give at least one value")
+    return len(v)
+
+
 def _values(name: str, v) -> list:
     where = f"grid.{name}"
     if isinstance(v, dict):
@@ -92,11 +156,7 @@ def _values(name: str, v) -> list:
             vals = np.linspace(start, stop, num)
         elif "step" in v:
             step = float(v["step"])
-            if not step > 0:
-                raise HexcpgError(f"{where}.step must be > 0, got {step:g}")
-            if (stop - start) / step + 1 > MAX_POINTS:
-                raise HexcpgError(f"{where}: {(stop - start) / step + 1:.3g} values; at most {MAX_POINTS}")
-            vals = np.arange(start, stop + 0.5 * step, step)
+            vals = start + step * np.arange(_range_size(where, v))
             vals = vals[vals <= stop + 1e-9]
         else:
             raise HexcpgError(f"{where}: a range needs num or step")
@@ -109,11 +169,13 @@ def _values(name: str, v) -> list:
     if not v:
         raise HexcpgError(f"{where} is empty: give at least one value")
     vals = [OPTIONS[name].coerce(x, where) for x in v]  # 2 and 2.0 are one value
-    seen: list = []
+    seen: set = set()
     for x in vals:
-        if x in seen and not isinstance(x, (list, dict)):
+        if isinstance(x, (list, dict)):
+            continue
+        if x in seen:
             raise HexcpgError(f"{where} lists {x!r} twice")
-        seen.append(x)
+        seen.add(x)
     return vals
 
 
@@ -159,47 +221,85 @@ def experiment_from_dict(data: dict, source: str = "experiment") -> Experiment:
                 raise HexcpgError("experiment.seeds lists a seed twice")
     if not grids and not extra and not base:
         raise HexcpgError(f"{source}: the experiment is empty: give [base], [grid] or [[points]]")
-    combos: list[dict] = []
+    grids = [_normalised(g, "grid" if len(grids) == 1 else f"grid[{gi}]") for gi, g in enumerate(grids)]
+    # sized before anything is expanded: ranges by arithmetic, grids by product, all of it times the seeds
+    sizes = []
     for gi, g in enumerate(grids):
-        g = _normalised(g, "grid")
-        n_combos = math.prod(len(v) if isinstance(v, list) else 1 for v in g.values()) * len(seeds)
-        if n_combos > MAX_POINTS:
-            raise HexcpgError(f"grid: {n_combos:.3g} points; at most {MAX_POINTS}")
-        names = list(g)
-        for n in names:
-            _check_name(n, "grid")
-        if "seed" in names and seeds != [None]:
+        where = "grid" if len(grids) == 1 else f"grid[{gi}]"
+        if not g:
+            raise HexcpgError(f"{where} is empty: give at least one parameter with its values")
+        for n in g:
+            _check_name(n, where)
+        if "seed" in g and seeds != [None]:
             raise HexcpgError("grid.seed: give seeds in [experiment], not in the grid")
-        lists = [_values(n, v) for n, v in zip(names, g.values())]
-        for vals in itertools.product(*lists):
-            combos.append(dict(zip(names, vals)))
+        sizes.append(math.prod(_size(n, v) for n, v in g.items()))
+    total = (sum(sizes) + len(extra)) * len(seeds)
+    if total > MAX_POINTS:
+        raise HexcpgError(f"the experiment has {total:.4g} points ({' + '.join(map(str, sizes)) or 0} grid "
+                          f"points + {len(extra)} [[points]], times {len(seeds)} seeds); at most {MAX_POINTS}")
+    sources = [(list(g), [_values(n, v) for n, v in g.items()]) for g in grids]
     for i, p in enumerate(extra):
         for k in p:
             _check_name(k.replace("-", "_"), f"points[{i}]")
-        combos.append(_normalised(p, f"points[{i}]"))
-    if not combos:
-        combos = [{}]
-    points, seen = [], set()
-    for c in combos:
-        for s in seeds:
-            opts = {**base, **c, "video": False}
-            if s is not None:
-                opts["seed"] = s
-            pid = point_id(opts)
-            if pid in seen:
-                continue
-            seen.add(pid)
-            points.append(opts)
-    for i, p in enumerate(points):
-        try:
-            resolve(**p)
-        except HexcpgError as e:
-            shown = {k: v for k, v in p.items() if k != "video"}
-            raise HexcpgError(f"point {i + 1} {json.dumps(shown, default=str)}: {e}") from None
-    varied = tuple(k for k in dict.fromkeys(k for p in points for k in p)
-                   if k != "video" and len({json.dumps(p.get(k), default=str) for p in points}) > 1)
+        q = _normalised(p, f"points[{i}]")
+        sources.append((list(q), [[v] for v in q.values()]))
+    if not sources:
+        sources = [([], [])]  # the base alone
+    make = _point_maker(base, sources, seeds)
+    index, ids, seen, validated = array("q"), [], set(), set()
+    values_of: dict[str, set] = {}   # up to two distinct values of each key: enough to know it varies
+    present: dict[str, int] = {}     # how many points set each key (one only some set varies)
+    for raw in range(sum(math.prod(len(v) for v in vals) for _n, vals in sources) * len(seeds)):
+        opts = make(raw)
+        pid = point_id(opts)
+        if pid in seen:
+            continue
+        seen.add(pid)
+        key = json.dumps({k: v for k, v in opts.items() if k != "seed"}, sort_keys=True, default=str)
+        if key not in validated:  # a seed never changes whether a point is valid
+            try:
+                resolve(**opts)
+            except HexcpgError as e:
+                shown = {k: v for k, v in opts.items() if k != "video"}
+                raise HexcpgError(f"point {len(ids) + 1} {json.dumps(shown, default=str)}: {e}") from None
+            validated.add(key)
+        index.append(raw)
+        ids.append(pid)
+        for k, v in opts.items():
+            present[k] = present.get(k, 0) + 1
+            vs = values_of.setdefault(k, set())
+            if len(vs) < 2:
+                vs.add(json.dumps(v, default=str))
+    varied = [k for k, vs in values_of.items() if k != "video" and (len(vs) > 1 or present[k] < len(ids))]
     src = hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()[:16]
-    return Experiment(safe_name(meta.get("name", source)), str(meta.get("description", "")), tuple(points), varied, src)
+    return Experiment(safe_name(meta.get("name", source)), str(meta.get("description", "")),
+                      LazyPoints(make, index), tuple(varied), src, ids=tuple(ids))
+
+
+def _point_maker(base: dict, sources: list[tuple[list[str], list[list]]], seeds: list) -> Callable[[int], dict]:
+    """raw index -> the point's options: grids (then [[points]]) in order, each
+    its cartesian product (last name fastest), each combination once per seed."""
+    blocks, start = [], 0
+    for names, vals in sources:
+        n = math.prod(len(v) for v in vals) * len(seeds)
+        blocks.append((start, start + n, names, vals))
+        start += n
+
+    def make(raw: int) -> dict:
+        for lo, hi, names, vals in blocks:
+            if raw < hi:
+                combo, s = divmod(raw - lo, len(seeds))
+                chosen = []
+                for v in reversed(vals):
+                    combo, j = divmod(combo, len(v))
+                    chosen.append(v[j])
+                opts = {**base, **dict(zip(names, reversed(chosen))), "video": False}
+                if seeds[s] is not None:
+                    opts["seed"] = seeds[s]
+                return opts
+        raise IndexError(raw)
+
+    return make
 
 
 def shipped_experiments() -> dict[str, Path]:
