@@ -3,6 +3,7 @@ test set-up installs both; no browser is downloaded)."""
 from __future__ import annotations
 
 import io
+import json
 import shutil
 import time
 from pathlib import Path
@@ -150,7 +151,8 @@ def test_bad_folders_are_one_line_and_no_viewer_writes_none(hexcpg_cli, tmp_path
     assert "summary.json" in wrote and "viewer.html" not in wrote
     (run / "trajectory.csv").write_text("t,x\n0,0\n")
     rc, so, se = hexcpg_cli("view", run)
-    assert rc == 2 and "trajectory.csv is damaged" in se and len(se.strip().splitlines()) == 1, se
+    assert rc == 2 and "trajectory.csv was changed after the walk wrote it" in se, se
+    assert len(se.strip().splitlines()) == 1, se
 
 
 @pytest.mark.skipif(not shutil.which("firefox-esr"), reason="firefox-esr is not installed "
@@ -172,3 +174,56 @@ def test_the_page_runs_in_firefox(walk_dir, tmp_path):
     assert (right < 0.2).mean() > 0.15, (right < 0.2).mean()  # the bars were drawn by the page's script
     SHOTS.mkdir(parents=True, exist_ok=True)
     shutil.copy(shot, SHOTS / "viewer-firefox.png")
+
+
+# --- hostile names and values (issue 31): data goes into a page as text, never as HTML --------
+
+HOSTILE = ('<img src=x onerror="window.__pwned=1">', "<!--<script>", "</script><b>x</b>", "a&amp;b")
+
+
+def _assert_whole_and_harmless(browser, page: Path) -> None:
+    open_page(browser, page)
+    assert browser.execute_script("return window.__pwned === undefined"), "a hostile value ran script"
+    assert browser.execute_script("return document.querySelectorAll('img, b').length") == 0
+    assert browser.execute_script("return document.scripts.length") <= 2  # the data and the bundle at most
+    errors = [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
+    assert errors == [], errors
+
+
+def test_hostile_parameter_values_show_as_text_in_the_sweep_page(browser, tmp_path, hexcpg_cli):
+    from hexcpg.circuit.toml_io import spec_to_toml
+    from hexcpg.sim.presets import reference_circuit
+    text = spec_to_toml(reference_circuit(gait="tripod").spec)
+    names = [f"{h.replace('/', '_')}.toml" for h in HOSTILE[:2]]
+    for n in names:
+        (tmp_path / n).write_text(text)
+    grid = ", ".join(json.dumps(str(tmp_path / n)) for n in names)
+    exp = tmp_path / "hostile.toml"
+    exp.write_text(f'[base]\nduration = 1.0\n[grid]\ncircuit = [{grid}]\n')
+    rc, so, se = hexcpg_cli("sweep", exp, "--workers", "1", "--out", tmp_path / "s")
+    assert rc == 0, se
+    rc, so, se = hexcpg_cli("view", tmp_path / "s")
+    assert rc == 0, se
+    page = tmp_path / "s" / "viewer.html"
+    _assert_whole_and_harmless(browser, page)
+    assert browser.execute_script("return window.hexcpgViewer.rows()") == 2
+    cells = browser.execute_script("return Array.from(document.querySelectorAll('td')).map(td => td.textContent)")
+    for n in names:
+        assert str(tmp_path / n) in cells, (n, cells)
+
+
+def test_a_hostile_gait_class_is_refused_or_shown_as_text(browser, tmp_path, hexcpg_cli):
+    from hexcpg.core.folders import update_manifest
+    run = tmp_path / "run"
+    hexcpg.walk(run, gait="tripod", duration=3, video=False)
+    doc = json.loads((run / "gait.json").read_text())
+    doc["metrics"]["gait_class"] = HOSTILE[0] + HOSTILE[2]
+    (run / "gait.json").write_text(json.dumps(doc))
+    rc, so, se = hexcpg_cli("view", run)  # an edited file is refused: not part of the run any more
+    assert rc == 2 and "gait.json was changed after the walk wrote it" in se, se
+    update_manifest(run, ["gait.json"])  # a folder made hostile on purpose, its manifest to match
+    rc, so, se = hexcpg_cli("view", run)
+    assert rc == 0, se
+    _assert_whole_and_harmless(browser, run / "viewer.html")
+    cells = browser.execute_script("return Array.from(document.querySelectorAll('#summary td')).map(td => td.textContent)")
+    assert HOSTILE[0] + HOSTILE[2] in cells, cells

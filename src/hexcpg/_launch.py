@@ -1,15 +1,59 @@
 """The `hexcpg` command's entry point: Ctrl-C at any moment, even while the
-command's modules are still being imported, exits quietly with 130."""
+command's modules are still being imported, exits quietly with 130.
+
+While the modules load (a second on a small machine) the handler leaves at
+once: there is nothing to clean up, and a Ctrl-C inside the import of a C
+extension would otherwise surface as ImportError ("initialization failed").
+Only the interpreter's own start, before this module runs (~20 ms), keeps
+Python's default.
+Once interrupted, the process leaves through os._exit after flushing its
+output, so a late signal in the interpreter's shutdown cannot print a
+traceback (the work's own clean-up has already run in its finally blocks).
+"""
 from __future__ import annotations
 
+import os
+import signal
 import sys
+
+_interrupted = False
+_working = False  # False while the command's modules load: nothing to clean up yet
+
+
+def _on_interrupt(signum, frame):
+    global _interrupted
+    _interrupted = True
+    if not _working:
+        _leave_interrupted()
+    raise KeyboardInterrupt  # the work's finally blocks clean up; main() says it and returns 130
+
+
+def _leave_interrupted(said: bool = False) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C while leaving changes nothing
+    if not said:
+        print("hexcpg: interrupted", file=sys.stderr)
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(130)
 
 
 def run() -> None:
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # not when the caller ignores Ctrl-C
+        signal.signal(signal.SIGINT, _on_interrupt)
+    global _working
     try:
         from .cli import main
+        _working = True
         code = main()
     except KeyboardInterrupt:
-        print("hexcpg: interrupted", file=sys.stderr)
-        code = 130
+        _leave_interrupted()
+    except ImportError:
+        if _interrupted:
+            _leave_interrupted()
+        raise
+    if _interrupted:  # main() caught it and said so
+        _leave_interrupted(said=True)
     sys.exit(code)

@@ -9,7 +9,7 @@ from ..analysis.metrics import formatted, gait_document, leg_table, metric_value
 from ..analysis.results import WalkAnalysis, analyze_walk
 from ..core.errors import HexcpgError
 from ..core.files import file_digest, save_figure, write_json
-from ..core.folders import MANIFEST, locked, read_manifest, write_manifest
+from ..core.folders import MANIFEST, check_writable, locked, read_manifest, write_manifest
 from ..core.layout import LEGS
 from ..core.trajectory import Trajectory
 from .figures.gait import gait_figure, phases_figure
@@ -56,6 +56,7 @@ def analyze_folder(folder: Path) -> WalkAnalysis:
     rewrite its gait files and summary."""
     folder = Path(folder)
     summary, cfg, traj = load_run(folder)
+    check_writable(folder, "the run folder")  # before the analysis, not after it
     a = analyze_walk(traj, cfg, summary.get("target_phases_deg") or {}, summary["robot_mass_kg"])
     if not a.gait:
         raise HexcpgError(a.gait_error)

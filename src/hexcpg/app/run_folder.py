@@ -3,7 +3,6 @@ path.png, gait.json, gait.png, phases.png, walk.mp4 and viewer.html."""
 from __future__ import annotations
 
 import json
-import shutil
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -11,7 +10,7 @@ import numpy as np
 
 from ..core.errors import HexcpgError
 from ..core.files import VECTOR_FORMATS, save_figure, write_json, write_text
-from ..core.folders import check_inside, check_writable, commit, locked, staging_folder
+from ..core.folders import check_inside, check_writable, commit, locked, staged
 from .config_file import config_toml
 from .figures.path import path_figure
 from .report import write_gait_files
@@ -81,8 +80,7 @@ def write_run(result: WalkResult, out: Path, progress: bool = False, overwrite: 
     every reader refuses as incomplete.  Returns the summary (with the list
     of files written)."""
     out = check_out(out)
-    tmp = staging_folder(out)
-    try:
+    with staged(out) as tmp:
         summary, files = _write_files(result, tmp, progress)
         files += [p.name for p in sorted(tmp.iterdir()) if p.suffix.lstrip(".") in VECTOR_FORMATS
                   and p.name not in files]  # the figures' vector copies (--format)
@@ -92,8 +90,6 @@ def write_run(result: WalkResult, out: Path, progress: bool = False, overwrite: 
                 raise HexcpgError(f"{out} received another run while this one walked; nothing of this one was "
                                   "written (give --overwrite to replace it)")
             commit(tmp, out, files, RUN_FILES)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
     summary["files"] = files
     return summary
 

@@ -11,11 +11,12 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 
 from ..app.figures.circuits import lock_figure, mismatch_figure
-from ..app.figures.cpg import write_cpg_figures
+from ..app.figures.cpg import CPG_FIGURES, write_cpg_figures
 from ..app.studies.compare_circuits import compare_circuits
 from ..circuit import BUILT_IN
 from ..circuit.spec import silent_legs
-from ..core.files import safe_name, save_figure, write_csv, write_json, write_text
+from ..core.files import VECTOR_FORMATS, safe_name, save_figure, write_csv, write_json, write_text
+from ..core.folders import check_writable, commit, locked, staged
 from ..sim.config import OPTIONS
 from ..sim.presets import GAITS, circuit_with_preset
 from .flags import add_flag, out_folder
@@ -45,12 +46,10 @@ def run_cpg(a: argparse.Namespace) -> int:
     for w in silent_legs(circuit.spec):
         logging.getLogger("hexcpg").warning(w)
     out = a.out or Path("runs") / safe_name(f"cpg-{circuit.options.get('gait') or circuit.name}")
+    out = check_writable(out)  # before the work
     t0 = time.perf_counter()
     sol = circuit.integrate(a.duration, rtol=a.rtol, atol=a.atol, sample_rate=a.sample_rate)
     wall = time.perf_counter() - t0
-    out.mkdir(parents=True, exist_ok=True)
-    header, table = sol.columns()
-    write_csv(out / "neurons.csv", header, table)
     phases = sol.phase_table
     summary = {
         "circuit": circuit.name,
@@ -63,10 +62,17 @@ def run_cpg(a: argparse.Namespace) -> int:
         "solver": {"method": "rkf45 (C core, threshold switches located as events)",
                    **sol.stats.as_dict(), "wall_time_s": wall},
     }
-    write_json(out / "summary.json", summary)
-    figures = []
-    if not a.no_figures:
-        figures = write_cpg_figures(sol, out)
+    with staged(out) as staging:  # every file staged, then moved in as one run (stale figures removed)
+        header, table = sol.columns()
+        write_csv(staging / "neurons.csv", header, table)
+        write_json(staging / "summary.json", summary)
+        figures = [] if a.no_figures else [p.name for p in write_cpg_figures(sol, staging)]
+        files = ["neurons.csv", "summary.json", *figures,
+                 *(p.name for p in sorted(staging.iterdir()) if p.suffix.lstrip(".") in VECTOR_FORMATS)]
+        known = ("neurons.csv", "summary.json", *CPG_FIGURES,
+                 *(f.replace(".png", "." + e) for f in CPG_FIGURES for e in VECTOR_FORMATS))
+        with locked(out):
+            commit(staging, out, files, known)
     phase = f"phase {circuit.spec.phase:g} deg, " if circuit.spec.phase is not None else ""
     print(f"{circuit.name} circuit, {circuit.n_states} states, {phase}"
           f"{a.duration:g} s in {wall * 1e3:.1f} ms ({sol.stats.n_accepted} steps, "
@@ -78,8 +84,7 @@ def run_cpg(a: argparse.Namespace) -> int:
 
 def run_compare(a: argparse.Namespace) -> int:
     kinds = list(BUILT_IN) + [str(p) for p in a.circuits]
-    out = a.out
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_writable(a.out)
     cols = ("circuit", "gait", "neurons", "lock_time_s", "first_crossings_s", "steady_error_deg", "error_at_0.5x_deg",
             "error_at_2x_deg", "walk_speed_m_s", "walk_class")
     print("  ".join(f"{c:>16}" for c in cols))

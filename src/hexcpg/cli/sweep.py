@@ -64,13 +64,17 @@ def _cmd_results(a) -> int:
         pq.write_table(table, a.parquet)
         print(f"wrote {len(rows)} rows to {a.parquet}")
     if not a.csv and not a.parquet:
-        show = [c for c in cols if c in (store.rows()[0]) or c in
+        varied = set(cols[:cols.index("status")])
+        show = [c for c in cols if c in varied or c in
                 ("status", "speed", "slip", "duty", "cot", "gait_class", "fell", "heading_change")]
         print("  ".join(f"{_header(c):>12}" for c in show))
         for r in rows[: a.limit]:
             print("  ".join(f"{_fmt(c, r.get(c)):>12}" for c in show))
         if len(rows) > a.limit:
             print(f"... {len(rows) - a.limit} more rows (--limit, --csv or --parquet for all)")
+    if store.damaged:
+        print(f"{len(store.damaged)} damaged rows left out (their ids are in the warnings above): "
+              + ", ".join(pid for pid, _why in store.damaged))
     return 0
 
 

@@ -13,7 +13,7 @@ from typing import Callable
 
 import numpy as np
 
-from .errors import HexcpgError, describe_os_error, os_cause
+from .errors import HexcpgError, os_cause
 
 
 def atomic_write(path: Path, write: Callable, mode: str = "w") -> None:
@@ -32,7 +32,7 @@ def atomic_write(path: Path, write: Callable, mode: str = "w") -> None:
             tmp.unlink()
             fd = os.open(tmp, flags, 0o644)
     except OSError as e:
-        raise HexcpgError(f"cannot write {path}: {describe_os_error(e)}") from None
+        raise HexcpgError(f"cannot write {path}: {os_cause(e)}") from None
     try:
         with open(fd, mode, **({"newline": "", "encoding": "utf-8"} if "b" not in mode else {})) as fh:
             write(fh)

@@ -23,7 +23,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from .errors import HexcpgError, describe_os_error
+from .errors import HexcpgError, os_cause
 from .files import file_digest, write_text
 
 MANIFEST = "MANIFEST.sha256"
@@ -61,7 +61,7 @@ def check_writable(out: Path, what: str = "--out") -> Path:
         os.close(fd)
         os.unlink(probe)
     except OSError as e:
-        raise HexcpgError(f"cannot write into {out}: {describe_os_error(e)}") from None
+        raise HexcpgError(f"cannot write into {out}: {os_cause(e)}") from None
     return out
 
 
@@ -75,7 +75,7 @@ def locked(out: Path):
     except OSError as e:
         if e.errno == errno.ELOOP:
             raise HexcpgError(f"{path} is a symlink; hexcpg does not write through it (remove it)") from None
-        raise HexcpgError(f"cannot lock {out}: {describe_os_error(e)}") from None
+        raise HexcpgError(f"cannot lock {out}: {os_cause(e)}") from None
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -104,6 +104,20 @@ def staging_folder(out: Path) -> Path:
             if stale.is_dir() and not stale.is_symlink() and not _alive(stale.name[len(TMP_PREFIX):].split("-")[0]):
                 shutil.rmtree(stale, ignore_errors=True)
     return Path(tempfile.mkdtemp(prefix=f"{TMP_PREFIX}{os.getpid()}-", dir=out))
+
+
+@contextlib.contextmanager
+def staged(out: Path):
+    """A staging folder inside ``out`` for one run's files, removed
+    afterwards; an error about a staged file names the file's place in
+    ``out`` (the staging folder is an implementation detail)."""
+    tmp = staging_folder(out)
+    try:
+        yield tmp
+    except HexcpgError as e:
+        raise HexcpgError(str(e).replace(str(tmp), str(out))) from None
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def read_manifest(folder: Path) -> dict[str, str] | None:

@@ -70,8 +70,8 @@ def holders(path: Path) -> str:
         try:
             fds = os.listdir(f"/proc/{pid}/fd")
             if any(os.path.realpath(f"/proc/{pid}/fd/{fd}") == target for fd in fds):
-                cmd = open(f"/proc/{pid}/cmdline", "rb").read().replace(b"\0", b" ").decode(errors="replace")
-                found.append(f"pid {pid} ({cmd.strip()[:60]})")
+                cmd = open(f"/proc/{pid}/cmdline", "rb").read().decode(errors="replace")
+                found.append(f"pid {pid} ({' '.join(cmd.replace(chr(0), ' ').split())[:60]})")
         except OSError:
             continue
     return ", ".join(found) if found else "another process"
@@ -88,6 +88,7 @@ class ResultStore:
         self.folder = Path(folder)
         self.path = check_inside(self.folder, self.folder / self.FILE)
         self.damaged: list[tuple[str, str]] = []  # (point id, why) of rows left out by the last read
+        self._reported: set[str] = set()
         self.identity = None
         try:
             if readonly:  # reading a store never changes it
@@ -140,7 +141,7 @@ class ResultStore:
 
     def _open(self) -> None:
         self.db = sqlite3.connect(self.path, timeout=0.5)
-        self._check_schema()
+        self._write(self._check_schema)
         self._write(lambda: None, "PRAGMA journal_mode=WAL")
         self.db.execute("PRAGMA synchronous=FULL")
         cols = ", ".join(f"{c} {t}" for c, t in METRIC_COLUMNS)
@@ -298,7 +299,9 @@ class ResultStore:
         except sqlite3.Error as e:
             raise self.fault(e) from None
         for pid, why in self.damaged:
-            log.warning("%s: the row of point %s is damaged (%s): left out", self.path, pid, why)
+            if pid not in self._reported:  # once per store, however often it is read
+                self._reported.add(pid)
+                log.warning("%s: the row of point %s is damaged (%s): left out", self.path, pid, why)
 
     def rows(self, with_ids: bool = False) -> tuple[list[str], list[dict]]:
         """(parameter names, one dict per intact recorded point: parameters

@@ -117,6 +117,10 @@ def neuron_figure_lag(phase: float | None) -> float:
     return chain_plan(phase)[1] if phase is not None else 60.0
 
 
+#: The figures `hexcpg cpg` writes (and removes when a later run does not write them).
+CPG_FIGURES = ("oscillator.png", "phase_shift_neuron.png", "chain.png", "leg_outputs.png")
+
+
 def write_cpg_figures(sol: CircuitSolution, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
     o = sol.circuit.spec.oscillator

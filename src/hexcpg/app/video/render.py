@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import os
 import queue
+import signal
+import subprocess
 import threading
 import time
 from dataclasses import dataclass
@@ -125,8 +127,6 @@ class Encoder:
     software renderer then keeps the cores and the encoder fills the gaps."""
 
     def __init__(self, path: Path, width: int, height: int, fps: float):
-        import subprocess
-
         import imageio_ffmpeg
 
         cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24",
@@ -149,6 +149,8 @@ class Encoder:
         err = self.proc.stderr.read().decode(errors="replace") if self.proc.stderr else ""
         if self.proc.wait() != 0:
             msg = " ".join(err.split())[:300] or f"exit status {self.proc.returncode}"
+            if self.proc.returncode == -signal.SIGXFSZ:
+                msg = "the file size limit (ulimit -f) was reached"
             raise HexcpgError(f"ffmpeg failed to encode the video: {msg}")
 
 

@@ -10,7 +10,7 @@ from pathlib import Path
 from ...analysis.metrics import BY_NAME
 from ...core.errors import HexcpgError
 from ...core.files import file_digest, write_text
-from ...core.folders import check_inside
+from ...core.folders import check_inside, check_writable
 from ...sim.config import resolve
 from ..config_file import config_toml
 from ..experiments.store import open_existing
@@ -20,7 +20,7 @@ from . import page, viewer_data
 def sweep_data(folder: Path) -> dict:
     store = open_existing(folder)
     try:
-        varied, rows = store.rows()  # damaged rows are reported and left out
+        varied, rows = store.rows(with_ids=True)  # damaged rows are reported and left out
         kept = {pid: m.get("trajectory_sha256") for pid, _p, m in store.full_metrics(with_ids=True)}
         params = {pid: p for pid, p, _m in store.full_metrics(with_ids=True)}
         name = store.meta().get("name", folder.name)
@@ -51,6 +51,8 @@ def write_sweep_viewer(folder: Path, out: Path | None = None) -> tuple[Path, int
     """sweep.html (default FOLDER/viewer.html) and a replay page per kept trajectory."""
     folder = Path(folder)
     data = sweep_data(folder)
+    if out is None or any("_params" in r for r in data["rows"]):
+        check_writable(folder, "the sweep folder")  # the page and the replays go there
     replays = 0
     for rec in data["rows"]:
         params = rec.pop("_params", None)
