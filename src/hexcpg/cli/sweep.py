@@ -43,7 +43,11 @@ def _table(store):
 
 
 def _cmd_results(a) -> int:
-    store = open_existing(a.run)
+    with open_existing(a.run) as store:
+        return _results(a, store)
+
+
+def _results(a, store) -> int:
     cols, rows = _table(store)
     if a.limit < 0:
         raise HexcpgError(f"--limit must be >= 0, got {a.limit}")
@@ -103,7 +107,11 @@ def _same(value, text: str) -> bool:
 
 
 def _cmd_plot(a) -> int:
-    store = open_existing(a.run)
+    with open_existing(a.run) as store:
+        return _plot(a, store)
+
+
+def _plot(a, store) -> int:
     names, rows = store.rows()
     meta = store.meta()
     if a.over_time:

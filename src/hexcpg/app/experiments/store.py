@@ -125,12 +125,13 @@ class ResultStore:
 
     def _open_readonly(self) -> None:
         uri = self.path.resolve().as_uri()
+        self.db = sqlite3.connect(f"{uri}?mode=ro", uri=True, timeout=LOCK_WAIT_S)
         try:
-            self.db = sqlite3.connect(f"{uri}?mode=ro", uri=True, timeout=LOCK_WAIT_S)
             self.db.execute("SELECT COUNT(*) FROM sqlite_master").fetchone()
         except sqlite3.OperationalError:
             # read-only media and a store left in WAL mode (killed before it finished): its -shm file
             # cannot be made, so read the file as it is (rows only in its -wal file are not seen)
+            self.db.close()
             if os.access(self.folder, os.W_OK):
                 raise
             self.db = sqlite3.connect(f"{uri}?immutable=1", uri=True)
@@ -333,6 +334,12 @@ class ResultStore:
 
     def count(self) -> int:
         return self.db.execute("SELECT COUNT(*) FROM results").fetchone()[0]
+
+    def __enter__(self) -> "ResultStore":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
     def close(self, finished: bool = False) -> None:
         """Close; a finished store becomes one file again (no -wal, -shm),
