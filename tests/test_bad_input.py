@@ -619,26 +619,27 @@ def test_a_foreign_sqlite_file_is_not_taken_for_a_store(tmp_path, capsys, finish
 
 def test_a_killed_pool_worker_is_one_line_and_the_rerun_resumes(tmp_path):
     exp = tmp_path / "e.toml"
-    exp.write_text('[base]\nduration = 4.0\n[grid]\nfreq = { start = 1.0, stop = 2.0, num = 24 }\n')
+    exp.write_text('[base]\nduration = 20.0\nsample_rate = 20.0\n[grid]\nfreq = { start = 1.0, stop = 2.0, num = 30 }\n')
     cmd = [sys.executable, "-m", "hexcpg", "sweep", str(exp), "--workers", "2", "--out", str(tmp_path / "s")]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          env={**os.environ, "TQDM_DISABLE": "1"})
     deadline, workers = time.time() + 60, []
-    while time.time() < deadline and not workers:
-        time.sleep(0.3)
+    while time.time() < deadline and len(workers) < 2:
+        time.sleep(0.2)
         workers = [c for c in _children(p.pid) if "resource_tracker" not in _cmdline(c)]
-    time.sleep(1.5)
-    os.kill(workers[0], signal.SIGKILL)
+    time.sleep(1.0)
+    assert p.poll() is None, "the sweep ended before a worker was killed: nothing was tested"
+    os.kill(workers[-1], signal.SIGKILL)
     out, err = p.communicate(timeout=300)
     one_line(p.returncode, err, "a sweep worker process died", "rerun the same command")
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env={**os.environ, "TQDM_DISABLE": "1"})
-    assert p.returncode == 0 and "24/24 recorded" in p.stdout, (p.stdout, p.stderr)
+    assert p.returncode == 0 and "30/30 recorded" in p.stdout, (p.stdout, p.stderr)
 
 
 def test_a_killed_dask_scheduler_is_one_line_and_the_rerun_resumes(tmp_path):
     pytest.importorskip("distributed")
     exp = tmp_path / "e.toml"
-    exp.write_text('[base]\nduration = 4.0\n[grid]\nfreq = { start = 1.0, stop = 2.0, num = 16 }\n')
+    exp.write_text('[base]\nduration = 20.0\nsample_rate = 20.0\n[grid]\nfreq = { start = 1.0, stop = 2.0, num = 16 }\n')
     env = {**os.environ, "TQDM_DISABLE": "1"}
     port = 8786 + os.getpid() % 1000
     sched = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--port", str(port),

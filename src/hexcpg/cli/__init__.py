@@ -85,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(a.func(a) or 0)
     except HexcpgError as e:
-        print(f"hexcpg: error: {e}", file=sys.stderr)
+        print(f"hexcpg: error: {' '.join(str(e).split())}", file=sys.stderr)  # one line, whatever it quotes
         return 2
     except MemoryError as e:
         print(f"hexcpg: error: out of memory ({e})", file=sys.stderr)

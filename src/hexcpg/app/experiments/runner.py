@@ -15,6 +15,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import ctypes
+import logging
 import importlib.util
 import multiprocessing as mp
 import os
@@ -36,6 +37,8 @@ from .spec import Experiment
 from .store import ResultStore
 
 __all__ = ["evaluate_point", "run_sweep"]
+
+log = logging.getLogger("hexcpg")
 
 #: Points per worker in one commit (at most 0.5 s apart), and in one batch with one worker.
 BATCH_PER_THREAD = 8
@@ -253,6 +256,9 @@ def _run_dask(pending, store, bar, keep, scheduler, workers, cost: Cost) -> int:
     from distributed import Client
     from distributed import as_completed as dask_completed
 
+    if not log.isEnabledFor(logging.DEBUG):  # its own tracebacks on a lost scheduler: the error below says it once
+        for name in ["distributed", *(n for n in logging.root.manager.loggerDict if n.startswith("distributed."))]:
+            logging.getLogger(name).setLevel(logging.CRITICAL)
     cluster = None
     if scheduler:
         try:
