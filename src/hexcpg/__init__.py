@@ -4,6 +4,7 @@ The packages are layers that follow the data flow and import only downward
 (docs/architecture.md): core -> circuit -> solver -> control -> robot ->
 sim -> analysis -> app -> cli.
 """
+import importlib as _importlib
 import os as _os
 import sys as _sys
 
@@ -36,11 +37,9 @@ __all__ = sorted(_PUBLIC)
 
 def __getattr__(name: str):
     if name == "__version__":
-        from .app.versions import hexcpg_version
-        return hexcpg_version()
+        return _importlib.import_module(".app.versions", __name__).hexcpg_version()
     if name in _PUBLIC:
-        import importlib
-        value = getattr(importlib.import_module(_PUBLIC[name], __name__), name)
+        value = getattr(_importlib.import_module(_PUBLIC[name], __name__), name)
         globals()[name] = value
         return value
     raise AttributeError(f"module 'hexcpg' has no attribute {name!r}")

@@ -12,6 +12,7 @@ traceback (the work's own clean-up has already run in its finally blocks).
 """
 from __future__ import annotations
 
+import importlib
 import os
 import signal
 import sys
@@ -45,7 +46,7 @@ def run() -> None:
         signal.signal(signal.SIGINT, _on_interrupt)
     global _working
     try:
-        from .cli import main
+        main = importlib.import_module("hexcpg.cli").main  # deferred on purpose: the handler is in place first
         _working = True
         code = main()
     except KeyboardInterrupt:
