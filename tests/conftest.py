@@ -18,3 +18,33 @@ def hexcpg_cli():
         return p.returncode, p.stdout, p.stderr
 
     return run
+
+
+@pytest.fixture
+def hexcpg_run(capsys):
+    """The command line in this process: (returncode, stdout, stderr), as
+    hexcpg_cli gives them, without a second's start-up per call (for
+    commands that are refused or quick; argparse's exit is its return code)."""
+    import logging
+
+    from hexcpg.cli import main
+    from hexcpg.core.files import set_figure_format
+    from hexcpg.core.progress import set_quiet
+
+    def run(*args):
+        log = logging.getLogger("hexcpg")
+        saved = (list(log.handlers), log.level, log.propagate)
+        try:
+            rc = main([str(a) for a in args])
+        except SystemExit as e:
+            rc = e.code
+        finally:  # what main() set for its command (log handler, -q, --format) is not left to later tests
+            log.handlers[:] = saved[0]
+            log.setLevel(saved[1])
+            log.propagate = saved[2]
+            set_quiet(False)
+            set_figure_format("png")
+        out = capsys.readouterr()
+        return rc, out.out, out.err
+
+    return run

@@ -102,7 +102,7 @@ def test_one_failing_point_is_stored_and_the_sweep_goes_on(tmp_path, monkeypatch
     assert rows[1]["error"] == "ZeroDivisionError: boom"
 
 
-def test_cli_io_problems_are_one_line(hexcpg_cli, tmp_path):
+def test_cli_io_problems_are_one_line(hexcpg_run, tmp_path):
     f = tmp_path / "a-file"
     f.write_text("x")
     cases = [
@@ -119,7 +119,7 @@ def test_cli_io_problems_are_one_line(hexcpg_cli, tmp_path):
     latin.write_bytes("duration = 1.0 # caf\xe9\n".encode("latin-1"))
     cases.append((["walk", "--config", latin], "is not UTF-8 text"))
     for args, message in cases:
-        rc, so, se = hexcpg_cli(*args)
+        rc, so, se = hexcpg_run(*args)
         assert rc == 2 and message in se and "Traceback" not in se and len(se.strip().splitlines()) == 1, (args, se)
 
 
@@ -212,8 +212,8 @@ def test_a_threshold_beyond_the_oscillator_amplitude_is_warned_and_really_silenc
         assert (np.ptp(late, axis=1) > 1.0).all() == switches, (thresh, np.ptp(late, axis=1))
 
 
-def test_walk_warnings_are_logged_recorded_and_silenced_by_quiet(hexcpg_cli, tmp_path):
-    rc, so, se = hexcpg_cli("walk", "--thresh", "2", "--sample-rate", "5", "--duration", "2", "--no-video",
+def test_walk_warnings_are_logged_recorded_and_silenced_by_quiet(hexcpg_run, tmp_path):
+    rc, so, se = hexcpg_run("walk", "--thresh", "2", "--sample-rate", "5", "--duration", "2", "--no-video",
                             "--out", tmp_path / "w")
     assert rc == 0, se
     lines = [l for l in se.splitlines() if l.startswith("hexcpg: warning:")]
@@ -221,9 +221,9 @@ def test_walk_warnings_are_logged_recorded_and_silenced_by_quiet(hexcpg_cli, tmp
     assert any("sample_rate 5 Hz records" in l for l in lines), se
     s = json.loads((tmp_path / "w" / "summary.json").read_text())
     assert len(s["warnings"]) == 2
-    rc, so, se = hexcpg_cli("walk", "-q", "--thresh", "2", "--duration", "2", "--no-video", "--out", tmp_path / "q")
+    rc, so, se = hexcpg_run("walk", "-q", "--thresh", "2", "--duration", "2", "--no-video", "--out", tmp_path / "q")
     assert rc == 0 and se.strip() == "", se
-    rc, so, se = hexcpg_cli("walk", "--duration", "2", "--no-video", "--out", tmp_path / "ok")
+    rc, so, se = hexcpg_run("walk", "--duration", "2", "--no-video", "--out", tmp_path / "ok")
     assert rc == 0 and "warning" not in se, se
 
 
@@ -304,15 +304,20 @@ import sqlite3  # noqa: E402
 import struct  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from hexcpg.cli import main as cli_main  # noqa: E402
 from hexcpg.core.folders import MANIFEST, update_manifest  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def _cli_state(hexcpg_run):
+    """run_cli below shares hexcpg_run's restoring of the logging state."""
+    global _RUN
+    _RUN = hexcpg_run
+    yield
 
 
 def run_cli(capsys, *args) -> tuple[int, str, str]:
     """The command line in this process (fast: nothing to import again)."""
-    rc = cli_main([str(a) for a in args])
-    out = capsys.readouterr()
-    return rc, out.out, out.err
+    return _RUN(*args)
 
 
 def one_line(rc: int, err: str, *needles: str) -> None:
@@ -482,7 +487,7 @@ def test_empty_ranges_and_grids_are_refused_by_name(data, message):
 
 # --- class 5: I/O faults are one line naming the path and the cause ---------------------------
 
-@pytest.mark.parametrize("command", ["walk", "cpg", "sweep", "model", "compare-circuits"])
+@pytest.mark.parametrize("command", ["walk", "cpg", "sweep", "model", "compare-circuits", "limit"])
 def test_a_read_only_output_folder_is_refused_before_the_work(tmp_path, capsys, command, finished):
     ro = tmp_path / "ro"
     ro.mkdir()
@@ -490,7 +495,8 @@ def test_a_read_only_output_folder_is_refused_before_the_work(tmp_path, capsys, 
             "cpg": ["cpg", "--duration", "2", "--out", ro / "c"],
             "sweep": ["sweep", finished / "e.toml", "--workers", "1", "--out", ro / "s"],
             "model": ["model", "--out", ro / "m.xml"],
-            "compare-circuits": ["compare-circuits", "--out", ro / "cc"]}[command]
+            "compare-circuits": ["compare-circuits", "--out", ro / "cc"],
+            "limit": ["limit", "slope", "--json", ro / "l.json"]}[command]
     with read_only(ro):
         t0 = time.perf_counter()
         rc, out, err = run_cli(capsys, *args)

@@ -174,7 +174,7 @@ def test_user_circuit_file_runs(tmp_path):
     (lambda s: s.replace("phase = 45.0", "phase = 95.0"), r"neuron 'lag': phase shift of one neuron must be in \(0, 90\)"),
     (lambda s: s.replace('inputs = { x = 1.0 }\n', 'inputs = { nope = 1.0 }\n', 1), r"neuron 'lag': input 'nope' is not a state"),
     (lambda s: s.replace('kind = "phase_shift"', 'kind = "sigmoid"'), "kind must be one of phase_shift, threshold"),
-    (lambda s: s.replace("freq = 1.0", "freq = -1.0"), r"oscillator.freq must be > 0"),
+    (lambda s: s.replace("freq = 1.0", "freq = -1.0"), r"oscillator.freq must satisfy 0.01 <= freq <= 20 Hz, got -1"),
     (lambda s: s.replace('LM = "l1"', 'LM = "lag"'), "legs.LM: 'lag' is not a threshold neuron"),
     (lambda s: s.replace("[outputs]", "[outputs]\nXX = \"x\""), "unknown leg 'XX'"),
     (lambda s: s + "\n[[[broken", "is not valid TOML"),

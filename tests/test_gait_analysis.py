@@ -120,15 +120,15 @@ def test_gait_json_and_printed_table_come_from_the_metric_registry(walks, hexcpg
     assert f"slip ratio {g['metrics']['slip']:.3f}" in so
 
 
-def test_analyze_cli_rewrites_the_analysis(walks, hexcpg_cli):
+def test_analyze_cli_rewrites_the_analysis(walks, hexcpg_run):
     (walks["ripple"] / "gait.json").unlink()
-    rc, so, se = hexcpg_cli("analyze", walks["ripple"])
+    rc, so, se = hexcpg_run("analyze", walks["ripple"])
     assert rc == 0, se
     assert (walks["ripple"] / "gait.json").exists() and "class" in so
 
 
-def test_analyze_missing_folder(hexcpg_cli, tmp_path):
-    rc, so, se = hexcpg_cli("analyze", tmp_path)
+def test_analyze_missing_folder(hexcpg_run, tmp_path):
+    rc, so, se = hexcpg_run("analyze", tmp_path)
     assert rc == 2 and "has no trajectory.csv" in se
 
 

@@ -31,12 +31,12 @@ def test_bisection_reports_a_non_monotone_success_and_refuses_a_bad_bracket():
         bisect_limit(lambda x: True, 0.0, 1.0, 0.1)
 
 
-def test_limit_cli_brackets_the_tripods_step(hexcpg_cli, tmp_path):
+def test_limit_cli_brackets_the_tripods_step(hexcpg_run, tmp_path):
     """On real steps, with a coarse tolerance to stay quick: the tripod climbs
     1 cm steps and not 6 cm ones; the limit lies between, within the tolerance."""
     import json
     out = tmp_path / "limit.json"
-    rc, so, se = hexcpg_cli("limit", "step_height", "--gait", "tripod", "--lo", "0.01", "--tol", "0.01",
+    rc, so, se = hexcpg_run("limit", "step_height", "--gait", "tripod", "--lo", "0.01", "--tol", "0.01",
                             "--json", str(out), "-q")
     assert rc == 0, se
     res = json.loads(out.read_text())

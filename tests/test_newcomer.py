@@ -48,8 +48,8 @@ def test_a_straight_walk_keeps_forward_slip_and_cost():
     assert g["path_speed_m_s"] == pytest.approx(g["mean_forward_speed_m_s"], rel=0.02)
 
 
-def test_a_short_walk_says_why_and_what_would_be_enough(hexcpg_cli, tmp_path):
-    rc, so, se = hexcpg_cli("walk", "--duration", "1", "--no-video", "--no-viewer", "--out", tmp_path / "s")
+def test_a_short_walk_says_why_and_what_would_be_enough(hexcpg_run, tmp_path):
+    rc, so, se = hexcpg_run("walk", "--duration", "1", "--no-video", "--no-viewer", "--out", tmp_path / "s")
     assert rc == 0, se
     line = next(l for l in so.splitlines() if "gait analysis" in l)
     assert "too short" in line
@@ -83,9 +83,9 @@ def test_irregular_says_which_rule_made_it_so():
     assert set(GAIT_TABLES) >= {"wave", "ripple", "tripod"}
 
 
-def test_version_licence_and_changelog(hexcpg_cli):
+def test_version_licence_and_changelog(hexcpg_run):
     from importlib.metadata import version
-    rc, so, se = hexcpg_cli("--version")
+    rc, so, se = hexcpg_run("--version")
     assert rc == 0 and so.strip() == f"hexcpg {version('hexcpg')}"
     meta = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     assert meta["license"] == "MIT" and (ROOT / "LICENSE").read_text().startswith("MIT License")
@@ -150,7 +150,7 @@ def test_dask_is_an_extra_and_its_absence_is_one_line(monkeypatch):
         runner.local_cluster(1)
 
 
-def test_shipped_experiments_resolve_by_name(hexcpg_cli, tmp_path):
+def test_shipped_experiments_resolve_by_name(hexcpg_run, tmp_path):
     from hexcpg.app.experiments.spec import load_experiment, shipped_experiments
     from hexcpg.core.errors import HexcpgError
     assert {"gait-speeds", "oscillator-speed", "phase-scan", "turning-radius", "ramp", "steps"} <= set(shipped_experiments())
@@ -159,12 +159,12 @@ def test_shipped_experiments_resolve_by_name(hexcpg_cli, tmp_path):
         load_experiment("gait-speedz")
 
 
-def test_a_sweep_keeps_its_experiment_and_refuses_to_mix_software_versions(hexcpg_cli, tmp_path):
+def test_a_sweep_keeps_its_experiment_and_refuses_to_mix_software_versions(hexcpg_run, tmp_path):
     import sqlite3
     exp = tmp_path / "tiny.toml"
     exp.write_text('[experiment]\nname = "tiny"\n[base]\nduration = 2.0\n[grid]\nphase = [90.0, 180.0]\n')
     out = tmp_path / "s"
-    assert hexcpg_cli("sweep", exp, "--workers", "1", "--out", out)[0] == 0
+    assert hexcpg_run("sweep", exp, "--workers", "1", "--out", out)[0] == 0
     assert (out / "experiment.toml").read_text() == exp.read_text()
     db = sqlite3.connect(out / "results.sqlite")
     versions = json.loads(db.execute("SELECT value FROM experiment WHERE key = 'versions'").fetchone()[0])
@@ -172,7 +172,7 @@ def test_a_sweep_keeps_its_experiment_and_refuses_to_mix_software_versions(hexcp
     with db:  # as if an older MuJoCo had made these results
         db.execute("UPDATE experiment SET value = ? WHERE key = 'versions'", (json.dumps({**versions, "mujoco": "3.0.0"}),))
     db.close()
-    rc, so, se = hexcpg_cli("sweep", exp, "--workers", "1", "--out", out)
+    rc, so, se = hexcpg_run("sweep", exp, "--workers", "1", "--out", out)
     assert rc == 2 and "made with mujoco 3.0.0" in se and "not mixed" in se, se
 
 
@@ -200,17 +200,17 @@ def test_the_shipped_experiments_come_with_an_installed_wheel(tmp_path):
     assert str(env_dir) in where and int(n) > 0  # the installed copy, not this source tree
 
 
-def test_a_used_folder_is_refused_without_overwrite_and_foreign_files_survive(hexcpg_cli, tmp_path):
+def test_a_used_folder_is_refused_without_overwrite_and_foreign_files_survive(hexcpg_run, tmp_path):
     out = tmp_path / "run"
     base = ("walk", "--duration", "2", "--no-video", "--no-viewer", "--out", out)
-    assert hexcpg_cli("--version")[0] == 0
-    rc, so, se = hexcpg_cli("walk", "--gait", "tripod", *base[1:])
+    assert hexcpg_run("--version")[0] == 0
+    rc, so, se = hexcpg_run("walk", "--gait", "tripod", *base[1:])
     assert rc == 0, se
     (out / "notes.txt").write_text("mine")
-    rc, so, se = hexcpg_cli("walk", "--gait", "wave", *base[1:])
+    rc, so, se = hexcpg_run("walk", "--gait", "wave", *base[1:])
     assert rc == 2 and "already holds a run (gait tripod" in se and "--overwrite" in se, se
     assert json.loads((out / "summary.json").read_text())["parameters"]["circuit"]["gait"] == "tripod"
-    rc, so, se = hexcpg_cli("walk", "--gait", "wave", *base[1:], "--overwrite")
+    rc, so, se = hexcpg_run("walk", "--gait", "wave", *base[1:], "--overwrite")
     assert rc == 0, se
     assert json.loads((out / "summary.json").read_text())["parameters"]["circuit"]["gait"] == "wave"
     assert (out / "notes.txt").read_text() == "mine"

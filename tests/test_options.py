@@ -173,8 +173,8 @@ def test_unknown_option_suggests_the_near_one():
         resolve(duraton=2)
 
 
-def test_abbreviated_flags_are_refused(hexcpg_cli):
-    rc, so, se = hexcpg_cli("walk", "--dur", "1", "--no-video")
+def test_abbreviated_flags_are_refused(hexcpg_run):
+    rc, so, se = hexcpg_run("walk", "--dur", "1", "--no-video")
     assert rc == 2 and "unrecognized arguments: --dur" in se
 
 

@@ -67,19 +67,19 @@ def test_malformed_schedules(sched, match):
         hexcpg.walk(duration=6, video=False, schedule=sched)
 
 
-def test_schedule_in_a_config_file(hexcpg_cli, tmp_path):
+def test_schedule_in_a_config_file(hexcpg_run, tmp_path):
     cfg = tmp_path / "c.toml"
     cfg.write_text('duration = 8.0\ntransition = 2.0\n[video]\nvideo = false\n'
                    '[[schedule]]\ntime = 0.0\ngait = "ripple"\n[[schedule]]\ntime = 4.0\ngait = "tripod"\n')
-    rc, so, se = hexcpg_cli("walk", "--config", cfg, "--out", tmp_path / "r")
+    rc, so, se = hexcpg_run("walk", "--config", cfg, "--out", tmp_path / "r")
     assert rc == 0, se
     s = json.loads((tmp_path / "r" / "summary.json").read_text())
     assert [f["gait"] for f in s["parameters"]["schedule"]] == ["ripple", "tripod"]
     assert (tmp_path / "r" / "gait.png").exists()
 
 
-def test_compare_circuits_cli(hexcpg_cli, tmp_path):
-    rc, so, se = hexcpg_cli("compare-circuits", "--gaits", "tripod", "--walk-duration", "6", "--out", tmp_path)
+def test_compare_circuits_cli(hexcpg_run, tmp_path):
+    rc, so, se = hexcpg_run("compare-circuits", "--gaits", "tripod", "--walk-duration", "6", "--out", tmp_path)
     assert rc == 0, se
     rows = json.loads((tmp_path / "circuits.json").read_text())["rows"]
     ref = next(r for r in rows if r["circuit"] == "reference")

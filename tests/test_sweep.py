@@ -62,8 +62,8 @@ def test_experiment_points_are_the_grid_product_plus_extras(tmp_path):
     ("[base]\nvideo = true\n", "sweeps do not render video"),
     ("[oops]\nx = 1\n", "unknown table 'oops'"),
 ])
-def test_malformed_experiments_are_refused_before_running(hexcpg_cli, tmp_path, text, match):
-    rc, so, se = hexcpg_cli("sweep", _write(tmp_path, text), "--out", tmp_path / "out")
+def test_malformed_experiments_are_refused_before_running(hexcpg_run, tmp_path, text, match):
+    rc, so, se = hexcpg_run("sweep", _write(tmp_path, text), "--out", tmp_path / "out")
     assert rc == 2, se
     assert match in se and se.strip().count("\n") == 0 and "Traceback" not in se
     assert not (tmp_path / "out" / "results.sqlite").exists()
@@ -128,12 +128,12 @@ def test_sigkill_then_resume_records_each_point_once(tmp_path):
     assert rows == ref_rows
 
 
-def test_changed_experiment_is_detected(hexcpg_cli, tmp_path):
+def test_changed_experiment_is_detected(hexcpg_run, tmp_path):
     text = SMALL.replace("seeds = [1, 2]", "seeds = [1]").replace("duration = 3.0", "duration = 2.0")
     exp = _write(tmp_path, text)
-    assert hexcpg_cli("sweep", exp, "--out", tmp_path / "o", "--workers", "1")[0] == 0
+    assert hexcpg_run("sweep", exp, "--out", tmp_path / "o", "--workers", "1")[0] == 0
     exp.write_text(text.replace("num = 2", "num = 3"))
-    rc, so, se = hexcpg_cli("sweep", exp, "--out", tmp_path / "o", "--workers", "1")
+    rc, so, se = hexcpg_run("sweep", exp, "--out", tmp_path / "o", "--workers", "1")
     assert rc == 2 and "the experiment changed" in se and "new points" in se
 
 
@@ -175,11 +175,11 @@ def test_dask_cluster_gives_the_same_rows_as_local(tmp_path):
     assert _rows(tmp_path / "dask") == _rows(tmp_path / "local")
 
 
-def test_results_and_plots(hexcpg_cli, tmp_path):
+def test_results_and_plots(hexcpg_run, tmp_path):
     text = SMALL.replace("duration = 3.0", "duration = 2.0")
     out = tmp_path / "r"
-    assert hexcpg_cli("sweep", _write(tmp_path, text), "--out", out)[0] == 0
-    rc, so, se = hexcpg_cli("results", out, "--csv", tmp_path / "t.csv", "--parquet", tmp_path / "t.parquet")
+    assert hexcpg_run("sweep", _write(tmp_path, text), "--workers", "1", "--out", out)[0] == 0
+    rc, so, se = hexcpg_run("results", out, "--csv", tmp_path / "t.csv", "--parquet", tmp_path / "t.parquet")
     assert rc == 0, se
     import csv
 
@@ -187,13 +187,13 @@ def test_results_and_plots(hexcpg_cli, tmp_path):
     rows = list(csv.DictReader(open(tmp_path / "t.csv")))
     assert len(rows) == 10 and {"gait", "freq", "seed", "speed", "slip", "gait_class", "fell", "cot"} <= set(rows[0])
     assert pq.read_table(tmp_path / "t.parquet").num_rows == 10
-    rc, so, se = hexcpg_cli("plot", out, "--x", "freq", "--y", "speed", "--hue", "gait", "--out", tmp_path / "p.png")
+    rc, so, se = hexcpg_run("plot", out, "--x", "freq", "--y", "speed", "--hue", "gait", "--out", tmp_path / "p.png")
     assert rc == 0, se
     assert (tmp_path / "p.png").read_bytes()[:4] == b"\x89PNG"
-    rc, so, se = hexcpg_cli("plot", out, "--x", "freq", "--y", "gait", "--z", "speed")
+    rc, so, se = hexcpg_run("plot", out, "--x", "freq", "--y", "gait", "--z", "speed")
     # gait is categorical: no numeric y axis for a heat map, refused in one line
     assert rc == 2 and "heat map needs at least two values of freq and of gait" in se and "Traceback" not in se
-    rc, so, se = hexcpg_cli("plot", out, "--x", "nope", "--y", "speed")
+    rc, so, se = hexcpg_run("plot", out, "--x", "nope", "--y", "speed")
     assert rc == 2 and "neither a varied parameter" in se
 
 
@@ -220,12 +220,12 @@ def test_local_dask_cluster_flag(hexcpg_cli, tmp_path):
     assert _rows(tmp_path / "dask") == _rows(tmp_path / "local")
 
 
-def test_trajectories_only_when_asked(hexcpg_cli, tmp_path):
+def test_trajectories_only_when_asked(hexcpg_run, tmp_path):
     exp = _write(tmp_path, "[base]\nduration = 2.0\n[grid]\ngait = [\"ripple\", \"tripod\"]\n")
-    assert hexcpg_cli("sweep", exp, "--out", tmp_path / "a", "--workers", "1")[0] == 0
+    assert hexcpg_run("sweep", exp, "--out", tmp_path / "a", "--workers", "1")[0] == 0
     assert not (tmp_path / "a" / "trajectories").exists()
-    assert hexcpg_cli("sweep", exp, "--out", tmp_path / "b", "--workers", "1", "--keep-trajectories")[0] == 0
+    assert hexcpg_run("sweep", exp, "--out", tmp_path / "b", "--workers", "1", "--keep-trajectories")[0] == 0
     kept = sorted((tmp_path / "b" / "trajectories").glob("*.csv"))
     assert len(kept) == 2 and kept[0].read_text().splitlines()[1].startswith("t,x,y,z,roll,pitch,yaw")
-    rc, so, se = hexcpg_cli("results", tmp_path / "b")
+    rc, so, se = hexcpg_run("results", tmp_path / "b")
     assert rc == 0 and "ripple" in so and "tripod" in so

@@ -121,12 +121,12 @@ def test_a_turning_walk_shows_its_curved_pen(browser, tmp_path):
     save_shot(browser, "viewer-turning.png")
 
 
-def test_a_sweep_folder_gets_a_table_a_scatter_and_replays(browser, tmp_path, hexcpg_cli):
+def test_a_sweep_folder_gets_a_table_a_scatter_and_replays(browser, tmp_path, hexcpg_run):
     exp = tmp_path / "small.toml"
     exp.write_text('[experiment]\nname = "small"\n[base]\nduration = 3.0\n[grid]\nphase = [60.0, 120.0, 180.0]\n')
-    rc, so, se = hexcpg_cli("sweep", exp, "--workers", "1", "--keep-trajectories", "--out", tmp_path / "s")
+    rc, so, se = hexcpg_run("sweep", exp, "--workers", "1", "--keep-trajectories", "--out", tmp_path / "s")
     assert rc == 0, se
-    rc, so, se = hexcpg_cli("view", tmp_path / "s")
+    rc, so, se = hexcpg_run("view", tmp_path / "s")
     assert rc == 0 and "3 point replays" in so, (so, se)
     open_page(browser, tmp_path / "s" / "viewer.html")
     v = "window.hexcpgViewer"
@@ -141,16 +141,16 @@ def test_a_sweep_folder_gets_a_table_a_scatter_and_replays(browser, tmp_path, he
     assert browser.execute_script(f"return {v}.frameCount") > 100
 
 
-def test_bad_folders_are_one_line_and_no_viewer_writes_none(hexcpg_cli, tmp_path):
-    rc, so, se = hexcpg_cli("view", tmp_path)
+def test_bad_folders_are_one_line_and_no_viewer_writes_none(hexcpg_run, tmp_path):
+    rc, so, se = hexcpg_run("view", tmp_path)
     assert rc == 2 and "has no trajectory.csv" in se and len(se.strip().splitlines()) == 1, se
     run = tmp_path / "run"
-    rc, so, se = hexcpg_cli("walk", "--duration", "2", "--no-video", "--no-viewer", "--out", run)
+    rc, so, se = hexcpg_run("walk", "--duration", "2", "--no-video", "--no-viewer", "--out", run)
     assert rc == 0 and not (run / "viewer.html").exists(), se
     wrote = next(l for l in so.splitlines() if "wrote" in l)
     assert "summary.json" in wrote and "viewer.html" not in wrote
     (run / "trajectory.csv").write_text("t,x\n0,0\n")
-    rc, so, se = hexcpg_cli("view", run)
+    rc, so, se = hexcpg_run("view", run)
     assert rc == 2 and "trajectory.csv was changed after the walk wrote it" in se, se
     assert len(se.strip().splitlines()) == 1, se
 
@@ -190,7 +190,7 @@ def _assert_whole_and_harmless(browser, page: Path) -> None:
     assert errors == [], errors
 
 
-def test_hostile_parameter_values_show_as_text_in_the_sweep_page(browser, tmp_path, hexcpg_cli):
+def test_hostile_parameter_values_show_as_text_in_the_sweep_page(browser, tmp_path, hexcpg_run):
     from hexcpg.circuit.toml_io import spec_to_toml
     from hexcpg.sim.presets import reference_circuit
     text = spec_to_toml(reference_circuit(gait="tripod").spec)
@@ -200,9 +200,9 @@ def test_hostile_parameter_values_show_as_text_in_the_sweep_page(browser, tmp_pa
     grid = ", ".join(json.dumps(str(tmp_path / n)) for n in names)
     exp = tmp_path / "hostile.toml"
     exp.write_text(f'[base]\nduration = 1.0\n[grid]\ncircuit = [{grid}]\n')
-    rc, so, se = hexcpg_cli("sweep", exp, "--workers", "1", "--out", tmp_path / "s")
+    rc, so, se = hexcpg_run("sweep", exp, "--workers", "1", "--out", tmp_path / "s")
     assert rc == 0, se
-    rc, so, se = hexcpg_cli("view", tmp_path / "s")
+    rc, so, se = hexcpg_run("view", tmp_path / "s")
     assert rc == 0, se
     page = tmp_path / "s" / "viewer.html"
     _assert_whole_and_harmless(browser, page)
@@ -212,17 +212,17 @@ def test_hostile_parameter_values_show_as_text_in_the_sweep_page(browser, tmp_pa
         assert str(tmp_path / n) in cells, (n, cells)
 
 
-def test_a_hostile_gait_class_is_refused_or_shown_as_text(browser, tmp_path, hexcpg_cli):
+def test_a_hostile_gait_class_is_refused_or_shown_as_text(browser, tmp_path, hexcpg_run):
     from hexcpg.core.folders import update_manifest
     run = tmp_path / "run"
     hexcpg.walk(run, gait="tripod", duration=3, video=False)
     doc = json.loads((run / "gait.json").read_text())
     doc["metrics"]["gait_class"] = HOSTILE[0] + HOSTILE[2]
     (run / "gait.json").write_text(json.dumps(doc))
-    rc, so, se = hexcpg_cli("view", run)  # an edited file is refused: not part of the run any more
+    rc, so, se = hexcpg_run("view", run)  # an edited file is refused: not part of the run any more
     assert rc == 2 and "gait.json was changed after the walk wrote it" in se, se
     update_manifest(run, ["gait.json"])  # a folder made hostile on purpose, its manifest to match
-    rc, so, se = hexcpg_cli("view", run)
+    rc, so, se = hexcpg_run("view", run)
     assert rc == 0, se
     _assert_whole_and_harmless(browser, run / "viewer.html")
     cells = browser.execute_script("return Array.from(document.querySelectorAll('#summary td')).map(td => td.textContent)")

@@ -75,10 +75,10 @@ def test_walk_cli_writes_everything(hexcpg_cli, tmp_path):
     assert "mean forward speed" in so
 
 
-def test_config_file_and_flags_win(hexcpg_cli, tmp_path):
+def test_config_file_and_flags_win(hexcpg_run, tmp_path):
     cfg = tmp_path / "c.toml"
     cfg.write_text('gait = "ripple"\nduration = 3.0\n[video]\nvideo = false\n')
-    rc, so, se = hexcpg_cli("walk", "--config", cfg, "--duration", "2.5", "--out", tmp_path / "r")
+    rc, so, se = hexcpg_run("walk", "--config", cfg, "--duration", "2.5", "--out", tmp_path / "r")
     assert rc == 0, se
     s = json.loads((tmp_path / "r" / "summary.json").read_text())
     assert s["parameters"]["run"]["duration"] == 2.5 and s["parameters"]["circuit"]["gait"] == "ripple"
@@ -97,8 +97,8 @@ def test_terrains_build_spawn_flat_and_are_reached(terrain, extra):
     assert tr.foot_pos[:, :2, 2].max() > 0.01 + 0.01  # front feet stepped up onto it
 
 
-def test_model_command_saves_loadable_xml(hexcpg_cli, tmp_path):
-    rc, so, se = hexcpg_cli("model", "--terrain", "steps", "--out", tmp_path / "m.xml")
+def test_model_command_saves_loadable_xml(hexcpg_run, tmp_path):
+    rc, so, se = hexcpg_run("model", "--terrain", "steps", "--out", tmp_path / "m.xml")
     assert rc == 0, se
     m = mujoco.MjModel.from_xml_path(str(tmp_path / "m.xml"))
     assert m.nu == 12
@@ -139,7 +139,7 @@ def test_divergence_time_is_the_step_mujoco_names(mode, caplog):
     assert e.value.time == pytest.approx(named[0], abs=1e-9)
 
 
-def test_cli_divergence_is_one_line(hexcpg_cli, tmp_path):
-    rc, so, se = hexcpg_cli("walk", "--integrator", "euler", "--timestep", "0.02", "--solref", "0.04", "--duration", "5",
+def test_cli_divergence_is_one_line(hexcpg_run, tmp_path):
+    rc, so, se = hexcpg_run("walk", "--integrator", "euler", "--timestep", "0.02", "--solref", "0.04", "--duration", "5",
                             "--no-video", "--out", tmp_path)
     assert rc == 2 and "physics diverged at t =" in se and "Traceback" not in se

@@ -55,7 +55,7 @@ def analyze_folder(folder: Path) -> WalkAnalysis:
     """Re-analyse a run folder from its trajectory.csv and config.toml;
     rewrite its gait files and summary."""
     folder = Path(folder)
-    summary, cfg, traj = load_run(folder)
+    summary, cfg, traj = load_run(folder, gait=False)  # gait.json is what it writes
     check_writable(folder, "the run folder")  # before the analysis, not after it
     a = analyze_walk(traj, cfg, summary.get("target_phases_deg") or {}, summary["robot_mass_kg"])
     if not a.gait:

@@ -21,15 +21,16 @@ RUN_FILES = ("trajectory.csv", CONFIG_FILE, "summary.json", "walk.mp4", "gait.js
 SOURCE_FILES = ("trajectory.csv", CONFIG_FILE, "summary.json")
 
 
-def verify_run_folder(folder: Path) -> dict:
+def verify_run_folder(folder: Path, gait: bool = True) -> dict:
     """A walk folder checked whole (its manifest, the files readers build
-    on, gait.json when listed); returns its summary.  One line if not."""
+    on, gait.json when listed and ``gait``: analyze remakes it, view reads
+    it); returns its summary.  One line if not."""
     folder = Path(folder)
     for name in ("trajectory.csv", CONFIG_FILE):
         if not (folder / name).is_file():
             raise HexcpgError(f"{folder} has no {name}: not a hexcpg walk folder (run hexcpg walk --out {folder})")
     manifest = verify(folder, SOURCE_FILES, "walk")
-    if "gait.json" in manifest:
+    if gait and "gait.json" in manifest:
         verify(folder, ("gait.json",), "walk")
     try:
         summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
@@ -40,11 +41,12 @@ def verify_run_folder(folder: Path) -> dict:
     return summary
 
 
-def load_run(folder: Path) -> tuple[dict, WalkConfig, Trajectory]:
+def load_run(folder: Path, gait: bool = True) -> tuple[dict, WalkConfig, Trajectory]:
     """(summary, configuration, trajectory) of a checked walk folder: what
-    analyze and view both read, through the same checks."""
+    analyze and view both read, through the same checks (``gait``: gait.json
+    too, which analyze does not read but rewrites)."""
     folder = Path(folder)
-    summary = verify_run_folder(folder)
+    summary = verify_run_folder(folder, gait)
     cfg = resolve(**load_config_file(folder / CONFIG_FILE))
     try:
         traj = Trajectory.from_csv(folder / "trajectory.csv")

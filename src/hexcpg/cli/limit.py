@@ -5,11 +5,14 @@ import argparse
 
 from ..app.studies.limits import CLIMBS, climb_limit
 from ..core.files import write_json
+from ..core.folders import check_file_target
 from ..core.layout import LEGS
 from .flags import add_option_flags, gather_options, out_folder
 
 
 def _cmd_limit(a: argparse.Namespace) -> int:
+    if a.out:
+        check_file_target(a.out, "--json")  # before the bisection's walks, not after them
     opts = gather_options(a)
     opts.pop(a.parameter, None)
     bracket = (a.lo, a.hi) if a.lo is not None or a.hi is not None else None

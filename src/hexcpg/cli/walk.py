@@ -10,6 +10,7 @@ from ..app.runs import WalkResult
 from ..app.report import analyze_folder
 from ..app.walk import walk
 from ..core.files import safe_name, write_text
+from ..core.folders import check_file_target
 from ..robot.builder import build_spec
 from ..sim.config import resolve
 from .flags import add_option_flags, gather_options, out_folder
@@ -91,6 +92,7 @@ def _cmd_walk(a: argparse.Namespace) -> int:
 
 
 def _cmd_model(a: argparse.Namespace) -> int:
+    check_file_target(a.out)
     cfg = resolve(**gather_options(a))
     spec = build_spec(cfg.robot, cfg.terrain, cfg.physics)
     spec.compile()

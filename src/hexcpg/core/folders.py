@@ -65,6 +65,16 @@ def check_writable(out: Path, what: str = "--out") -> Path:
     return out
 
 
+def check_file_target(path: Path, what: str = "--out") -> Path:
+    """``path`` if a file can be written there (not a folder, its folder
+    writable), checked before the work that produces it."""
+    path = Path(path)
+    if path.is_dir():
+        raise HexcpgError(f"{what} {path} is a folder; a file is meant here")
+    check_writable(path.parent if str(path.parent) else Path("."), f"the folder of {what}")
+    return path
+
+
 @contextlib.contextmanager
 def locked(out: Path):
     """Hold ``out``'s write lock (one writer at a time), or a one-line error.
