@@ -138,36 +138,20 @@ def _size(name: str, v) -> int:
 
 
 def _values(name: str, v) -> list:
+    """The values of grid entry ``name`` (a list, or a range table made into one)."""
     where = f"grid.{name}"
+    n = _size(name, v)  # every check of the entry's form and size
     if isinstance(v, dict):
-        unknown = set(v) - {"start", "stop", "num", "step"}
-        if unknown:
-            raise HexcpgError(f"{where}: unknown range field {sorted(unknown)[0]!r} (use start, stop, num or step)")
-        try:
-            start, stop = float(v["start"]), float(v["stop"])
-        except (KeyError, TypeError, ValueError):
-            raise HexcpgError(f"{where}: a range needs numeric start and stop") from None
-        if "num" in v and "step" in v:
-            raise HexcpgError(f"{where}: give num or step, not both")
+        start, stop = float(v["start"]), float(v["stop"])
         if "num" in v:
-            num = v["num"]
-            if isinstance(num, bool) or not isinstance(num, int) or not 1 <= num <= MAX_POINTS:
-                raise HexcpgError(f"{where}.num must be a whole number in [1, {MAX_POINTS}], got {num!r}")
-            vals = np.linspace(start, stop, num)
-        elif "step" in v:
-            step = float(v["step"])
-            vals = start + step * np.arange(_range_size(where, v))
-            vals = vals[vals <= stop + 1e-9]
+            vals = np.linspace(start, stop, n)
         else:
-            raise HexcpgError(f"{where}: a range needs num or step")
+            vals = start + float(v["step"]) * np.arange(n)
+            vals = vals[vals <= stop + 1e-9]
         vals = [round(float(x), 10) for x in vals]
         if OPTIONS[name].type is int:
             vals = [int(round(x)) for x in vals]
         return vals
-    if not isinstance(v, list):
-        raise HexcpgError(f"{where} must be a list of values or a range table {{start, stop, num}}")
-    if not v:
-        raise HexcpgError(f"{where} is empty: give at least one value")
     vals = [OPTIONS[name].coerce(x, where) for x in v]  # 2 and 2.0 are one value
     seen: set = set()
     for x in vals:
