@@ -3,8 +3,15 @@
 The library has no Python C-API code: hexcpg loads it with ctypes, so the
 same sources also build as a plain C library (csrc/Makefile).
 """
+import re
+from pathlib import Path
+
 from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
+
+#: The ABI version is written once, in the binding (src/hexcpg/core/native.py).
+ABI_VERSION = re.search(r"^ABI_VERSION = (\d+)$", Path(__file__).with_name("src").joinpath(
+    "hexcpg", "core", "native.py").read_text(encoding="utf-8"), re.M).group(1)
 
 
 class BuildPlainLibrary(build_ext):
@@ -22,6 +29,7 @@ setup(
                      "csrc/hx_cosim.c",
                      "csrc/hx_abi.c"],
             include_dirs=["csrc"],
+            define_macros=[("HX_ABI_VERSION", ABI_VERSION)],
             extra_compile_args=["-std=c99", "-O3", "-pthread"],
             extra_link_args=["-pthread"],
             libraries=["m"],

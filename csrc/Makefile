@@ -2,6 +2,9 @@
 CC ?= cc
 CFLAGS ?= -std=c99 -O3 -Wall -Wextra -pedantic -pthread
 BUILD ?= $(CURDIR)/build
+# the ABI version is written once, in the Python binding
+ABI := $(shell sed -n 's/^ABI_VERSION = \([0-9][0-9]*\)$$/\1/p' $(CURDIR)/../src/hexcpg/core/native.py)
+CFLAGS += -DHX_ABI_VERSION=$(ABI)
 
 SRC = hx_solver.c hx_methods.c hx_network.c hx_control.c hx_feedback.c hx_cosim.c hx_abi.c
 OBJ = $(SRC:%.c=$(BUILD)/%.o)

@@ -1,24 +1,65 @@
-/* Struct sizes for bindings' layout checks. */
+/* The layout of every public struct, by name, for bindings' load-time checks:
+ * each struct's sizeof, then each field's offset and size (offsetof), so a
+ * binding compares field by field and names the first that differs. */
 #include "hx_abi.h"
 
 #include "hx_cosim.h"
 
 int hx_abi_version(void) { return HX_ABI_VERSION; }
 
-size_t hx_sizeof(int which) {
-    switch (which) {
-        case HX_SIZEOF_TABLEAU: return sizeof(hx_tableau);
-        case HX_SIZEOF_STATS: return sizeof(hx_stats);
-        case HX_SIZEOF_NETWORK: return sizeof(hx_network);
-        case HX_SIZEOF_HOPF_PAR: return sizeof(hx_hopf_par);
-        case HX_SIZEOF_SHIFT_PAR: return sizeof(hx_shift_par);
-        case HX_SIZEOF_THRESH_PAR: return sizeof(hx_thresh_par);
-        case HX_SIZEOF_LEG_MAPPING: return sizeof(hx_leg_mapping);
-        case HX_SIZEOF_JOINT_LIMITS: return sizeof(hx_joint_limits);
-        case HX_SIZEOF_REFLEX_PAR: return sizeof(hx_reflex_par);
-        case HX_SIZEOF_RULES_PAR: return sizeof(hx_rules_par);
-        case HX_SIZEOF_LEG_SENSORS: return sizeof(hx_leg_sensors);
-        case HX_SIZEOF_LOOP_PARTS: return sizeof(hx_loop_parts);
-        default: return 0;
-    }
+#define STRUCT(T) {#T, "", 0, sizeof(T)}
+#define FIELD(T, f) {#T, #f, offsetof(T, f), sizeof(((T *)0)->f)}
+
+static const hx_abi_field FIELDS[] = {
+    STRUCT(hx_tableau), FIELD(hx_tableau, name), FIELD(hx_tableau, stages), FIELD(hx_tableau, order),
+    FIELD(hx_tableau, error_order), FIELD(hx_tableau, c), FIELD(hx_tableau, a), FIELD(hx_tableau, b),
+    FIELD(hx_tableau, e), FIELD(hx_tableau, dense_order), FIELD(hx_tableau, dense_degree),
+    FIELD(hx_tableau, dense),
+
+    STRUCT(hx_stats), FIELD(hx_stats, nfev), FIELD(hx_stats, n_accepted), FIELD(hx_stats, n_rejected),
+    FIELD(hx_stats, n_switches), FIELD(hx_stats, t_fail), FIELD(hx_stats, sample_absmax),
+
+    STRUCT(hx_hopf_par), FIELD(hx_hopf_par, alpha), FIELD(hx_hopf_par, mu), FIELD(hx_hopf_par, omega),
+    FIELD(hx_hopf_par, cx), FIELD(hx_hopf_par, cy),
+    STRUCT(hx_shift_par), FIELD(hx_shift_par, tau), FIELD(hx_shift_par, k),
+    STRUCT(hx_thresh_par), FIELD(hx_thresh_par, tau), FIELD(hx_thresh_par, gain), FIELD(hx_thresh_par, thresh),
+    FIELD(hx_thresh_par, bias),
+
+    STRUCT(hx_network), FIELD(hx_network, n_states), FIELD(hx_network, n_hopf), FIELD(hx_network, hopf_idx),
+    FIELD(hx_network, hopf_par), FIELD(hx_network, n_shift), FIELD(hx_network, shift_idx),
+    FIELD(hx_network, shift_par), FIELD(hx_network, n_thresh), FIELD(hx_network, thresh_idx),
+    FIELD(hx_network, thresh_par), FIELD(hx_network, in_ptr), FIELD(hx_network, in_src), FIELD(hx_network, in_w),
+
+    STRUCT(hx_leg_mapping), FIELD(hx_leg_mapping, hip_scale), FIELD(hx_leg_mapping, hip_offset),
+    FIELD(hx_leg_mapping, foot_scale), FIELD(hx_leg_mapping, foot_offset),
+    STRUCT(hx_joint_limits), FIELD(hx_joint_limits, hip_lo), FIELD(hx_joint_limits, hip_hi),
+    FIELD(hx_joint_limits, foot_lo), FIELD(hx_joint_limits, foot_hi), FIELD(hx_joint_limits, hip_rate),
+
+    STRUCT(hx_reflex_par), FIELD(hx_reflex_par, stumble_force), FIELD(hx_reflex_par, stumble_lift),
+    FIELD(hx_reflex_par, stumble_retract), FIELD(hx_reflex_par, stumble_hold), FIELD(hx_reflex_par, ground_load),
+    FIELD(hx_reflex_par, search_delay), FIELD(hx_reflex_par, search_lift), FIELD(hx_reflex_par, search_retract),
+    FIELD(hx_reflex_par, search_hold), FIELD(hx_reflex_par, extend_tol), FIELD(hx_reflex_par, support_drop),
+    FIELD(hx_reflex_par, support_tilt), FIELD(hx_reflex_par, smooth_tau), FIELD(hx_reflex_par, climb_drop),
+    FIELD(hx_reflex_par, tip_stumble), FIELD(hx_reflex_par, heading_gain),
+
+    STRUCT(hx_rules_par), FIELD(hx_rules_par, tau), FIELD(hx_rules_par, gain), FIELD(hx_rules_par, y_aep),
+    FIELD(hx_rules_par, y_pep), FIELD(hx_rules_par, p_min), FIELD(hx_rules_par, w2), FIELD(hx_rules_par, w2c),
+    FIELD(hx_rules_par, w3), FIELD(hx_rules_par, w3c), FIELD(hx_rules_par, early), FIELD(hx_rules_par, late),
+    FIELD(hx_rules_par, contra1), FIELD(hx_rules_par, foot_amp), FIELD(hx_rules_par, foot_tau),
+    FIELD(hx_rules_par, touch_load),
+
+    STRUCT(hx_leg_sensors), FIELD(hx_leg_sensors, load), FIELD(hx_leg_sensors, shin), FIELD(hx_leg_sensors, foot),
+    FIELD(hx_leg_sensors, body_quat),
+
+    STRUCT(hx_sensing), FIELD(hx_sensing, n), FIELD(hx_sensing, slot), FIELD(hx_sensing, src),
+    FIELD(hx_sensing, scale), FIELD(hx_sensing, values),
+
+    STRUCT(hx_loop_parts), FIELD(hx_loop_parts, stepper), FIELD(hx_loop_parts, rules),
+    FIELD(hx_loop_parts, controller), FIELD(hx_loop_parts, sense), FIELD(hx_loop_parts, reflex),
+    FIELD(hx_loop_parts, lo), FIELD(hx_loop_parts, hi),
+};
+
+const hx_abi_field *hx_abi_fields(int *count) {
+    *count = (int)(sizeof FIELDS / sizeof FIELDS[0]);
+    return FIELDS;
 }

@@ -8,19 +8,27 @@
 extern "C" {
 #endif
 
-/* Bumped whenever a public struct or signature changes. */
-#define HX_ABI_VERSION 7
+/* Bumped whenever a public struct or signature changes.  It is written in
+ * one place, the binding's ABI_VERSION (src/hexcpg/core/native.py), which
+ * setup.py and csrc/Makefile pass to the compiler: the Python code states
+ * the version its signatures were written for, and a library built for
+ * another one is refused. */
+#ifndef HX_ABI_VERSION
+#error "HX_ABI_VERSION is not defined: build with setup.py or csrc/Makefile (they read it from native.py)"
+#endif
 
-enum {
-    HX_SIZEOF_TABLEAU = 0, HX_SIZEOF_STATS, HX_SIZEOF_NETWORK, HX_SIZEOF_HOPF_PAR,
-    HX_SIZEOF_SHIFT_PAR, HX_SIZEOF_THRESH_PAR, HX_SIZEOF_LEG_MAPPING, HX_SIZEOF_JOINT_LIMITS,
-    HX_SIZEOF_REFLEX_PAR, HX_SIZEOF_RULES_PAR, HX_SIZEOF_LEG_SENSORS, HX_SIZEOF_LOOP_PARTS,
-    HX_SIZEOF_COUNT
-};
+/* One row of the layout table: a struct's sizeof (field "") or one of its
+ * fields' offset and size. */
+typedef struct {
+    const char *type;
+    const char *field;
+    size_t offset;
+    size_t size;
+} hx_abi_field;
 
 int hx_abi_version(void);
-/* sizeof the struct named by an HX_SIZEOF_* value; 0 for an unknown one. */
-size_t hx_sizeof(int which);
+/* The layout of every public struct: rows of hx_abi_field, *count of them. */
+const hx_abi_field *hx_abi_fields(int *count);
 
 #ifdef __cplusplus
 }

@@ -3,6 +3,7 @@
 #include <float.h>
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 #include <stdlib.h>
 
 #include "../hx_abi.h"
@@ -177,9 +178,21 @@ static void test_degenerate_fails_fast(void) {
 }
 
 static void test_abi(void) {
+    int n = 0, structs = 0, found = 0;
+    const hx_abi_field *rows = hx_abi_fields(&n);
     CHECK(hx_abi_version() == HX_ABI_VERSION, "abi version");
-    CHECK(hx_sizeof(HX_SIZEOF_STATS) == sizeof(hx_stats), "sizeof stats");
-    CHECK(hx_sizeof(HX_SIZEOF_COUNT) == 0, "unknown sizeof");
+    for (int i = 0; i < n; i++) {
+        if (rows[i].field[0] == '\0') structs++;
+        if (!strcmp(rows[i].type, "hx_stats") && !strcmp(rows[i].field, "")) {
+            CHECK(rows[i].size == sizeof(hx_stats), "sizeof stats");
+            found++;
+        }
+        if (!strcmp(rows[i].type, "hx_stats") && !strcmp(rows[i].field, "t_fail")) {
+            CHECK(rows[i].offset == offsetof(hx_stats, t_fail) && rows[i].size == sizeof(double), "stats.t_fail");
+            found++;
+        }
+    }
+    CHECK(structs == 13 && found == 2, "layout table: %d structs, %d rows found", structs, found);
 }
 
 /* A leg driven through swing and stance by hand: a shin strike during the
@@ -191,7 +204,7 @@ static void test_reflexes(void) {
     const double *lp[1] = {&load}, *sp[1] = {&shin}, *fp[1] = {&foot};
     double quat[4] = {1.0, 0.0, 0.0, 0.0};
     hx_leg_sensors sens = {lp, sp, fp, quat};
-    hx_reflex_par par = {5.0, 0.01, 0.2, 0.1, 1.0, 0.05, 0.012, 0.15, 0.2, 0.003, 0.03, 0.05, 0.0, 0.0, 0.0};
+    hx_reflex_par par = {5.0, 0.01, 0.2, 0.1, 1.0, 0.05, 0.012, 0.15, 0.2, 0.003, 0.03, 0.05, 0.0, 0.0, 0.0, 0.0};
     int idx[1] = {0}, flags[1];
     long ns[1], nr[1];
     double lo[2] = {-1, -1}, hi[2] = {1, 1}, dt = 0.001, y = 1.0;
@@ -261,7 +274,7 @@ static void test_tip_strike_and_climbing_posture(void) {
     double quat[4] = {1.0, 0.0, 0.0, 0.0};
     hx_leg_sensors sens = {lp, sp, fp, quat};
     /* shins off (force 1e9); tip_stumble 5 N, climb_drop 0.02 m, no smoothing */
-    hx_reflex_par par = {1e9, 0.01, 0.2, 0.1, 1.0, 0.05, 0.0, 0.0, 0.2, 0.003, 0.0, 0.05, 0.0, 0.02, 5.0};
+    hx_reflex_par par = {1e9, 0.01, 0.2, 0.1, 1.0, 0.05, 0.0, 0.0, 0.2, 0.003, 0.0, 0.05, 0.0, 0.02, 5.0, 0.0};
     int idx[6] = {0, 1, 2, 3, 4, 5}, flags[6];
     double lo[2] = {-1, -1}, hi[2] = {1, 1}, dt = 0.001, y[6] = {1, 1, 1, 1, 1, 1};
     hx_reflex *r = hx_reflex_new(6, idx, &par, &sens);

@@ -1,8 +1,10 @@
 """ctypes face of the compiled C core (csrc/), built into the package.
 
-Every struct mirrored here is checked against the library's own ``sizeof``
-when it loads (``hx_sizeof``), and the ABI version must match: a library
-built from other headers is refused instead of corrupting memory.  Parameter
+Every struct mirrored here is checked field by field, by name, against the
+library's own layout table when it loads (``hx_abi_fields``: each struct's
+sizeof and each field's offsetof and size), and the ABI version must match:
+a library built from other headers is refused, naming the first field that
+differs, instead of corrupting memory.  Parameter
 arrays are numpy structured arrays whose dtypes mirror the C structs.
 """
 from __future__ import annotations
@@ -15,8 +17,9 @@ import numpy as np
 
 _here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
-#: Must equal HX_ABI_VERSION in csrc/hx_abi.h.
-ABI_VERSION = 7
+#: The one place the ABI version is written: setup.py and csrc/Makefile read
+#: this line and compile it into the library as HX_ABI_VERSION.
+ABI_VERSION = 8
 
 
 def _load() -> C.CDLL:
@@ -116,6 +119,13 @@ class LoopParts(C.Structure):
                 ("hi", C.c_double * 2)]
 
 
+def _sig_of(library: C.CDLL, name, restype, *argtypes):
+    fn = getattr(library, name)
+    fn.restype = restype
+    fn.argtypes = list(argtypes)
+    return fn
+
+
 def _sig(name, restype, *argtypes):
     fn = getattr(lib, name)
     fn.restype = restype
@@ -123,23 +133,62 @@ def _sig(name, restype, *argtypes):
     return fn
 
 
-def _check_layout() -> None:
-    version = _sig("hx_abi_version", C.c_int)()
+class AbiField(C.Structure):
+    """hx_abi_field (hx_abi.h): one row of the library's layout table."""
+    _fields_ = [("type", C.c_char_p), ("field", C.c_char_p), ("offset", C.c_size_t), ("size", C.c_size_t)]
+
+
+#: The C struct each mirror above stands for, by the name hx_abi_fields gives it.
+MIRRORS = {"hx_tableau": Tableau, "hx_stats": Stats, "hx_network": Network, "hx_hopf_par": HOPF_PAR,
+           "hx_shift_par": SHIFT_PAR, "hx_thresh_par": THRESH_PAR, "hx_leg_mapping": LegMapping,
+           "hx_joint_limits": JointLimits, "hx_reflex_par": ReflexPar, "hx_rules_par": RulesPar,
+           "hx_leg_sensors": LegSensors, "hx_sensing": Sensing, "hx_loop_parts": LoopParts}
+
+
+def mirror_layout(mirror) -> dict[str, tuple[int, int]]:
+    """field name -> (offset, size) of a ctypes Structure or numpy structured dtype; '' -> (0, sizeof)."""
+    if isinstance(mirror, np.dtype):
+        out = {name: (off, dt.itemsize) for name, (dt, off, *_r) in mirror.fields.items()}
+        return {"": (0, mirror.itemsize), **out}
+    return {"": (0, C.sizeof(mirror)), **{name: (getattr(mirror, name).offset, getattr(mirror, name).size)
+                                          for name, *_t in mirror._fields_}}
+
+
+def library_layout(library: C.CDLL) -> dict[str, dict[str, tuple[int, int]]]:
+    """struct name -> field name -> (offset, size), as the library was compiled."""
+    fields = library.hx_abi_fields
+    fields.restype, fields.argtypes = C.POINTER(AbiField), [IP]
+    n = C.c_int(0)
+    rows = fields(C.byref(n))
+    out: dict[str, dict[str, tuple[int, int]]] = {}
+    for i in range(n.value):
+        r = rows[i]
+        out.setdefault(r.type.decode(), {})[r.field.decode()] = (int(r.offset), int(r.size))
+    return out
+
+
+def check_layout(library: C.CDLL) -> None:
+    """Refuse a library built for another ABI version, or whose structs differ
+    from the mirrors here in any field's name, offset or size (named)."""
+    version = _sig_of(library, "hx_abi_version", C.c_int)()
     if version != ABI_VERSION:
         raise ImportError(f"hexcpg's compiled core has ABI {version}, this Python code expects {ABI_VERSION}: "
                           "reinstall the package (scripts/setup.sh)")
-    sizeof = _sig("hx_sizeof", C.c_size_t, C.c_int)
-    mirrors = [Tableau, Stats, Network, HOPF_PAR, SHIFT_PAR, THRESH_PAR, LegMapping, JointLimits, ReflexPar,
-               RulesPar, LegSensors, LoopParts]
-    for which, mirror in enumerate(mirrors):
-        ours = mirror.itemsize if isinstance(mirror, np.dtype) else C.sizeof(mirror)
-        theirs = sizeof(which)
-        if ours != theirs:
-            raise ImportError(f"hexcpg's compiled core disagrees on the layout of struct #{which} "
-                              f"({theirs} bytes in C, {ours} here): reinstall the package")
+    theirs_all = library_layout(library)
+    if set(theirs_all) != set(MIRRORS):
+        raise ImportError(f"hexcpg's compiled core describes the structs {sorted(set(theirs_all) ^ set(MIRRORS))} "
+                          "differently from this Python code: reinstall the package")
+    for name, mirror in MIRRORS.items():
+        ours, theirs = mirror_layout(mirror), theirs_all[name]
+        for field in sorted(set(ours) | set(theirs), key=lambda f: (theirs.get(f, ours.get(f, (0,)))[0], f)):
+            if ours.get(field) != theirs.get(field):
+                what = f"{name}.{field}" if field else f"sizeof({name})"
+                raise ImportError(f"hexcpg's compiled core disagrees on {what}: offset, size "
+                                  f"{theirs.get(field, 'missing')} in C, {ours.get(field, 'missing')} here: "
+                                  "reinstall the package (or update the mirror in hexcpg/core/native.py)")
 
 
-_check_layout()
+check_layout(lib)
 
 tableau_rkf45 = _sig("hx_tableau_rkf45", C.POINTER(Tableau))
 tableau_rk4 = _sig("hx_tableau_rk4", C.POINTER(Tableau))
