@@ -4,10 +4,37 @@ import pytest
 
 import hexcpg
 from hexcpg.core.errors import HexcpgError
-from hexcpg.robot.arenas import make_arena
+from hexcpg.core.options import options_of
+from hexcpg.robot.arenas import ARENAS, DEFAULTS, OWNERS, TERRAIN_OPTIONS, make_arena
 from hexcpg.robot.arenas.field import PIT_DEPTH
 
-TERRAINS = ("gaps", "blocks", "mixed", "rough")
+#: The seeded arenas, from the registry: those that declare a terrain_seed.
+TERRAINS = tuple(n for n, cls in ARENAS.items() if any(o.name == "terrain_seed" for o in options_of(cls, "terrain")))
+
+
+def test_the_seeded_arenas_come_from_the_registry():
+    assert set(TERRAINS) == {"gaps", "blocks", "mixed", "rough"}
+
+
+@pytest.mark.parametrize("name", list(ARENAS))
+def test_every_registered_arena_builds_with_its_own_defaults_and_declares_what_it_measures(name):
+    cls = ARENAS[name]
+    arena = make_arena(name)
+    for o in options_of(cls, "terrain"):
+        assert getattr(arena, o.name) == o.default == DEFAULTS[o.name][name]  # its own, not another arena's
+        assert name in OWNERS[o.name] or not OWNERS[o.name]
+    hexcpg.build_model(terrain=name)
+    assert cls.measures <= {"crossing"}
+    r = hexcpg.walk(terrain=name, duration=1.0, video=False, sample_rate=50.0)
+    assert (r.analysis.crossing is not None) == ("crossing" in cls.measures)
+
+
+def test_an_option_two_arenas_declare_shows_each_default():
+    assert make_arena("mixed").block_height == 0.017 and make_arena("blocks").block_height == 0.057
+    assert "default 0.057 (blocks), 0.017 (mixed)" in TERRAIN_OPTIONS["block_height"].help_line()
+    assert "default 0.102 (gaps), 0.084 (mixed)" in TERRAIN_OPTIONS["gap_width"].help_line()
+    with pytest.raises(HexcpgError, match="block_height is an option of terrain 'blocks' or 'mixed', not of 'ramp'"):
+        make_arena("ramp", block_height=0.01)
 
 
 def _geoms(model):

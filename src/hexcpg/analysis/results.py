@@ -138,9 +138,8 @@ def analyze_walk(traj: Trajectory, cfg: WalkConfig, targets: dict, mass: float) 
             error += f"; a walk of {enough_duration(freq):.2g} s or more at {freq:.3g} Hz has enough strides"
     # climbing needs no gait: computed once, inside the gait analysis when there is one
     climb = gait.get("climb") if gait else climb_metrics(traj, cfg.terrain, cfg.robot.body_length)
-    # the rough-ground benchmark's criterion, on its arenas: flat ground and the rough fields
-    rough = hasattr(cfg.terrain, "field_end") or cfg.terrain.kind == "flat"
-    crossing = crossing_metrics(traj, cfg.terrain.height_at) if rough else None
+    # the rough-ground benchmark's criterion, on the arenas that declare it (flat ground, the rough fields)
+    crossing = crossing_metrics(traj, cfg.terrain.height_at) if "crossing" in cfg.terrain.measures else None
     return WalkAnalysis(motion, fell, when, why, gait, error, climb, crossing=crossing,
                         _series=(lambda: _series(traj, cfg.run.settle, gait["stride_period_s"])) if gait else None)
 

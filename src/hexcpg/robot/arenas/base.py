@@ -29,6 +29,10 @@ class Arena:
 
     name: ClassVar[str] = "arena"
     description: ClassVar[str] = ""
+    #: What a walk on this arena is measured by beyond its motion and gait:
+    #: "crossing" (the rough-ground benchmark's criterion: progress and
+    #: whether the body crossed). Declared, never guessed from attributes.
+    measures: ClassVar[frozenset[str]] = frozenset()
 
     terrain_start: float = option(1.0, unit="m", help="x where the obstacle begins (room for the robot "
                                   "before it)", low=0.3, high=100.0)

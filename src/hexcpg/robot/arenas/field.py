@@ -40,6 +40,8 @@ HFIELD_STEP = 0.02
 class FieldArena(Arena):
     """What the seeded arenas share: the field's extent and the seed."""
 
+    measures = frozenset({"crossing"})
+
     terrain_seed: int = option(0, unit="-", help="seed of the terrain's random layout", low=0, high=2**31 - 1)
     field_length: float = option(4.0, unit="m", help="length of the rough field along the path", low=0.1,
                                  high=100.0)
@@ -83,8 +85,7 @@ class Gaps(FieldArena):
     name = "gaps"
     description = "gaps across the path, over a pit"
 
-    gap_width: float = option(0.102, unit="m", help="width of each gap along the path (mixed: 0.084 by "
-                              "default)", low=0.0, low_open=True,
+    gap_width: float = option(0.102, unit="m", help="width of each gap along the path", low=0.0, low_open=True,
                               high=1.0)
     gap_spacing: float = option(0.5, unit="m", help="distance from one gap to the next", low=0.05, high=10.0)
 
@@ -123,8 +124,7 @@ class Blocks(FieldArena):
     description = "a grid of blocks of random heights"
 
     block_size: float = option(0.1, unit="m", help="side of each square block", low=0.02, high=1.0)
-    block_height: float = option(0.057, unit="m", help="blocks' heights are uniform in [0, this] (mixed: 0.017 "
-                                 "by default)", low=0.0,
+    block_height: float = option(0.057, unit="m", help="blocks' heights are uniform in [0, this]", low=0.0,
                                  high=0.3)
 
     @cached_property

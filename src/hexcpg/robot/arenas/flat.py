@@ -10,3 +10,4 @@ from .base import Arena
 class Flat(Arena):
     name = "flat"
     description = "flat ground"
+    measures = frozenset({"crossing"})  # the benchmark's flat baseline
