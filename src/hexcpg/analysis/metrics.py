@@ -4,13 +4,17 @@ the results store's columns, gait.json, printed tables and plot axis labels
 all come from here; LEG_METRICS does the same for the per-leg table.
 
 Adding a metric: one Metric line below (and, if it needs new maths, a pure
-function in this package that WalkAnalysis calls).
+function in this package that WalkAnalysis calls), or, from outside hexcpg,
+``register_metric(Metric(...))``: every view reads the registry when it is
+used, not when it is imported.
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from typing import Any, Callable
 
+from ..core.errors import HexcpgError
 from ..core.layout import LEGS
 from .results import WalkAnalysis
 
@@ -113,6 +117,34 @@ METRICS: list[Metric] = [
 #: Recorded with every sweep point beside the metrics (not a function of the trajectory).
 WALL = Metric("wall_s", "s", "REAL", "wall time per point", lambda a: None)
 BY_NAME: dict[str, Metric] = {m.name: m for m in [*METRICS, WALL]}
+#: The metrics hexcpg itself declares (the walk summary prints the others on a line of their own).
+BUILT_IN = frozenset(BY_NAME)
+_NAME = re.compile(r"^[a-z][a-z0-9_]{0,39}$")
+
+
+def register_metric(metric: Metric) -> Metric:
+    """Add a metric to the registry: from then on it is in gait.json,
+    summary.json, the sweep store (a column of its own), the printed walk
+    summary and the ``results`` table, like the built-in ones."""
+    if not _NAME.match(metric.name):
+        raise HexcpgError(f"a metric's name must be lower-case letters, digits and '_' (a store column), got "
+                          f"{metric.name!r}")
+    if metric.name in BY_NAME:
+        raise HexcpgError(f"a metric named {metric.name!r} is already registered")
+    if metric.column not in ("REAL", "INTEGER", "TEXT"):
+        raise HexcpgError(f"metric {metric.name}: column must be REAL, INTEGER or TEXT, got {metric.column!r}")
+    METRICS.append(metric)
+    BY_NAME[metric.name] = metric
+    return metric
+
+
+def unregister_metric(name: str) -> None:
+    """Remove a metric added by register_metric (the built-in ones stay)."""
+    if name in BUILT_IN:
+        raise HexcpgError(f"{name!r} is one of hexcpg's own metrics")
+    metric = BY_NAME.pop(name, None)
+    if metric is not None:
+        METRICS.remove(metric)
 
 
 @dataclass(frozen=True)

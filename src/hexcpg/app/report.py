@@ -65,6 +65,7 @@ def analyze_folder(folder: Path) -> WalkAnalysis:
         (folder / MANIFEST).unlink(missing_ok=True)  # visibly incomplete until the new digests are written
         files = write_gait_files(traj, a, folder, summary)
         summary["gait"] = a.short()
+        summary["metrics"] = metric_values(a)
         if a.climb:
             summary["climb"] = a.climb
         write_json(folder / "summary.json", summary)  # the trajectory and config are unchanged

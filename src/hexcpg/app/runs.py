@@ -87,7 +87,7 @@ def build_summary(r: SimResult, a: WalkAnalysis, warnings: list[str] | None = No
     s = {"parameters": cfg.tables(), "circuit_resolved": r.circuit.options, "circuit_name": r.circuit.name,
          "versions": software_versions(), **a.motion, **a.fall_block(),
          "target_phases_deg": r.target_phases, "robot_mass_kg": float(r.model.body_mass.sum()),
-         "gait": a.short()}
+         "gait": a.short(), "metrics": metric_values(a)}  # every registered metric, as gait.json has them
     if a.climb:
         s["climb"] = a.climb
     s["mujoco_warnings"] = r.trajectory.meta.get("mujoco_warnings", [])

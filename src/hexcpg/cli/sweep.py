@@ -9,10 +9,10 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
-from ..analysis.metrics import BY_NAME
+from ..analysis.metrics import BUILT_IN, BY_NAME
 from ..app.experiments.runner import run_sweep
 from ..app.experiments.spec import load_experiment
-from ..app.experiments.store import METRICS, open_existing
+from ..app.experiments.store import metric_names, open_existing
 from ..app.figures.sweep import heatmap_figure, line_figure, over_time_figure
 from ..core.errors import HexcpgError
 from ..core.files import save_figure, write_text
@@ -38,7 +38,7 @@ def _cmd_sweep(a) -> int:
 
 def _table(store):
     names, rows = store.rows()
-    cols = names + ["status"] + METRICS + ["error"]
+    cols = names + ["status"] + metric_names() + ["error"]
     return cols, rows
 
 
@@ -70,7 +70,8 @@ def _results(a, store) -> int:
     if not a.csv and not a.parquet:
         varied = set(cols[:cols.index("status")])
         show = [c for c in cols if c in varied or c in
-                ("status", "speed", "slip", "duty", "cot", "gait_class", "fell", "heading_change")]
+                ("status", "speed", "slip", "duty", "cot", "gait_class", "fell", "heading_change")
+                or (c in BY_NAME and c not in BUILT_IN)]  # and every metric registered from outside
         print("  ".join(f"{_header(c):>12}" for c in show))
         for r in rows[: a.limit]:
             print("  ".join(f"{_fmt(c, r.get(c)):>12}" for c in show))
@@ -136,7 +137,7 @@ def _plot(a, store) -> int:
         if not rows:
             raise HexcpgError(f"--where {cond}: no points match")
     for col in (a.x, a.y, a.hue, a.z, a.min_over, a.also):
-        if col and col not in names and col not in METRICS:
+        if col and col not in names and col not in metric_names():
             raise HexcpgError(f"{col!r} is neither a varied parameter ({', '.join(names)}) nor a metric")
     if a.y in names:
         if not a.z:

@@ -5,7 +5,7 @@ import argparse
 from pathlib import Path
 
 from ..analysis.gait import irregular_reason
-from ..analysis.metrics import formatted, metric_values
+from ..analysis.metrics import BUILT_IN, BY_NAME, formatted, metric_values
 from ..app.runs import WalkResult
 from ..app.report import analyze_folder
 from ..app.walk import walk
@@ -56,6 +56,9 @@ def print_summary(r: WalkResult, out: Path) -> None:
             print(f"                      {why}")
         if m["slip"] is None and r.analysis.gait.get("slip_basis", "").startswith("none"):
             print(f"                      slip and cost: {r.analysis.gait['slip_basis']}")
+    extra = [n for n in BY_NAME if n not in BUILT_IN]  # metrics registered from outside hexcpg
+    if extra:
+        print("  more metrics        " + ", ".join(f"{n} {formatted(n, m.get(n))}" for n in extra))
     if "video" in s:
         v = s["video"]
         print(f"  video               {v['frames']} frames {v['width']}x{v['height']}, "

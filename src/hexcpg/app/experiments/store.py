@@ -35,9 +35,14 @@ from .spec import Experiment, point_id
 
 log = logging.getLogger("hexcpg")
 
-#: Scalar metric columns of ``results``, in order: the metric registry, then the wall time.
-METRIC_COLUMNS = [(m.name, m.column) for m in (*REGISTRY, WALL)]
-METRICS = [c for c, _ in METRIC_COLUMNS]
+def metric_columns() -> list[tuple[str, str]]:
+    """Scalar metric columns of ``results``, in order: the metric registry as
+    it is now (a registered metric included), then the wall time."""
+    return [(m.name, m.column) for m in (*REGISTRY, WALL)]
+
+
+def metric_names() -> list[str]:
+    return [c for c, _ in metric_columns()]
 #: How long a write waits for a store another process holds [s].
 LOCK_WAIT_S = 30.0
 _POINT_ID = re.compile(r"^[0-9a-f]{16}$")
@@ -56,7 +61,8 @@ def _canonical(v):
 
 
 def row_checksum(values: list) -> str:
-    """SHA-256 of a results row (point id, status, error, metric columns, metrics JSON)."""
+    """SHA-256 of a results row's point id, status, error and metrics JSON
+    (the value columns are checked against that JSON on read)."""
     blob = json.dumps([_canonical(v) for v in values], separators=(",", ":"), allow_nan=True)
     return hashlib.sha256(blob.encode()).hexdigest()
 
@@ -145,7 +151,7 @@ class ResultStore:
         self._write(self._check_schema)
         self._write(lambda: None, "PRAGMA journal_mode=WAL")
         self.db.execute("PRAGMA synchronous=FULL")
-        cols = ", ".join(f"{c} {t}" for c, t in METRIC_COLUMNS)
+        cols = ", ".join(f"{c} {t}" for c, t in metric_columns())
 
         def schema():
             self.db.execute("CREATE TABLE IF NOT EXISTS experiment (key TEXT PRIMARY KEY, value TEXT)")
@@ -154,11 +160,11 @@ class ResultStore:
                             f"status TEXT, error TEXT, {cols}, metrics TEXT, finished_at REAL, row_sha256 TEXT)")
             # a store made by an older hexcpg gains the columns added since (empty)
             have = {r[1] for r in self.db.execute("PRAGMA table_info(results)")}
-            for c, t in [*METRIC_COLUMNS, ("row_sha256", "TEXT")]:
+            for c, t in [*metric_columns(), ("row_sha256", "TEXT")]:
                 if c not in have:
                     self.db.execute(f"ALTER TABLE results ADD COLUMN {c} {t}")
         self._write(schema)
-        self.columns = {c for c, _t in METRIC_COLUMNS} | {"row_sha256"}
+        self.columns = {c for c, _t in metric_columns()} | {"row_sha256"}
         st = os.stat(self.path)
         self.identity = (st.st_dev, st.st_ino)
 
@@ -246,15 +252,16 @@ class ResultStore:
         """Commit several points' results in one transaction; how many were
         new.  The store must still be the file that was opened, before and
         after the commit (else the rows would not be on disk)."""
-        names = ["point_id", "status", "error", *METRICS, "metrics", "finished_at", "row_sha256"]
+        metrics = metric_names()
+        names = ["point_id", "status", "error", *metrics, "metrics", "finished_at", "row_sha256"]
         sql = f"INSERT OR IGNORE INTO results ({', '.join(names)}) VALUES ({', '.join('?' * len(names))})"
         now = time.time()
         rows = []
         for pid, result in results:
             m = result.get("metrics", {})
-            values = [pid, result["status"], result.get("error"), *[m.get(c) for c in METRICS],
-                      json.dumps(m, sort_keys=True)]
-            rows.append([*values, now, row_checksum(values)])
+            blob = json.dumps(m, sort_keys=True)
+            rows.append([pid, result["status"], result.get("error"), *[m.get(c) for c in metrics], blob, now,
+                         row_checksum([pid, result["status"], result.get("error"), blob])])
 
         def write():
             return sum(self.db.execute(sql, [_canonical(v) for v in row]).rowcount == 1 for row in rows)
@@ -263,19 +270,25 @@ class ResultStore:
         self.check_present()
         return new
 
-    def _checked(self, pid, params_json, values) -> tuple[dict, dict] | None:
-        """(params, metrics) of a row that matches its checksum, else None (recorded in self.damaged)."""
-        *cols, stored = values
+    def _checked(self, pid, params_json, values, names) -> tuple[dict, dict] | None:
+        """(params, metrics) of a row that matches its checksum (over its id,
+        status, error and metrics JSON) and whose value columns equal the
+        metrics JSON, else None (recorded in self.damaged)."""
+        rid, status, error, *cols, blob, stored = values
         why = None
         if stored is None:
             why = "no checksum" if self._checksummed else None
-        elif row_checksum(cols) != stored:
-            why = "its values do not match its checksum"
+        elif row_checksum([rid, status, error, blob]) != stored:
+            why = "its checksum does not match"
         try:
             params = json.loads(params_json)
-            metrics = json.loads(cols[-1] or "{}")
+            metrics = json.loads(blob or "{}")
         except (TypeError, ValueError):
             params, metrics, why = None, None, why or "its JSON is damaged"
+        if why is None and stored is not None:
+            bad = [n for n, v in zip(names, cols) if n in self.columns and _canonical(v) != _canonical(metrics.get(n))]
+            if bad:
+                why = f"its {bad[0]} column differs from its recorded metrics"
         if why is None and (not _POINT_ID.match(str(pid)) or point_id(params) != pid):
             why = "its parameters do not match its point id"
         if why:
@@ -287,16 +300,17 @@ class ResultStore:
         """(point id, params, status, error, metric columns, metrics) of every intact row, in point order."""
         self.damaged = []
         self._checksummed = bool(self.meta().get("row_checksums"))  # older stores have none to check
-        cols = ", ".join(f"r.{c}" if c in self.columns else f"NULL AS {c}" for c in METRICS)
+        names = metric_names()
+        cols = ", ".join(f"r.{c}" if c in self.columns else f"NULL AS {c}" for c in names)
         check = "r.row_sha256" if "row_sha256" in self.columns else "NULL"
         q = (f"SELECT p.point_id, p.params, r.point_id, r.status, r.error, {cols}, r.metrics, {check} FROM points p "
              f"JOIN results r USING (point_id) ORDER BY p.idx")
         try:
             for row in self.db.execute(q):
                 pid, params_json, values = row[0], row[1], row[2:]
-                ok = self._checked(pid, params_json, values)
+                ok = self._checked(pid, params_json, values, names)
                 if ok is not None:
-                    yield pid, ok[0], row[3], row[4], row[5:5 + len(METRICS)], ok[1]
+                    yield pid, ok[0], row[3], row[4], row[5:5 + len(names)], ok[1]
         except sqlite3.Error as e:
             raise self.fault(e) from None
         for pid, why in self.damaged:
@@ -313,7 +327,7 @@ class ResultStore:
             rec = {"point_id": pid} if with_ids else {}
             rec.update({k: params.get(k) for k in varied})
             rec.update(status=status, error=error)
-            rec.update(dict(zip(METRICS, values)))
+            rec.update(dict(zip(metric_names(), values)))
             out.append(rec)
         return varied, out
 
@@ -325,7 +339,7 @@ class ResultStore:
         except ImportError:
             raise ImportError("to_dataframe needs pandas: pip install 'hexcpg[notebook]'") from None
         varied, rows = self.rows()
-        return pd.DataFrame(rows, columns=[*varied, "status", "error", *METRICS])
+        return pd.DataFrame(rows, columns=[*varied, "status", "error", *metric_names()])
 
     def full_metrics(self, with_ids: bool = False) -> list[tuple]:
         """(parameters, every metric incl. series) per intact recorded point,
