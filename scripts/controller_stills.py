@@ -23,6 +23,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from hexcpg.app.video.render import RenderSettings, make_renderer  # noqa: E402
+from hexcpg.control.feedback import GAIN_OWNER  # noqa: E402
 from hexcpg.core.layout import LEGS  # noqa: E402
 
 BASE = dict(gait="tripod", video=False, viewer=False, warmup=2.0, load_feedback=0.0, support_gating=0.0)
@@ -30,7 +31,8 @@ BASE = dict(gait="tripod", video=False, viewer=False, warmup=2.0, load_feedback=
 
 def first_action(kw: dict, reflex: dict, which: str):
     h = hexcpg.walk(**BASE, controller="hybrid", **kw, **reflex)
-    c = hexcpg.walk(**{k: v for k, v in BASE.items() if k != "load_feedback"}, mode="closed", **kw)
+    cpg = {k: v for k, v in {**BASE, **kw}.items() if k not in GAIN_OWNER}  # the cpg takes no hybrid gain
+    c = hexcpg.walk(**cpg, mode="closed")
     d = (h.trajectory.foot_target - c.trajectory.foot_target) if which == "foot" else (
         h.trajectory.hip_target - c.trajectory.hip_target)
     k, leg = np.argwhere(np.abs(d) > 1e-3)[0]

@@ -16,6 +16,7 @@ import hexcpg
 from hexcpg.circuit.spec import with_leg_sensors
 from hexcpg.core.errors import HexcpgError
 from hexcpg.core.layout import LEGS
+from hexcpg.control.feedback import GAIN_OWNER
 from hexcpg.sim import resolve
 
 BASE = dict(gait="tripod", video=False, viewer=False, warmup=2.0)
@@ -43,7 +44,7 @@ def test_cpg_is_todays_controller_and_zero_gains_are_the_cpg():
 def _offsets(**kw):
     """(hybrid walk, its targets minus the open-loop cpg's) on the same arena."""
     h = _walk(**REFLEXES_ONLY, **kw)
-    c = _walk(**kw, mode="closed")
+    c = _walk(**{k: v for k, v in kw.items() if k not in GAIN_OWNER}, mode="closed")  # the cpg has no gains
     return h, h.trajectory.foot_target - c.trajectory.foot_target, h.trajectory.hip_target - c.trajectory.hip_target
 
 

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
+from ..core.errors import HexcpgError
 from ..core.options import Option, option, options_of, validate_fields
 
 CONTROLLERS = ("cpg", "hybrid", "rules")
@@ -101,10 +102,18 @@ class ControllerConfig:
 
     def validated(self) -> "ControllerConfig":
         validate_fields(self, "controller")
+        for name, owner in GAIN_OWNER.items():  # a gain set for a controller that is not driving is a mistake
+            if owner != self.controller and getattr(self, name) != OPTIONS[name].default:
+                raise HexcpgError(f"{name} is a gain of controller {owner!r}, not of {self.controller!r} "
+                                  f"(give --controller {owner}, or leave {name} at its default)")
         return self
 
     def as_dict(self) -> dict:
-        return asdict(self)
+        """The controller and its own gains (what config.toml records)."""
+        return {k: v for k, v in asdict(self).items() if GAIN_OWNER.get(k, self.controller) == self.controller}
 
 
 OPTIONS: dict[str, Option] = {o.name: o for o in options_of(ControllerConfig, "controller")}
+#: The controller each gain belongs to (declared by _hybrid and _rules in its help's first word).
+GAIN_OWNER: dict[str, str] = {n: o.help.split(":", 1)[0] for n, o in OPTIONS.items()
+                              if o.help.split(":", 1)[0] in CONTROLLERS}
