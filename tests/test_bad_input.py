@@ -40,7 +40,16 @@ REFUSED = [  # options -> the message's start (checked before anything runs)
     (dict(terrain="hills"), "terrain must be one of flat, ramp, steps"),
     (dict(slope=10.0), "slope is an option of terrain 'ramp', not of 'flat'"),
     (dict(seed=-1), "seed must satisfy 0 <= seed"),
+    (dict(rule2=0.5), "rule2 is a gain of controller 'rules', not of 'cpg'"),
+    (dict(controller="rules", load_feedback=0.1), "load_feedback is a gain of controller 'hybrid', not of 'rules'"),
 ]
+
+
+def test_a_config_records_only_the_driving_controllers_gains():
+    assert hexcpg.resolve().tables()["controller"] == {"controller": "cpg"}
+    hybrid = hexcpg.resolve(controller="hybrid", load_feedback=0.1).tables()["controller"]
+    assert hybrid["load_feedback"] == 0.1 and "rule2" not in hybrid
+    hexcpg.resolve(controller="hybrid", rule2=0.3)  # another controller's gain at its default changes nothing: accepted
 
 
 @pytest.mark.parametrize("options,message", REFUSED, ids=[str(o) for o, _m in REFUSED])
