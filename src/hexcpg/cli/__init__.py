@@ -11,7 +11,7 @@ import re
 import sqlite3
 import sys
 
-from ..core.errors import HexcpgError, describe_os_error
+from ..core.errors import HexcpgError, describe_os_error, did_you_mean
 from ..app.versions import hexcpg_version
 from ..core.files import set_figure_format
 from ..core.progress import set_quiet
@@ -29,7 +29,20 @@ class Parser(argparse.ArgumentParser):
         self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 
     def error(self, message: str):
+        m = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)", message)
+        if m:  # a misspelled command, gait, terrain, controller...: the closest one
+            message += did_you_mean(m.group(1), re.findall(r"'([^']*)'", m.group(2)))
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+    def parse_args(self, args=None, namespace=None):
+        ns, extras = self.parse_known_args(args, namespace)
+        if extras:  # an unknown option: the closest of the command's own
+            command = getattr(self, "commands", {}).get(getattr(ns, "command", None), self)
+            options = [s for a in command._actions for s in a.option_strings]
+            flags = [e.split("=", 1)[0] for e in extras if e.startswith("--")]
+            hint = did_you_mean(flags[0], options) if flags else ""
+            (command if command is not self else self).error(f"unrecognized arguments: {' '.join(extras)}{hint}")
+        return ns
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -42,6 +55,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     for module in COMMANDS:
         module.register(sub)
+    p.commands = dict(sub.choices)
     for command in sub.choices.values():
         g = command.add_argument_group("output")
         g.add_argument("-q", "--quiet", action="store_true",

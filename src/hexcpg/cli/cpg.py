@@ -128,7 +128,11 @@ def register(sub) -> None:
     r.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     c.set_defaults(func=run_cpg)
     c = sub.add_parser("compare-circuits", help="reference vs quadrature (and your files): lock-in, phase "
-                       "error against frequency mismatch, walking speed and class", allow_abbrev=False)
+                       "error against frequency mismatch, walking speed and class", allow_abbrev=False,
+                       description="Run the reference and quadrature circuits (and any circuit files) on the "
+                                   "gaits: time to lock within 2 degrees from rest, steady phase error, phase "
+                                   "error at 0.5x-2x the tuned frequency, walking speed and class; write "
+                                   "circuits.csv, circuits.json, lock_in.png and frequency_mismatch.png.")
     c.add_argument("circuits", nargs="*", type=Path, help="extra circuit files (TOML)")
     c.add_argument("--gaits", nargs="+", default=list(GAITS), choices=tuple(GAITS),
                    help="gaits of the built-in circuits (default all)")

@@ -14,7 +14,7 @@ from ..app.experiments.runner import run_sweep
 from ..app.experiments.spec import load_experiment
 from ..app.experiments.store import metric_names, open_existing
 from ..app.figures.sweep import heatmap_figure, line_figure, over_time_figure
-from ..core.errors import HexcpgError
+from ..core.errors import HexcpgError, did_you_mean
 from ..core.files import save_figure, write_text
 from .flags import out_folder
 
@@ -138,7 +138,9 @@ def _plot(a, store) -> int:
             raise HexcpgError(f"--where {cond}: no points match")
     for col in (a.x, a.y, a.hue, a.z, a.min_over, a.also):
         if col and col not in names and col not in metric_names():
-            raise HexcpgError(f"{col!r} is neither a varied parameter ({', '.join(names)}) nor a metric")
+            raise HexcpgError(f"{col!r} is neither a varied parameter ({', '.join(names)}) nor a metric"
+                              f"{did_you_mean(col, [*names, *metric_names()])} (metrics: "
+                              f"{', '.join(metric_names())})")
     if a.y in names:
         if not a.z:
             raise HexcpgError(f"--y {a.y} is a parameter: give --z METRIC for a heat map")
@@ -173,13 +175,21 @@ def register(sub) -> None:
     s.add_argument("--dask", action="store_true", help="run on a local Dask cluster of --workers processes")
     s.add_argument("--keep-trajectories", action="store_true", help="also keep each point's trajectory.csv")
     s.set_defaults(func=_cmd_sweep)
-    r = sub.add_parser("results", allow_abbrev=False, help="print a sweep's table, or write it as CSV or Parquet")
+    r = sub.add_parser("results", allow_abbrev=False, help="print a sweep's table, or write it as CSV or Parquet",
+                       description="Print RUN/results.sqlite's points (their varied parameters, status and "
+                                   "headline metrics, units in the header), or write every row and metric as "
+                                   "CSV or Parquet. Each row is checked against its checksum; a damaged one is "
+                                   "named and left out.")
     r.add_argument("run", type=Path, help="a sweep folder (holding results.sqlite)")
     r.add_argument("--csv", type=Path, help="write every row to this CSV file instead of printing")
     r.add_argument("--parquet", type=Path, help="write every row to this Parquet file (needs hexcpg[parquet])")
     r.add_argument("--limit", type=int, default=40, help="rows to print (default 40)")
     r.set_defaults(func=_cmd_results)
-    p = sub.add_parser("plot", allow_abbrev=False, help="plot a sweep: --x PARAM --y METRIC [--hue PARAM], or --y PARAM --z METRIC")
+    p = sub.add_parser("plot", allow_abbrev=False, help="plot a sweep: --x PARAM --y METRIC [--hue PARAM], or --y PARAM --z METRIC",
+                       description="Draw a sweep's results: a metric against a parameter (lines split by --hue, "
+                                   "mean and spread over seeds), a heat map of a metric over two parameters "
+                                   "(--z), or a scheduled point's speed and gait class over time (--over-time). "
+                                   "Axis labels carry the metrics' units.")
     p.add_argument("run", type=Path, help="a sweep folder (holding results.sqlite)")
     p.add_argument("--x", help="parameter (or metric) on the x axis")
     p.add_argument("--y", help="metric (line plot) or second parameter (heat map with --z)")

@@ -122,6 +122,8 @@ def register(sub) -> None:
                    "hexcpg's are kept)")
     w.set_defaults(func=_cmd_walk)
     m = sub.add_parser("model", help="save the compiled MuJoCo model as XML (for MuJoCo's viewer)",
+                       description="Build the robot on the terrain with these options and save the compiled "
+                                   "MuJoCo model as MJCF XML (open it with python -m mujoco.viewer --mjcf FILE).",
                        allow_abbrev=False)
     add_option_flags(m, ("robot", "terrain", "physics"))
     m.add_argument("--out", type=Path, required=True, help="FILE.xml to write")

@@ -1,6 +1,7 @@
 """The one exception type users see: a clear, one-line message."""
 from __future__ import annotations
 
+import difflib
 import errno
 
 
@@ -40,6 +41,12 @@ def positive(name: str, value: object, unit: str = "") -> float:
     if v <= 0:
         raise HexcpgError(f"{name} must be > 0{(' ' + unit) if unit else ''}, got {v:g}")
     return v
+
+
+def did_you_mean(word: object, candidates) -> str:
+    """' (did you mean 'x'?)' for the closest candidate to a misspelled word, or ''."""
+    close = difflib.get_close_matches(str(word), [str(c) for c in candidates], n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 def os_cause(e: OSError) -> str:

@@ -13,7 +13,7 @@ from dataclasses import MISSING, dataclass, field, fields
 from functools import cache
 from typing import Any, get_type_hints
 
-from .errors import HexcpgError
+from .errors import HexcpgError, did_you_mean
 
 #: The tables of a configuration file, in the order they are written.
 TABLES = ("circuit", "mapping", "controller", "robot", "terrain", "physics", "run", "video")
@@ -99,7 +99,8 @@ class Option:
             if not isinstance(value, str):
                 raise HexcpgError(f"{name} must be a string, got {value!r}")
             if self.choices and value not in self.choices:
-                raise HexcpgError(f"{name} must be one of {', '.join(self.choices)}, got {value!r}")
+                raise HexcpgError(f"{name} must be one of {', '.join(self.choices)}, got {value!r}"
+                                  + did_you_mean(value, self.choices))
             return value
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             if type(value).__module__ == "numpy" and hasattr(value, "item"):

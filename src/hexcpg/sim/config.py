@@ -9,7 +9,6 @@ refused with one line.
 """
 from __future__ import annotations
 
-import difflib
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
@@ -21,7 +20,7 @@ from ..control.mapping import OPTIONS as MAPPING_OPTIONS
 from ..control.mapping import MappingConfig
 from ..control.feedback import OPTIONS as CONTROLLER_OPTIONS
 from ..control.feedback import ControllerConfig
-from ..core.errors import HexcpgError, finite_number
+from ..core.errors import HexcpgError, did_you_mean, finite_number
 from ..core.files import read_toml
 from ..core.options import TABLES, Option, option, options_of, validate_fields
 from ..robot.arenas import TERRAIN_OPTIONS, Arena, make_arena
@@ -102,9 +101,7 @@ SCHEDULE_KEYS = tuple(o.name for o in OPTIONS.values() if o.schedule and o.name 
 
 
 def unknown_option(name: str, where: str = "") -> HexcpgError:
-    close = difflib.get_close_matches(name, list(OPTIONS), n=1)
-    hint = f" (did you mean {close[0]!r}?)" if close else ""
-    return HexcpgError(f"unknown option {name!r}{' in ' + where if where else ''}{hint}")
+    return HexcpgError(f"unknown option {name!r}{' in ' + where if where else ''}{did_you_mean(name, OPTIONS)}")
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ...core.errors import HexcpgError
+from ...core.errors import HexcpgError, did_you_mean
 from ...core.files import read_toml, safe_name
 from ...sim.config import OPTIONS, resolve
 
@@ -167,7 +167,8 @@ def _check_name(name: str, where: str) -> None:
     if name in _FORBIDDEN:
         raise HexcpgError(f"{where}.{name}: sweeps do not render video")
     if name not in OPTIONS:
-        raise HexcpgError(f"{where}: unknown parameter {name!r} (it must be an option of hexcpg walk)")
+        raise HexcpgError(f"{where}: unknown parameter {name!r} (it must be an option of hexcpg walk)"
+                          + did_you_mean(name, OPTIONS))
 
 
 def experiment_from_dict(data: dict, source: str = "experiment") -> Experiment:
@@ -299,7 +300,7 @@ def load_experiment(path: str | Path) -> Experiment:
         shipped = shipped_experiments()
         if str(p) not in shipped:
             raise HexcpgError(f"{str(p)!r} is neither an experiment file nor a shipped experiment "
-                              f"(shipped: {', '.join(sorted(shipped))})")
+                              f"(shipped: {', '.join(sorted(shipped))}){did_you_mean(p, shipped)}")
         p = shipped[str(p)]
     data = read_toml(p, "experiment")
     exp = experiment_from_dict(data, p.stem)

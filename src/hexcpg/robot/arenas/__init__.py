@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ...core.errors import HexcpgError
+from ...core.errors import HexcpgError, did_you_mean
 from ...core.options import Option, options_of
 from .base import Arena
 from .field import Blocks, Gaps, Mixed, Rough
@@ -54,13 +54,13 @@ def make_arena(terrain: str = "flat", **options) -> Arena:
     arena is refused."""
     cls = ARENAS.get(terrain)
     if cls is None:
-        raise HexcpgError(f"terrain must be one of {', '.join(ARENAS)}, got {terrain!r}")
+        raise HexcpgError(f"terrain must be one of {', '.join(ARENAS)}, got {terrain!r}{did_you_mean(terrain, ARENAS)}")
     mine = {o.name for o in options_of(cls, "terrain")}
     for k in options:
         if k not in mine:
             owners = OWNERS.get(k)
             raise HexcpgError(f"{k} is an option of terrain {' or '.join(map(repr, owners))}, not of {terrain!r}"
-                              if owners else f"unknown terrain option {k!r}")
+                              if owners else f"unknown terrain option {k!r}{did_you_mean(k, mine)}")
     return cls(**options).validated()
 
 
