@@ -26,4 +26,9 @@ def test_notebook_runs(path, tmp_path):
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if o.output_type == "error"]
     assert not errors
     assert any(c.get("outputs") for c in nb.cells if c.cell_type == "code")  # it printed or drew something
+    source = "\n".join(c.source for c in nb.cells if c.cell_type == "code")
+    if "plt." in source or ".plot(" in source or "_figure(" in source:  # it promises a plot: one shows inline
+        images = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
+                  if "image/png" in o.get("data", {})]
+        assert images, f"{path.name} draws a figure but no image appeared (a backend forced on import?)"
     print(f"{path.name}: {wall:.1f} s")

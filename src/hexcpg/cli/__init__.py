@@ -11,6 +11,8 @@ import re
 import sqlite3
 import sys
 
+import matplotlib
+
 from ..core.errors import HexcpgError, describe_os_error, did_you_mean
 from ..app.versions import hexcpg_version
 from ..core.files import set_figure_format
@@ -89,6 +91,7 @@ def configure_logging(quiet: bool, verbose: int) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    matplotlib.use("Agg")  # the command line only writes files: no window, whatever the display
     parser = build_parser()
     a = parser.parse_args(argv)
     if not getattr(a, "func", None):
