@@ -16,7 +16,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.signal import savgol_filter
 
 from ..core.errors import HexcpgError
 from .motion import fall_state
@@ -82,6 +81,8 @@ def curvature(t: np.ndarray, x: np.ndarray, y: np.ndarray, window_s: float) -> n
         n = (len(t) - 1) | 1
         if n < 5:
             return np.zeros_like(t)
+    from scipy.signal import savgol_filter  # 1.4 s to import: only where the curvature is computed
+
     xs = savgol_filter(x, n, 3)
     ys = savgol_filter(y, n, 3)
     dx, dy = np.gradient(xs, t), np.gradient(ys, t)

@@ -24,7 +24,6 @@ from functools import cached_property
 
 import mujoco
 import numpy as np
-from scipy.ndimage import gaussian_filter
 
 from ...core.errors import HexcpgError
 from ...core.options import option
@@ -202,6 +201,8 @@ class Rough(FieldArena):
         """Heights [m] on the field's grid (rows across the path, columns along it, as MuJoCo's hfield)."""
         nx = int(round(self.field_length / HFIELD_STEP)) + 1
         ny = int(round(self.field_width / HFIELD_STEP)) + 1
+        from scipy.ndimage import gaussian_filter  # 0.5 s to import: only for the rough field
+
         noise = gaussian_filter(self.rng().standard_normal((ny, nx)), self.feature_size / HFIELD_STEP,
                                 mode="reflect")
         noise -= noise.min()
