@@ -189,9 +189,9 @@ def apply_overrides(spec: CircuitSpec, **options) -> CircuitSpec:
     new = []
     for n in spec.neurons:
         if isinstance(n, ThresholdNeuron):
-            n = replace(n, tau=_declared("tau1", "tau1", options["tau1"]) if options.get("tau1") is not None else n.tau,
-                        gain=_declared("gain", "gain", options["gain"]) if options.get("gain") is not None else n.gain,
-                        thresh=_declared("thresh", "thresh", options["thresh"]) if options.get("thresh") is not None else n.thresh)
+            given = {field: _declared(name, name, options[name]) for field, name in
+                     (("tau", "tau1"), ("gain", "gain"), ("thresh", "thresh")) if options.get(name) is not None}
+            n = replace(n, **given)
         new.append(n)
     return replace(spec, neurons=tuple(new)).validate()
 

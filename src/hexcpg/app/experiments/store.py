@@ -229,8 +229,8 @@ class ResultStore:
                          ("versions", now), ("row_checksums", "sha256"),
                          ("n_points", str(len(ids))), ("varied", json.dumps(list(exp.varied)))):
                 self.db.execute("INSERT OR REPLACE INTO experiment VALUES (?, ?)", (k, v))
-            self.db.executemany("INSERT OR IGNORE INTO points VALUES (?, ?, ?)",
-                                [(pid, i, json.dumps(p, sort_keys=True)) for i, (pid, p) in enumerate(zip(ids, exp.points))])
+            rows = ((pid, i, json.dumps(p, sort_keys=True)) for i, (pid, p) in enumerate(zip(ids, exp.points)))
+            self.db.executemany("INSERT OR IGNORE INTO points VALUES (?, ?, ?)", rows)  # made lazily, per try
             self._make_view(exp.varied)
         self._write(write)
 
