@@ -2,7 +2,8 @@
 # Sets up everything hexcpg needs on a Debian machine (Python 3.11+):
 #   - Debian packages: a C compiler for the core, EGL/Mesa for headless rendering,
 #     and with --test the browsers the viewer's tests use (chromium and its driver, firefox-esr)
-#   - a virtual environment in .venv with hexcpg (and its compiled core) installed
+#   - a virtual environment in .venv with hexcpg (and its compiled core) installed;
+#     with --test also the test suite's Python extras
 # Safe to run again: it only does what is missing or out of date.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -34,12 +35,26 @@ if [ ! -x .venv/bin/python ]; then
   "$PYTHON" -m venv .venv
 fi
 
-# Reinstall when the package definition or the C core changed.
+# What to install: the package alone for the main job; with --test also the
+# test suite's extras (pytest, selenium, Dask, pandas, the docs tools...).
+extras=""
+[ "${1:-}" = "--test" ] && extras="[test,dask]"
+
+# Reinstall when the package definition or the C core changed, or when the
+# extras asked for are not installed yet (a test install serves the main job
+# too). The check imports the compiled core: it loads only if its layout and
+# ABI version match the Python code.
 stamp=.venv/.hexcpg-installed
-want=$(cat pyproject.toml setup.py csrc/*.c csrc/*.h | sha256sum | cut -d' ' -f1)
-if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ] || ! .venv/bin/python -c 'import hexcpg._core' 2>/dev/null; then
+hash=$(cat pyproject.toml setup.py csrc/*.c csrc/*.h | sha256sum | cut -d' ' -f1)
+have=$(cat "$stamp" 2>/dev/null || true)
+if [ "$have" = "$hash test" ] || { [ -z "$extras" ] && [ "$have" = "$hash" ]; }; then
+  .venv/bin/python -c 'import hexcpg.core.native' 2>/dev/null || have=""
+else
+  have=""
+fi
+if [ -z "$have" ]; then
   .venv/bin/python -m pip install -q --upgrade pip
-  .venv/bin/python -m pip install -q -e ".[test,dask]"
-  echo "$want" > "$stamp"
+  .venv/bin/python -m pip install -q -e ".$extras"
+  echo "$hash${extras:+ test}" > "$stamp"
 fi
 echo "setup: ready (.venv/bin/hexcpg)"
