@@ -227,3 +227,34 @@ def test_a_hostile_gait_class_is_refused_or_shown_as_text(browser, tmp_path, hex
     _assert_whole_and_harmless(browser, run / "viewer.html")
     cells = browser.execute_script("return Array.from(document.querySelectorAll('#summary td')).map(td => td.textContent)")
     assert HOSTILE[0] + HOSTILE[2] in cells, cells
+
+
+# --- the viewer's controls (issue 28, point 6 in part) -------------------------------------------
+
+def test_keys_step_once_whatever_has_focus_and_the_camera_stays_above_ground(browser, walk_dir):
+    from selenium.webdriver.common.keys import Keys
+    open_page(browser, walk_dir / "viewer.html")
+    v = "window.hexcpgViewer"
+    browser.execute_script(f"{v}.seek(1.0)")
+    for control in ("#scrub", "#speed", "#follow", "#play"):
+        el = browser.find_element("css selector", control)
+        browser.execute_script("arguments[0].focus()", el)
+        before = browser.execute_script(f"return {v}.frame()")
+        el.send_keys(Keys.ARROW_RIGHT)
+        assert browser.execute_script(f"return {v}.frame()") == before + 1, control  # one frame, not two
+        el.send_keys(Keys.ARROW_LEFT)
+        assert browser.execute_script(f"return {v}.frame()") == before, control
+        el.send_keys(Keys.SPACE)
+        assert browser.execute_script(f"return {v}.playing()"), control  # space plays after any control
+        el.send_keys(Keys.SPACE)
+        assert not browser.execute_script(f"return {v}.playing()"), control
+    # paused: nothing changes, nothing is drawn
+    n0 = browser.execute_script(f"return {v}.renderedFrames()")
+    time.sleep(0.5)
+    assert browser.execute_script(f"return {v}.renderedFrames()") == n0
+    # an orbit that would take the camera under the floor stops above it
+    if browser.execute_script(f"return {v}.has3d"):
+        browser.execute_script(f"{v}.orbit(3.0)")
+        assert browser.execute_script(f"return {v}.cameraAboveGround()")
+        time.sleep(0.2)
+        assert browser.execute_script(f"return {v}.renderedFrames()") > n0  # a change is drawn

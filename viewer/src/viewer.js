@@ -120,6 +120,8 @@ class Replay {
     this.camera.position.set(-0.9, -1.3, 0.8);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
     this.controls.target.set(0, 0, 0.08);
+    this.controls.maxPolarAngle = 0.48 * Math.PI; // the camera stays above the ground
+    this.controls.addEventListener("change", () => { this.dirty = true; });
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x667788, 1.6));
     const sun = new THREE.DirectionalLight(0xffffff, 1.8);
     sun.position.set(2, -3, 5);
@@ -133,6 +135,15 @@ class Replay {
     }
     const world = new THREE.Group();
     this.scene.add(world);
+    // a 10 cm grid on the ground (1 m lines darker), so that the walk is seen to move with follow on
+    const grid = new THREE.GridHelper(40, 400, 0x9aa3ad, 0xd3d8de);
+    grid.rotation.x = Math.PI / 2; // three's grid lies in x-z; the world's ground is x-y
+    grid.position.set(10, 0, 0.0005);
+    world.add(grid);
+    const metres = new THREE.GridHelper(40, 40, 0x6b7580, 0x9aa3ad);
+    metres.rotation.x = Math.PI / 2;
+    metres.position.set(10, 0, 0.001);
+    world.add(metres);
     this.footMeshes = {};
     this.obstacles = 0;
     for (const g of this.d.geoms) {
@@ -276,12 +287,14 @@ class Replay {
     };
     $("#back").onclick = () => this.step(-1);
     $("#fwd").onclick = () => this.step(1);
+    // space and the arrows act on the replay whatever has focus (the scrubber would also move itself,
+    // a menu would swallow them): once per press, the control's own handling prevented
     document.addEventListener("keydown", (e) => {
-      if (e.target.tagName === "SELECT") return;
-      if (e.code === "Space") { e.preventDefault(); this.playing ? this.pause() : this.play(); }
-      if (e.code === "ArrowRight") this.step(1);
-      if (e.code === "ArrowLeft") this.step(-1);
-    });
+      if (!["Space", "ArrowRight", "ArrowLeft"].includes(e.code)) return;
+      e.preventDefault();
+      if (e.code === "Space") { if (!e.repeat) (this.playing ? this.pause() : this.play()); }
+      else this.step(e.code === "ArrowRight" ? 1 : -1);
+    }, true);
   }
 
   play() {
@@ -311,6 +324,7 @@ class Replay {
 
   show(i) {
     this.frame = i;
+    this.dirty = true;
     if (this.has3d) this.pose3d(i);
     this.ui.scrub.value = String(i);
     this.ui.time.textContent = this.t[i].toFixed(2) + " s";
@@ -346,9 +360,12 @@ class Replay {
     }
     if (this.has3d) {
       this.controls.update();
-      this.renderer.render(this.scene, this.camera);
+      if (this.playing || this.dirty) { // nothing changed while paused: no redraw
+        this.renderer.render(this.scene, this.camera);
+        this.dirty = false;
+        this.frames++;
+      }
     }
-    this.frames++;
   }
 }
 
@@ -395,11 +412,20 @@ function start() {
     pause: () => replay.pause(),
     setSpeed: (s) => { replay.speed = s; },
     renderedFrames: () => replay.frames,
+    frame: () => replay.frame,
+    playing: () => replay.playing,
+    cameraAboveGround: () => (replay.has3d ? replay.camera.position.z > 0 : true),
+    orbit: (dPolar) => { // turn the camera down (or up) by dPolar radians, as a drag would
+      if (!replay.has3d) return;
+      replay.controls.rotateUp?.(-dPolar);
+      replay.controls.update();
+    },
     softwareRendering: !!replay.software,
     setShadows: (on) => {
       if (!replay.has3d) return;
       replay.renderer.shadowMap.enabled = on;
       replay.scene.traverse((o) => { if (o.material) o.material.needsUpdate = true; });
+      replay.dirty = true;
     },
   };
 }
