@@ -135,15 +135,6 @@ class Replay {
     }
     const world = new THREE.Group();
     this.scene.add(world);
-    // a 10 cm grid on the ground (1 m lines darker), so that the walk is seen to move with follow on
-    const grid = new THREE.GridHelper(40, 400, 0x9aa3ad, 0xd3d8de);
-    grid.rotation.x = Math.PI / 2; // three's grid lies in x-z; the world's ground is x-y
-    grid.position.set(10, 0, 0.0005);
-    world.add(grid);
-    const metres = new THREE.GridHelper(40, 40, 0x6b7580, 0x9aa3ad);
-    metres.rotation.x = Math.PI / 2;
-    metres.position.set(10, 0, 0.001);
-    world.add(metres);
     this.footMeshes = {};
     this.obstacles = 0;
     for (const g of this.d.geoms) {
