@@ -123,15 +123,18 @@ def test_a_turning_walk_shows_its_curved_pen(browser, tmp_path):
 
 def test_a_sweep_folder_gets_a_table_a_scatter_and_replays(browser, tmp_path, hexcpg_run):
     exp = tmp_path / "small.toml"
-    exp.write_text('[experiment]\nname = "small"\n[base]\nduration = 3.0\n[grid]\nphase = [60.0, 120.0, 180.0]\n')
+    exp.write_text('[experiment]\nname = "small"\n[base]\nduration = 3.0\n[grid]\ncircuit = ["reference"]\n'
+                   'phase = [60.0, 120.0, 180.0]\n[[points]]\ncircuit = "quadrature"\nphase = 90.0\n')
     rc, so, se = hexcpg_run("sweep", exp, "--workers", "1", "--keep-trajectories", "--out", tmp_path / "s")
     assert rc == 0, se
     rc, so, se = hexcpg_run("view", tmp_path / "s")
-    assert rc == 0 and "3 point replays" in so, (so, se)
+    assert rc == 0 and "4 point replays" in so, (so, se)
     open_page(browser, tmp_path / "s" / "viewer.html")
     v = "window.hexcpgViewer"
-    assert browser.execute_script(f"return {v}.rows()") == 3
-    assert browser.execute_script(f"return {v}.scatterPoints()") == 3
+    assert browser.execute_script(f"return {v}.rows()") == 4
+    # the first varied parameter is categorical (circuit): the scatter starts on the numeric one
+    assert browser.execute_script("return document.querySelector('#sx').value") == "phase"
+    assert browser.execute_script(f"return {v}.scatterPoints()") == 4
     browser.execute_script(f"{v}.sortBy('speed')")
     speeds = browser.execute_script(f"return {v}.order('speed')")
     assert speeds == sorted(speeds)
@@ -139,6 +142,9 @@ def test_a_sweep_folder_gets_a_table_a_scatter_and_replays(browser, tmp_path, he
     replay = tmp_path / "s" / link.get_attribute("href").rsplit("/", 1)[1]
     open_page(browser, replay)
     assert browser.execute_script(f"return {v}.frameCount") > 100
+    cells = browser.execute_script("return Array.from(document.querySelectorAll('#summary td')).map(t => t.textContent)")
+    # the point's own results from its stored row (a 3 s walk may be too short for a gait class)
+    assert cells[0].endswith(" m/s") and cells[4].endswith(" deg") and cells[5] in ("yes", "no"), cells
 
 
 def test_bad_folders_are_one_line_and_no_viewer_writes_none(hexcpg_run, tmp_path):

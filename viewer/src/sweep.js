@@ -25,7 +25,8 @@ export function sweepPage(data, root) {
     sel.replaceChildren(...numeric.map((c) => el("option", c, { value: c })));
     sel.onchange = draw;
   }
-  root.querySelector("#sx").value = data.x || numeric[0];
+  // the x axis: the first numeric varied parameter (a categorical one, such as gait, plots nothing)
+  root.querySelector("#sx").value = numeric.includes(data.x) ? data.x : numeric[0];
   root.querySelector("#sy").value = data.y || numeric[Math.min(1, numeric.length - 1)];
   const unit = (c) => (data.units[c] ? ` [${data.units[c]}]` : "");
   // a replay link is a page beside this one: viewer-<16 hex digits>.html, nothing else

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ...analysis.metrics import BY_NAME
 from ...core.errors import HexcpgError
-from ...core.files import file_digest, write_text
+from ...core.files import file_digest, write_json, write_text
 from ...core.folders import check_inside, check_writable
 from ...sim.config import resolve
 from ..config_file import config_toml
@@ -21,8 +21,10 @@ def sweep_data(folder: Path) -> dict:
     store = open_existing(folder)
     try:
         varied, rows = store.rows(with_ids=True)  # damaged rows are reported and left out
-        kept = {pid: m.get("trajectory_sha256") for pid, _p, m in store.full_metrics(with_ids=True)}
-        params = {pid: p for pid, p, _m in store.full_metrics(with_ids=True)}
+        full = store.full_metrics(with_ids=True)
+        kept = {pid: m.get("trajectory_sha256") for pid, _p, m in full}
+        params = {pid: p for pid, p, _m in full}
+        stored = {pid: m for pid, _p, m in full}
         name = store.meta().get("name", folder.name)
     finally:
         store.close()
@@ -41,10 +43,13 @@ def sweep_data(folder: Path) -> dict:
                                   "differs); rerun that point or remove the file")
             rec["replay"] = f"viewer-{pid}.html"
             rec["_params"] = params[pid]
+            rec["_metrics"] = stored[pid]
         out_rows.append(rec)
     units = {c: BY_NAME[c].unit for c in cols if c in BY_NAME and BY_NAME[c].unit not in ("", "-")}
+    numeric = [c for c in varied if any(isinstance(r.get(c), (int, float)) and not isinstance(r.get(c), bool)
+                                        for r in out_rows)]
     return {"kind": "sweep", "title": f"hexcpg sweep {name}: {len(out_rows)} points", "columns": cols,
-            "rows": out_rows, "units": units, "x": varied[0] if varied else None, "y": "speed"}
+            "rows": out_rows, "units": units, "x": numeric[0] if numeric else None, "y": "speed"}
 
 
 def write_sweep_viewer(folder: Path, out: Path | None = None) -> tuple[Path, int]:
@@ -55,13 +60,16 @@ def write_sweep_viewer(folder: Path, out: Path | None = None) -> tuple[Path, int
         check_writable(folder, "the sweep folder")  # the page and the replays go there
     replays = 0
     for rec in data["rows"]:
-        params = rec.pop("_params", None)
+        params, m = rec.pop("_params", None), rec.pop("_metrics", None) or {}
         if params is None:
             continue
         with tempfile.TemporaryDirectory() as tmp:  # a run folder for the point, from its stored options
             shutil.copy(folder / "trajectories" / f"{rec['point_id']}.csv", Path(tmp) / "trajectory.csv")
             write_text(Path(tmp) / "config.toml", config_toml(resolve(**params), {}))
-            write_text(folder / rec["replay"], page(viewer_data(Path(tmp), summary={})))  # checked above
+            write_json(Path(tmp) / "gait.json", {"metrics": m})  # the page's results: the point's stored row
+            summary = {"mean_forward_speed_m_s": m.get("speed"), "heading_change_deg": m.get("heading_change"),
+                       "fell": m.get("fell")}
+            write_text(folder / rec["replay"], page(viewer_data(Path(tmp), summary=summary)))  # checked above
             replays += 1
     target = Path(out) if out is not None else folder / "viewer.html"
     write_text(target, page(data))
