@@ -617,7 +617,7 @@ def test_a_locked_store_names_its_holder_and_waits_a_stated_time(tmp_path, monke
         holder.kill()
         holder.wait()
     one_line(rc, err, f"is locked by pid {holder.pid}", "(waited 2 s)")
-    assert f"waiting up to 2 s" in err  # said while it waited
+    assert "waiting up to 2 s" in err  # said while it waited
 
 
 def test_a_foreign_sqlite_file_is_not_taken_for_a_store(tmp_path, capsys, finished):

@@ -20,7 +20,6 @@ import mujoco
 import numpy as np
 
 from ...analysis.metrics import formatted
-from ...core.errors import HexcpgError
 from ...core.files import write_text
 from ...core.folders import check_writable, locked, update_manifest
 from ...core.layout import LEGS
