@@ -254,8 +254,14 @@ def test_keys_step_once_whatever_has_focus_and_the_camera_stays_above_ground(bro
         assert browser.execute_script(f"return {v}.playing()"), control  # space plays after any control
         el.send_keys(Keys.SPACE)
         assert not browser.execute_script(f"return {v}.playing()"), control
-    # paused: nothing changes, nothing is drawn
-    n0 = browser.execute_script(f"return {v}.renderedFrames()")
+    # paused: once the last change is drawn (the tick after it), nothing changes and nothing is drawn
+    n0, deadline = -1, time.time() + 10
+    while time.time() < deadline:
+        n = browser.execute_script(f"return {v}.renderedFrames()")
+        if n == n0:
+            break
+        n0 = n
+        time.sleep(0.3)
     time.sleep(0.5)
     assert browser.execute_script(f"return {v}.renderedFrames()") == n0
     # an orbit that would take the camera under the floor stops above it
