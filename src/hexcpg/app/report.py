@@ -8,8 +8,8 @@ import matplotlib.pyplot as plt
 from ..analysis.metrics import formatted, gait_document, leg_table, metric_values
 from ..analysis.results import WalkAnalysis, analyze_walk
 from ..core.errors import HexcpgError
-from ..core.files import file_digest, save_figure, write_json
-from ..core.folders import MANIFEST, check_writable, locked, read_manifest, write_manifest
+from ..core.files import save_figure, write_json
+from ..core.folders import check_writable, rewriting
 from ..core.layout import LEGS
 from ..core.trajectory import Trajectory
 from .figures.gait import gait_figure, phases_figure
@@ -60,16 +60,14 @@ def analyze_folder(folder: Path) -> WalkAnalysis:
     a = analyze_walk(traj, cfg, summary.get("target_phases_deg") or {}, summary["robot_mass_kg"])
     if not a.gait:
         raise HexcpgError(a.gait_error)
-    with locked(folder):
-        manifest = read_manifest(folder) or {}
-        (folder / MANIFEST).unlink(missing_ok=True)  # visibly incomplete until the new digests are written
+    with rewriting(folder, ["summary.json"]) as rewritten:
         files = write_gait_files(traj, a, folder, summary)
+        rewritten += files
         summary["gait"] = a.short()
         summary["metrics"] = metric_values(a)
         if a.climb:
             summary["climb"] = a.climb
         write_json(folder / "summary.json", summary)  # the trajectory and config are unchanged
-        write_manifest(folder, {**manifest, **{n: file_digest(folder / n) for n in (*files, "summary.json")}})
     print_gait_table(a)
     print(f"wrote {folder}/: {', '.join(files)}")
     return a

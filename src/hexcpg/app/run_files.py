@@ -29,9 +29,7 @@ def verify_run_folder(folder: Path, gait: bool = True) -> dict:
     for name in ("trajectory.csv", CONFIG_FILE):
         if not (folder / name).is_file():
             raise HexcpgError(f"{folder} has no {name}: not a hexcpg walk folder (run hexcpg walk --out {folder})")
-    manifest = verify(folder, SOURCE_FILES, "walk")
-    if gait and "gait.json" in manifest:
-        verify(folder, ("gait.json",), "walk")
+    verify(folder, SOURCE_FILES, "walk", if_listed=("gait.json",) if gait else ())
     try:
         summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
     except (ValueError, UnicodeDecodeError):

@@ -59,10 +59,6 @@ def check_out(out: Path, overwrite: bool = True) -> Path:
     writable), else a one-line error.  Without ``overwrite`` a folder that
     already holds a run is refused."""
     out = Path(out)
-    if not str(out).strip():
-        raise HexcpgError("--out must name a folder, got ''")
-    if out.exists() and not out.is_dir():
-        raise HexcpgError(f"--out {out} is a file, not a folder")
     if not overwrite and out.is_dir():
         held = holds_a_run(out)
         if held:

@@ -152,16 +152,18 @@ def write_manifest(folder: Path, digests: dict[str, str]) -> None:
     write_text(Path(folder) / MANIFEST, "".join(f"{d}  {n}\n" for n, d in sorted(digests.items())))
 
 
-def verify(folder: Path, names: tuple[str, ...] | list[str], what: str = "run") -> dict[str, str]:
-    """Check that ``folder`` is complete and that each of ``names`` it lists
-    is the file its manifest recorded; returns the manifest.  A name the
-    manifest does not list is refused too (it was not written by that run)."""
+def verify(folder: Path, names: tuple[str, ...] | list[str], what: str = "run",
+           if_listed: tuple[str, ...] = ()) -> dict[str, str]:
+    """Check that ``folder`` is complete and that each of ``names`` (and of
+    ``if_listed``, when the manifest lists them) is the file its manifest
+    recorded; returns the manifest.  A name of ``names`` the manifest does
+    not list is refused too (it was not written by that run)."""
     folder = Path(folder)
     manifest = read_manifest(folder)
     if manifest is None:
         raise HexcpgError(f"{folder} is not a complete hexcpg {what} folder (no {MANIFEST}: the run was "
                           "interrupted, or an older hexcpg wrote it); rerun it")
-    for name in names:
+    for name in (*names, *(n for n in if_listed if n in manifest)):
         path = check_inside(folder, folder / name)
         if name not in manifest:
             raise HexcpgError(f"{path} is not listed in {folder}/{MANIFEST}: it does not belong to that run")
@@ -191,7 +193,21 @@ def commit(staged: Path, out: Path, files: list[str], known: tuple[str, ...]) ->
 
 
 def update_manifest(folder: Path, names: list[str]) -> None:
-    """Record the new digests of ``names`` rewritten in a complete folder (analyze, view)."""
+    """Record the new digests of ``names`` rewritten in a complete folder."""
     manifest = read_manifest(folder) or {}
     manifest.update({name: file_digest(Path(folder) / name) for name in names})
     write_manifest(folder, manifest)
+
+
+@contextlib.contextmanager
+def rewriting(folder: Path, names: list[str]):
+    """Rewrite ``names`` in a complete folder (analyze, view) under its lock:
+    the manifest goes first, so the folder is visibly incomplete until the
+    new digests are written after the block; ``names`` may be extended
+    inside it."""
+    folder = Path(folder)
+    with locked(folder):
+        manifest = read_manifest(folder) or {}
+        (folder / MANIFEST).unlink(missing_ok=True)
+        yield names
+        write_manifest(folder, {**manifest, **{n: file_digest(folder / n) for n in names}})

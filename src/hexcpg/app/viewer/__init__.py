@@ -21,7 +21,7 @@ import numpy as np
 
 from ...analysis.metrics import formatted
 from ...core.files import write_text
-from ...core.folders import check_writable, locked, update_manifest
+from ...core.folders import check_writable, rewriting
 from ...core.layout import LEGS
 from ...core.trajectory import Trajectory
 from ...sim.config import WalkConfig, load_config_file, resolve
@@ -209,7 +209,6 @@ def write_viewer(folder: Path, out: Path | None = None, summary: dict | None = N
     data = viewer_data(folder)  # the folder's checks first: a damaged folder is named as such
     check_writable(folder, "the run folder")
     text = page(data)
-    with locked(folder):  # the page is part of the run: its manifest line follows it
+    with rewriting(folder, ["viewer.html"]):  # the page is part of the run: its manifest line follows it
         write_text(folder / "viewer.html", text)
-        update_manifest(folder, ["viewer.html"])
     return folder / "viewer.html"
