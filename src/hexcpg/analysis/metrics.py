@@ -1,5 +1,5 @@
 """The registry of a walk's metrics: each declared once with its unit, its
-store column and how it reads from a :class:`WalkAnalysis`.  Sweep rows,
+store column and how it reads from a `WalkAnalysis`.  Sweep rows,
 the results store's columns, gait.json, printed tables and plot axis labels
 all come from here; LEG_METRICS does the same for the per-leg table.
 

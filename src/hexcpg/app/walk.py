@@ -16,7 +16,7 @@ def walk(out: str | Path | None = None, *, progress: bool = False, overwrite: bo
     the run folder (trajectory.csv, config.toml, summary.json, path.png, the
     gait analysis, viewer.html and, unless video=False, walk.mp4).  A folder
     that already holds a run is refused unless ``overwrite``.  Options are
-    those of ``hexcpg walk`` (see :data:`hexcpg.sim.config.OPTIONS`)."""
+    those of ``hexcpg walk`` (see `hexcpg.sim.config.OPTIONS`)."""
     cfg = resolve(**options)
     if out is not None:
         out = check_out(out, overwrite)  # before the walk, not after it

@@ -1,4 +1,4 @@
-"""The two shipped circuits, built as :class:`CircuitSpec` data.
+"""The two shipped circuits, built as `CircuitSpec` data.
 
 Reference (the seed's 23-state circuit, indices as in the seed):
   y0, y1   Hopf pair; y0 drives LF
@@ -79,7 +79,7 @@ def quadrature_spec(opts: CircuitOptions) -> CircuitSpec:
 def reference_circuit(**options) -> Circuit:
     """The seed's circuit.  Options: phase [deg], alpha, mu, freq [Hz] or
     omega [rad/s], thresh, tau1 [s], gain, turn, turn_mode (see
-    :class:`CircuitOptions`; gait presets are applied above this layer)."""
+    `CircuitOptions`; gait presets are applied above this layer)."""
     opts = CircuitOptions.from_kwargs(**options)
     base = spec_with_oscillator_shift(reference_spec(opts), opts.osc_shift)
     return Circuit(spec_with_turn(base, opts.turn, opts.turn_mode), {"circuit": "reference", **_as_dict(opts)},

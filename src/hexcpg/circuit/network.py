@@ -99,8 +99,8 @@ class SolverStats:
 
 class Circuit:
     """A validated, compiled circuit.  Build one with
-    :func:`hexcpg.reference_circuit`, :func:`hexcpg.quadrature_circuit` or
-    :func:`hexcpg.load_circuit`."""
+    `hexcpg.reference_circuit`, `hexcpg.quadrature_circuit` or
+    `hexcpg.load_circuit`."""
 
     def __init__(self, spec: CircuitSpec, options: dict | None = None, base_spec: CircuitSpec | None = None):
         self.spec = spec.validate()
@@ -174,7 +174,7 @@ class Circuit:
 
     @cached_property
     def _solve_network(self) -> FlatNetwork:
-        """The network :meth:`integrate` runs, built once per circuit and never
+        """The network `integrate` runs, built once per circuit and never
         handed out (so never edited)."""
         return self.network()
 

@@ -1,7 +1,7 @@
 """A circuit as data: its neurons, their inputs and weights, its outputs.
 
 The shipped circuits and a user's TOML file produce the same
-:class:`CircuitSpec`; :mod:`hexcpg.circuit.network` compiles it to the flat
+`CircuitSpec`; `hexcpg.circuit.network` compiles it to the flat
 arrays the C core integrates.  Everything is validated here, once.
 """
 from __future__ import annotations
@@ -24,7 +24,7 @@ class Oscillator:
     cycle [1/s per unit^2]; mu: squared limit-cycle radius [unit^2]; omega:
     angular frequency [rad/s]; centre: the limit cycle's centre (cx, cy)
     [state units] ((0, 0) in the seed; moving it steers, see
-    :mod:`hexcpg.circuit.turning`).
+    `hexcpg.circuit.turning`).
     """
 
     states: tuple[str, str]

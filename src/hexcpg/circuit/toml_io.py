@@ -233,7 +233,7 @@ def _key(s: str) -> str:
 
 
 def spec_to_toml(spec: CircuitSpec) -> str:
-    """The circuit as a TOML file that :func:`load_circuit` reads back."""
+    """The circuit as a TOML file that `load_circuit` reads back."""
     o = spec.oscillator
     lines = [f"name = {_fmt(spec.name)}", "", "[oscillator]",
              f"states = [{_fmt(o.states[0])}, {_fmt(o.states[1])}]",

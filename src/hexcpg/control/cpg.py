@@ -1,6 +1,6 @@
 """The CPG controller: a circuit whose outputs become joint targets.
 
-A controller is what a :class:`hexcpg.sim.Simulation` drives the robot's
+A controller is what a `hexcpg.sim.Simulation` drives the robot's
 joints with.  Its interface (duck-typed, so a new controller needs no base
 class from here):
 
@@ -11,7 +11,7 @@ class from here):
 - ``open_loop_controls(y0, n_steps, dt, every, schedule)``: the targets for
   ticks 0..n_steps (only when ``reads_sensors`` is False);
 - ``sensor_inputs``: the sensor names (``sensor.KIND_LEG``) it reads;
-- ``closed_loop(y0, pointers)``: a :class:`LoopParts` holding what the C
+- ``closed_loop(y0, pointers)``: a `LoopParts` holding what the C
   co-simulation loop steps (``pointers`` gives, for sensor names, where the
   physics keeps each value), and ``apply(schedule, t, stepper, net)`` (the
   loop's stepper and network, None without a circuit) to let a schedule

@@ -10,7 +10,7 @@
 - Stumbling correction (a shin, or with ``tip_stumble`` a foot's tip, that
   strikes something in swing), leg retraction, support by the neighbours,
   the climbing posture and the heading hold (on the joint targets after the
-  mapping): see csrc/hx_feedback.h and :class:`ControllerConfig`.
+  mapping): see csrc/hx_feedback.h and `ControllerConfig`.
 """
 from __future__ import annotations
 

@@ -65,7 +65,7 @@ def write_csv(path: Path, header: list[str], table: np.ndarray, comment: str | N
 
 
 def read_csv(path: Path) -> tuple[list[str], np.ndarray]:
-    """(header, rows) of a CSV written by :func:`write_csv` (comment lines skipped)."""
+    """(header, rows) of a CSV written by `write_csv` (comment lines skipped)."""
     with open(path, encoding="utf-8") as fh:
         line = fh.readline()
         skip = 1

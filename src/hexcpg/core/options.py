@@ -1,8 +1,8 @@
 """How an option is declared: once, with its unit, default, range and help.
 
 A layer declares its options as the fields of a frozen dataclass, each
-field made by :func:`option`, or (for an option with no dataclass of its
-own) as an :class:`Option`.  Everything else is derived from these
+field made by `option`, or (for an option with no dataclass of its
+own) as an `Option`.  Everything else is derived from these
 declarations by the layers above: command-line flags, the TOML loader,
 sweep and schedule validation, help text and the saved configuration.
 """

@@ -2,7 +2,7 @@
 own thread pool steps them side by side, as a bare rollout benchmark does,
 with no Python between the steps.
 
-Each walk gives the same trajectory as :meth:`OpenLoop.run` walking it
+Each walk gives the same trajectory as `OpenLoop.run` walking it
 alone: one call over the whole duration continues exactly as the single
 walk's one-second calls do (full physics state and warm start carried).
 """

@@ -1,5 +1,5 @@
 """Every option of a walk, gathered from the layers that declare them, and
-the one place flat options become a validated :class:`WalkConfig`.
+the one place flat options become a validated `WalkConfig`.
 
 Tables: [circuit] (hexcpg.circuit.options and the gait preset),
 [mapping] and [controller] (hexcpg.control), [robot] and [physics] (hexcpg.robot.config),
@@ -221,7 +221,7 @@ def _get(v: dict, name: str):
 
 
 def resolve(**options) -> WalkConfig:
-    """Validate flat options (names as in :data:`OPTIONS`) into a WalkConfig."""
+    """Validate flat options (names as in `OPTIONS`) into a WalkConfig."""
     for name in options:
         if name not in OPTIONS:
             raise unknown_option(name)

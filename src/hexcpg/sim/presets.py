@@ -102,11 +102,11 @@ def circuit_with_preset(circuit: str = "reference", **options) -> Circuit:
 
 
 def reference_circuit(**options) -> Circuit:
-    """The seed's circuit; options as :class:`hexcpg.circuit.CircuitOptions`
+    """The seed's circuit; options as `hexcpg.circuit.CircuitOptions`
     plus ``gait`` (wave, ripple, tripod; tripod when neither gait nor phase is given)."""
     return circuit_with_preset("reference", **options)
 
 
 def quadrature_circuit(**options) -> Circuit:
-    """The quadrature circuit (investigation 6); options as :func:`reference_circuit`."""
+    """The quadrature circuit (investigation 6); options as `reference_circuit`."""
     return circuit_with_preset("quadrature", **options)

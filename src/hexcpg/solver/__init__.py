@@ -93,7 +93,7 @@ def rkf45(fun, t_span: Sequence[float], y0, *, t_eval=None, rtol: float = 1e-6,
     """Integrate dy/dt = fun(t, y) with the C core's adaptive RKF45.
 
     ``fun`` is a Python callable ``fun(t, y) -> dydt`` or a compiled circuit
-    (:class:`hexcpg.circuit.Circuit`), whose threshold switches are located
+    (`hexcpg.circuit.Circuit`), whose threshold switches are located
     as events.  Without ``t_eval`` the result holds the end points only.
     The error test per component is Watts & Shampine's
     ``|err_i| <= rtol*|y_i| + atol``.

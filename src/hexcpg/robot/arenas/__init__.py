@@ -1,6 +1,6 @@
 """The arenas a robot walks on, one class a module, named in one registry.
 
-Adding a terrain: a new module with an :class:`Arena` subclass (its options
+Adding a terrain: a new module with an `Arena` subclass (its options
 are its dataclass fields) and one line in ARENAS below.
 """
 from __future__ import annotations

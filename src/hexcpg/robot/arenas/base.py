@@ -2,7 +2,7 @@
 its height under any point and its climbing goal.
 
 An arena is a frozen dataclass whose fields are options of the [terrain]
-table (declared with :func:`hexcpg.core.options.option`).  The robot always
+table (declared with `hexcpg.core.options.option`).  The robot always
 spawns on flat ground at x = 0 facing +x; an obstacle starts at
 ``terrain_start``.
 """
