@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import ast
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -136,3 +138,33 @@ def test_the_checker_sees_violations(tmp_path):
     assert ("hexcpg.app", 1, False) in found and ("hexcpg.sim", 4, True) in found
     layers = layer_order()
     assert layer_of("hexcpg.app", layers) > layer_of("hexcpg.core.x", layers)
+
+
+def test_deferred_loading_is_declared_in_one_place_each():
+    """Two things load on first use, each declared in a table a reader (and
+    this test) can see: the CLI's command modules (hexcpg.cli.commands,
+    every one a module of the cli layer itself) and third-party modules
+    (hexcpg.core.lazy.lazy_import, never one of hexcpg's own)."""
+    from hexcpg.cli.commands import COMMANDS
+
+    for name, (module, help_) in COMMANDS.items():
+        assert (PKG / "cli" / f"{module}.py").exists(), (name, module)
+        assert f'HELP["{name}"]' in (PKG / "cli" / f"{module}.py").read_text(), (name, module)
+        assert help_ and not help_.endswith(".")
+    calls = []
+    for path in PKG.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "lazy_import":
+                calls.append((path.name, node.args[0].value))
+            if isinstance(node, ast.Call) and getattr(node.func, "attr", None) == "import_module" and \
+                    path.name not in ("lazy.py", "__init__.py", "_launch.py"):
+                raise AssertionError(f"{path}: importlib.import_module outside the declared places")
+    assert calls and not [c for c in calls if c[1].split(".")[0] == "hexcpg"], calls
+
+
+def test_the_commands_and_help_load_neither_mujoco_nor_matplotlib():
+    code = ("import sys; sys.argv = ['hexcpg', '--help']; import hexcpg.cli as c; p = c.build_parser(None, "
+            "everything=False); heavy = [m for m in ('mujoco', 'matplotlib', 'scipy') if m in sys.modules]; "
+            "print(heavy)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.stdout.strip() == "[]", out.stdout + out.stderr

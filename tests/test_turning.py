@@ -221,3 +221,15 @@ def test_circle_fit_reaches_scipys_least_squares_minimum(seed):
     assert ours["residual_rms"] <= float(np.sqrt(np.mean(ref2.fun ** 2))) * (1 + 1e-9)
     if r < 50.0:  # beyond, a 3 m arc hardly fixes the radius (such a path is reported straight)
         assert ours["radius"] == pytest.approx(abs(ref2.x[2]), rel=1e-5)
+
+
+@pytest.mark.parametrize("n, window", [(50, 5), (1001, 21), (30, 29), (7, 7), (400, 101)])
+def test_path_smoothing_matches_scipy_savgol_filter(n, window):
+    from scipy.signal import savgol_filter
+
+    from hexcpg.analysis.smoothing import savgol
+
+    x = np.cumsum(np.random.default_rng(n).normal(size=n))
+    assert np.allclose(savgol(x, window, 3), savgol_filter(x, window, 3), rtol=0, atol=1e-9 * np.abs(x).max())
+    with pytest.raises(ValueError, match="window must be odd"):
+        savgol(x, 4, 3)

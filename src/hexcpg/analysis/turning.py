@@ -19,6 +19,7 @@ import numpy as np
 
 from ..core.errors import HexcpgError
 from .motion import fall_state
+from .smoothing import savgol
 
 #: A path straighter than this radius [m] is reported as straight.
 STRAIGHT_RADIUS = 50.0
@@ -81,10 +82,8 @@ def curvature(t: np.ndarray, x: np.ndarray, y: np.ndarray, window_s: float) -> n
         n = (len(t) - 1) | 1
         if n < 5:
             return np.zeros_like(t)
-    from scipy.signal import savgol_filter  # 1.4 s to import: only where the curvature is computed
-
-    xs = savgol_filter(x, n, 3)
-    ys = savgol_filter(y, n, 3)
+    xs = savgol(x, n, 3)
+    ys = savgol(y, n, 3)
     dx, dy = np.gradient(xs, t), np.gradient(ys, t)
     ddx, ddy = np.gradient(dx, t), np.gradient(dy, t)
     speed2 = dx * dx + dy * dy

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 
 from ..analysis.metrics import formatted, gait_document, leg_table, metric_values
 from ..analysis.results import WalkAnalysis, analyze_walk
@@ -14,6 +13,9 @@ from ..core.layout import LEGS
 from ..core.trajectory import Trajectory
 from .figures.gait import gait_figure, phases_figure
 from .run_files import load_run
+from ..core.lazy import lazy_import
+
+plt = lazy_import("matplotlib.pyplot")
 
 
 def write_gait_files(traj: Trajectory, a: WalkAnalysis, out: Path, summary: dict) -> list[str]:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from ..core.errors import HexcpgError
@@ -19,6 +18,9 @@ from .video import RenderSettings, render_video
 from .viewer import write_viewer
 from .run_files import CONFIG_FILE, RUN_FILES
 from .runs import WalkResult
+from ..core.lazy import lazy_import
+
+plt = lazy_import("matplotlib.pyplot")
 
 #: Body colour of each gait in a scheduled walk's video (blended through transitions).
 GAIT_COLOURS = {"wave": (0.2, 0.45, 0.85, 1.0), "ripple": (0.2, 0.7, 0.35, 1.0), "tripod": (0.9, 0.5, 0.1, 1.0),

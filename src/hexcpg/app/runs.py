@@ -8,7 +8,6 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import mujoco
 
 from ..analysis.metrics import BY_NAME, formatted, metric_values
 from ..analysis.results import WalkAnalysis, analyze_walk
@@ -18,6 +17,9 @@ from ..core.trajectory import Trajectory
 from ..sim.config import WalkConfig
 from ..sim.walk import SimResult, simulate
 from .versions import software_versions
+from ..core.lazy import lazy_import
+
+mujoco = lazy_import("mujoco")
 
 
 @dataclass

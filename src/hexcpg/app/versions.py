@@ -3,10 +3,13 @@ from __future__ import annotations
 
 import platform
 from functools import lru_cache
-from importlib import metadata
 
-import mujoco
-import numpy as np
+from ..core.lazy import lazy_import
+
+mujoco = lazy_import("mujoco")
+np = lazy_import("numpy")
+#: importlib.metadata loads the email package (0.05 s): only when a version is read.
+metadata = lazy_import("importlib.metadata")
 
 
 @lru_cache(maxsize=1)

@@ -1,25 +1,24 @@
 """Command-line interface: a thin layer that parses, calls the library, prints.
 
-Every command registers itself from its own module here; their flags come
-from the option declarations (hexcpg.cli.flags).
+Every command registers itself from its own module (named in
+hexcpg.cli.commands, loaded only for the command that runs); their flags
+come from the option declarations (hexcpg.cli.flags).
 """
 from __future__ import annotations
 
 import argparse
+import importlib
 import logging
+import os
 import re
 import sqlite3
 import sys
-
-import matplotlib
 
 from ..core.errors import HexcpgError, describe_os_error, did_you_mean
 from ..app.versions import hexcpg_version
 from ..core.files import set_figure_format
 from ..core.progress import set_quiet
-from . import cpg, limit, sweep, view, walk
-
-COMMANDS = (cpg, walk, sweep, view, limit)
+from .commands import COMMANDS, HELP
 
 
 class Parser(argparse.ArgumentParser):
@@ -47,16 +46,41 @@ class Parser(argparse.ArgumentParser):
         return ns
 
 
-def build_parser() -> argparse.ArgumentParser:
+class _Version(argparse.Action):
+    """--version, with the version read only when asked for."""
+
+    def __init__(self, option_strings, dest, **kwargs):
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(f"hexcpg {hexcpg_version()}")  # on stdout, as argparse's own version action
+        parser.exit()
+
+
+def requested_command(argv: list[str]) -> str | None:
+    """The command named in ``argv`` (its first word that is not a flag), if any."""
+    word = next((w for w in argv if not w.startswith("-")), None)
+    return word if word in COMMANDS else None
+
+
+def build_parser(command: str | None = None, *, everything: bool = True) -> argparse.ArgumentParser:
+    """The parser.  With ``everything`` every command is complete (as the
+    docs and tests need); otherwise only ``command``'s module is loaded and
+    the other commands are listed by name and help alone."""
     p = Parser(
         prog="hexcpg", allow_abbrev=False,
         description="Hexapod robots driven by a Central Pattern Generator (CPG). "
                     "Units are SI: seconds, metres, radians unless a flag says degrees or Hz.")
-    p.add_argument("--version", action="version", version=f"hexcpg {hexcpg_version()}",
-                   help="print hexcpg's version and exit")
+    p.add_argument("--version", action=_Version, help="print hexcpg's version and exit")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
-    for module in COMMANDS:
-        module.register(sub)
+    wanted = {m for m, _help in COMMANDS.values()} if everything else {COMMANDS[command][0]} if command else set()
+    registered: set[str] = set()
+    for name, (module, _help) in COMMANDS.items():
+        if module in wanted and module not in registered:  # it registers all of its commands, in table order
+            importlib.import_module(f"{__name__}.{module}").register(sub)
+            registered.add(module)
+        elif module not in wanted:
+            sub.add_parser(name, help=HELP[name], add_help=False)
     p.commands = dict(sub.choices)
     for command in sub.choices.values():
         g = command.add_argument_group("output")
@@ -90,9 +114,20 @@ def configure_logging(quiet: bool, verbose: int) -> None:
     set_quiet(quiet)
 
 
+def use_file_backend() -> None:
+    """The command line only writes files: matplotlib's non-interactive Agg,
+    whatever the display.  Through MPLBACKEND, which matplotlib reads when
+    it is first imported, so that commands that draw nothing never load it."""
+    if "matplotlib" in sys.modules:
+        sys.modules["matplotlib"].use("Agg")
+    else:
+        os.environ["MPLBACKEND"] = "Agg"
+
+
 def main(argv: list[str] | None = None) -> int:
-    matplotlib.use("Agg")  # the command line only writes files: no window, whatever the display
-    parser = build_parser()
+    use_file_backend()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(requested_command(argv), everything=False)
     a = parser.parse_args(argv)
     if not getattr(a, "func", None):
         parser.print_help()

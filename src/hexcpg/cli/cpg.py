@@ -8,7 +8,6 @@ import logging
 import time
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 
 from ..app.figures.circuits import lock_figure, mismatch_figure
 from ..app.figures.cpg import CPG_FIGURES, write_cpg_figures
@@ -19,7 +18,11 @@ from ..core.files import VECTOR_FORMATS, safe_name, save_figure, write_csv, writ
 from ..core.folders import check_writable, commit, locked, staged
 from ..sim.config import OPTIONS
 from ..sim.presets import GAITS, circuit_with_preset
+from .commands import HELP
 from .flags import add_flag, out_folder
+from ..core.lazy import lazy_import
+
+plt = lazy_import("matplotlib.pyplot")
 
 #: The options of `hexcpg cpg`: the circuit's, and the run's that apply to it.
 CPG_RUN = ("duration", "rtol", "atol")
@@ -109,7 +112,7 @@ def run_compare(a: argparse.Namespace) -> int:
 
 
 def register(sub) -> None:
-    c = sub.add_parser("cpg", help="integrate a circuit; write neurons.csv, summary.json and figures",
+    c = sub.add_parser("cpg", help=HELP["cpg"],
                        description="Integrate a CPG circuit with the C core's RKF45 and write "
                                    "neurons.csv (t [s], every state, the six outputs and six leg "
                                    "neurons), summary.json (parameters, target vs measured phase per "
@@ -127,8 +130,7 @@ def register(sub) -> None:
     r.add_argument("--out", type=out_folder, default=None, help="output folder (default runs/cpg-GAIT)")
     r.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     c.set_defaults(func=run_cpg)
-    c = sub.add_parser("compare-circuits", help="reference vs quadrature (and your files): lock-in, phase "
-                       "error against frequency mismatch, walking speed and class", allow_abbrev=False,
+    c = sub.add_parser("compare-circuits", help=HELP["compare-circuits"], allow_abbrev=False,
                        description="Run the reference and quadrature circuits (and any circuit files) on the "
                                    "gaits: time to lock within 2 degrees from rest, steady phase error, phase "
                                    "error at 0.5x-2x the tuned frequency, walking speed and class; write "

@@ -7,6 +7,7 @@ from ..app.studies.limits import CLIMBS, climb_limit
 from ..core.files import write_json
 from ..core.folders import check_file_target
 from ..core.layout import LEGS
+from .commands import HELP
 from .flags import add_option_flags, gather_options, out_folder
 
 
@@ -44,7 +45,7 @@ def _cmd_limit(a: argparse.Namespace) -> int:
 
 def register(sub) -> None:
     p = sub.add_parser("limit", allow_abbrev=False,
-                       help="the steepest ramp (slope) or highest steps (step_height) a walk climbs, by bisection",
+                       help=HELP["limit"],
                        description="Bisect the slope of a ramp or the height of 4 steps between a value the walk "
                                    "climbs and one it does not (success as in the ramp and steps experiments), "
                                    "then walk points below the limit again to check that success is monotone, "

@@ -7,7 +7,6 @@ import logging
 import os
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 
 from ..analysis.metrics import BUILT_IN, BY_NAME
 from ..app.experiments.runner import run_sweep
@@ -16,7 +15,11 @@ from ..app.experiments.store import metric_names, open_existing
 from ..app.figures.sweep import heatmap_figure, line_figure, over_time_figure
 from ..core.errors import HexcpgError, did_you_mean
 from ..core.files import save_figure, write_text
+from .commands import HELP
 from .flags import out_folder
+from ..core.lazy import lazy_import
+
+plt = lazy_import("matplotlib.pyplot")
 
 log = logging.getLogger("hexcpg")
 
@@ -164,7 +167,7 @@ def _plot(a, store) -> int:
 
 
 def register(sub) -> None:
-    s = sub.add_parser("sweep", allow_abbrev=False, help="run an experiment file's points into a durable store",
+    s = sub.add_parser("sweep", allow_abbrev=False, help=HELP["sweep"],
                        description="Run every point of EXPERIMENT.toml (a [base] walk, [grid] values, "
                                    "[[points]], seeds) and record parameters and gait metrics in "
                                    "OUT/results.sqlite. Rerunning resumes with only the missing points.")
@@ -175,7 +178,7 @@ def register(sub) -> None:
     s.add_argument("--dask", action="store_true", help="run on a local Dask cluster of --workers processes")
     s.add_argument("--keep-trajectories", action="store_true", help="also keep each point's trajectory.csv")
     s.set_defaults(func=_cmd_sweep)
-    r = sub.add_parser("results", allow_abbrev=False, help="print a sweep's table, or write it as CSV or Parquet",
+    r = sub.add_parser("results", allow_abbrev=False, help=HELP["results"],
                        description="Print RUN/results.sqlite's points (their varied parameters, status and "
                                    "headline metrics, units in the header), or write every row and metric as "
                                    "CSV or Parquet. Each row is checked against its checksum; a damaged one is "
@@ -185,7 +188,7 @@ def register(sub) -> None:
     r.add_argument("--parquet", type=Path, help="write every row to this Parquet file (needs hexcpg[parquet])")
     r.add_argument("--limit", type=int, default=40, help="rows to print (default 40)")
     r.set_defaults(func=_cmd_results)
-    p = sub.add_parser("plot", allow_abbrev=False, help="plot a sweep: --x PARAM --y METRIC [--hue PARAM], or --y PARAM --z METRIC",
+    p = sub.add_parser("plot", allow_abbrev=False, help=HELP["plot"],
                        description="Draw a sweep's results: a metric against a parameter (lines split by --hue, "
                                    "mean and spread over seeds), a heat map of a metric over two parameters "
                                    "(--z), or a scheduled point's speed and gait class over time (--over-time). "

@@ -9,6 +9,7 @@ from ..app.experiments.store import ResultStore
 from ..app.viewer import write_viewer
 from ..app.viewer.sweep import write_sweep_viewer
 from ..core.errors import HexcpgError
+from .commands import HELP
 
 
 def _cmd_view(a: argparse.Namespace) -> int:
@@ -25,7 +26,7 @@ def _cmd_view(a: argparse.Namespace) -> int:
 
 
 def register(sub) -> None:
-    v = sub.add_parser("view", help="write a self-contained page that replays a walk in 3D (or tabulates a sweep)",
+    v = sub.add_parser("view", help=HELP["view"],
                        description="Write RUN/viewer.html: the walk in 3D from the model's geometry with the body "
                                    "and foot pens, the footfall diagram, circuit traces and joint targets on one "
                                    "clock. On a sweep folder: a sortable table and a scatter of its points, and a "

@@ -13,6 +13,7 @@ from ..core.files import safe_name, write_text
 from ..core.folders import check_file_target
 from ..robot.builder import build_spec
 from ..sim.config import resolve
+from .commands import HELP
 from .flags import add_option_flags, gather_options, out_folder
 
 WALK_TABLES = ("circuit", "mapping", "controller", "robot", "terrain", "physics", "run", "video")
@@ -110,8 +111,7 @@ def _cmd_analyze(a: argparse.Namespace) -> int:
 
 
 def register(sub) -> None:
-    w = sub.add_parser("walk", help="simulate the robot walking; write trajectory, config, summary, path, gait "
-                       "and video", description="Simulate the reference robot driven by a CPG circuit in MuJoCo and "
+    w = sub.add_parser("walk", help=HELP["walk"], description="Simulate the reference robot driven by a CPG circuit in MuJoCo and "
                        "write trajectory.csv, config.toml (reproduces the run), summary.json, path.png, the gait "
                        "analysis and walk.mp4. Units: s, m, rad unless a flag says degrees or Hz.",
                        allow_abbrev=False)
@@ -121,14 +121,14 @@ def register(sub) -> None:
     w.add_argument("--overwrite", action="store_true", help="replace a run already in --out (files that are not "
                    "hexcpg's are kept)")
     w.set_defaults(func=_cmd_walk)
-    m = sub.add_parser("model", help="save the compiled MuJoCo model as XML (for MuJoCo's viewer)",
+    m = sub.add_parser("model", help=HELP["model"],
                        description="Build the robot on the terrain with these options and save the compiled "
                                    "MuJoCo model as MJCF XML (open it with python -m mujoco.viewer --mjcf FILE).",
                        allow_abbrev=False)
     add_option_flags(m, ("robot", "terrain", "physics"))
     m.add_argument("--out", type=Path, required=True, help="FILE.xml to write")
     m.set_defaults(func=_cmd_model)
-    an = sub.add_parser("analyze", help="gait analysis of a walk folder: gait.json, gait.png, phases.png",
+    an = sub.add_parser("analyze", help=HELP["analyze"],
                         description="Read RUN/trajectory.csv, RUN/config.toml and RUN/summary.json; write the "
                                     "footfall diagram (gait.png), the phase picture (phases.png) and gait.json, "
                                     "and print the table.", allow_abbrev=False)

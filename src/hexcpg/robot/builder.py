@@ -10,16 +10,17 @@ from __future__ import annotations
 
 import math
 
-import mujoco
 
 from ..core.layout import LEGS, position_index, side_sign
 from .arenas import Arena
 from .config import PhysicsConfig, RobotConfig
+from ..core.lazy import lazy_import
 
-_INTEGRATORS = {"euler": mujoco.mjtIntegrator.mjINT_EULER, "rk4": mujoco.mjtIntegrator.mjINT_RK4,
-                "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
-                "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST}
-G = mujoco.mjtGeom
+mujoco = lazy_import("mujoco")
+
+_INTEGRATORS = {"euler": "mjINT_EULER", "rk4": "mjINT_RK4", "implicit": "mjINT_IMPLICIT",
+                "implicitfast": "mjINT_IMPLICITFAST"}
+G = lazy_import("mujoco", "mjtGeom")
 #: MuJoCo's default impedance, written out because every contact geom sets it.
 SOLIMP = [0.9, 0.95, 0.001, 0.5, 2]
 
@@ -108,7 +109,7 @@ def build_spec(robot: RobotConfig, arena: Arena, physics: PhysicsConfig) -> mujo
     spec = mujoco.MjSpec()
     spec.modelname = "hexcpg_hexapod"
     spec.option.timestep = physics.timestep
-    spec.option.integrator = _INTEGRATORS[physics.integrator]
+    spec.option.integrator = getattr(mujoco.mjtIntegrator, _INTEGRATORS[physics.integrator])
     spec.option.cone = mujoco.mjtCone.mjCONE_PYRAMIDAL
     spec.compiler.degree = False
     spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,

@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import threading
 
-import mujoco
 import numpy as np
-from mujoco import rollout
 
 from .simulation import OpenLoopJob
+from ..core.lazy import lazy_import
+
+mujoco = lazy_import("mujoco")
+rollout = lazy_import("mujoco.rollout")
 
 #: The largest state + sensor output of one rollout call [bytes]; bigger
 #: groups are split.

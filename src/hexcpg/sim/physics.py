@@ -4,21 +4,28 @@ MUJOCO_LOG.TXT in the working folder)."""
 from __future__ import annotations
 
 import ctypes as C
+import functools
 import glob
 import logging
 import os
 import re
 
-import mujoco
 import numpy as np
 
 from ..core.layout import LEGS, SENSOR_PREFIX
+from ..core.lazy import lazy_import, when_loaded
+
+mujoco = lazy_import("mujoco")
 
 _mj_lib = None
 log = logging.getLogger("hexcpg.mujoco")
-#: MuJoCo's warning kinds, in the order of mjData.warning.
-WARNINGS = [name[len("mjWARN_"):].lower() for name in sorted(
-    (n for n in dir(mujoco.mjtWarning) if n.startswith("mjWARN_")), key=lambda n: int(getattr(mujoco.mjtWarning, n)))]
+
+
+@functools.cache
+def warning_names() -> list[str]:
+    """MuJoCo's warning kinds, in the order of mjData.warning."""
+    return [name[len("mjWARN_"):].lower() for name in sorted(
+        (n for n in dir(mujoco.mjtWarning) if n.startswith("mjWARN_")), key=lambda n: int(getattr(mujoco.mjtWarning, n)))]
 
 
 _TIME = re.compile(r"Time = ([-+]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?)")
@@ -42,12 +49,12 @@ def take_instability_time() -> float | None:
 
 
 # Without a handler MuJoCo appends its warnings to MUJOCO_LOG.TXT in the current folder.
-mujoco.set_mju_user_warning(_to_logging)
+when_loaded("mujoco", lambda module: module.set_mju_user_warning(_to_logging))
 
 
 def warning_counts(data: mujoco.MjData) -> dict[str, int]:
     """MuJoCo's warning counters of ``data`` that are not zero, by kind."""
-    return {name: int(data.warning[i].number) for i, name in enumerate(WARNINGS) if data.warning[i].number}
+    return {name: int(data.warning[i].number) for i, name in enumerate(warning_names()) if data.warning[i].number}
 
 
 def report_warnings(data: mujoco.MjData, seen: dict[str, int], t: float, out: list[dict]) -> None:

@@ -18,9 +18,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import Protocol
 
-import mujoco
 import numpy as np
-from mujoco import rollout
 
 from ..core import native
 from ..core.progress import bar_disabled
@@ -33,6 +31,10 @@ from ..control.cpg import circuit_failed
 from .physics import (initial_data, mj_step_pointer, report_warnings, sensor_pointers, sensor_slices,
                       take_instability_time)
 from .record import make_trajectory
+from ..core.lazy import lazy_import
+
+mujoco = lazy_import("mujoco")
+rollout = lazy_import("mujoco.rollout")
 
 
 def _bar(total: float, enabled: bool):

@@ -5,7 +5,6 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, replace
 
-import mujoco
 
 from ..circuit import Circuit, make_circuit
 from ..control import CpgController, HybridController, JointLimits, RulesController
@@ -13,6 +12,9 @@ from ..core.trajectory import Trajectory
 from .config import WalkConfig, resolve
 from .schedule import ScheduleUpdater, TurnUpdater
 from .simulation import Simulation, cached_model
+from ..core.lazy import lazy_import
+
+mujoco = lazy_import("mujoco")
 
 
 @dataclass

@@ -13,7 +13,6 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import mujoco
 
 from ...analysis.metrics import metric_values
 from ...analysis.results import analyze_walk
@@ -26,6 +25,9 @@ from ...sim.simulation import OpenLoop, OpenLoopJob, Simulation
 from ...sim.walk import make_schedule, make_simulation
 from ..runs import run_walk, run_warnings
 from .spec import point_id
+from ...core.lazy import lazy_import
+
+mujoco = lazy_import("mujoco")
 
 log = logging.getLogger("hexcpg")
 

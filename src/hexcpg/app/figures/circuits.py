@@ -1,8 +1,11 @@
 """Figures of the circuit comparison."""
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
+
+from ...core.lazy import lazy_import
+
+plt = lazy_import("matplotlib.pyplot")
 
 
 def _finish(fig, ax):

@@ -4,7 +4,6 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from ...circuit.network import CircuitSolution
@@ -13,6 +12,9 @@ from ...core.files import save_figure
 from ...core.layout import LEGS
 from ...sim.presets import reference_circuit
 from ...solver import rkf45
+from ...core.lazy import lazy_import
+
+plt = lazy_import("matplotlib.pyplot")
 
 LEG_COLOURS = dict(zip(LEGS, ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")))
 

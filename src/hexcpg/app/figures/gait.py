@@ -1,13 +1,15 @@
 """Footfall diagram and the seed's phase-difference picture."""
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
-from matplotlib.lines import Line2D
-from matplotlib.patches import Patch
 import numpy as np
 
 from ...circuit.phases import wrap180
 from ...core.layout import LEGS
+from ...core.lazy import lazy_import
+
+plt = lazy_import("matplotlib.pyplot")
+Line2D = lazy_import("matplotlib.lines", "Line2D")
+Patch = lazy_import("matplotlib.patches", "Patch")
 
 
 def _bars(ax, t, lifted, title):

@@ -1,12 +1,14 @@
 """The seed's pens: the body's path from above and each foot's ground marks."""
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from ...core.layout import LEGS
 from ...core.trajectory import Trajectory
 from .cpg import LEG_COLOURS
+from ...core.lazy import lazy_import
+
+plt = lazy_import("matplotlib.pyplot")
 
 
 def path_figure(traj: Trajectory, terrain=None, title: str = "", circle=None):

@@ -1,7 +1,6 @@
 """Figures from a sweep: lines with spread over seeds, heat maps of two parameters."""
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from ...analysis.gait import GAIT_TABLES
@@ -9,6 +8,9 @@ from ...analysis.metrics import BY_NAME as METRICS
 from ...core.errors import HexcpgError
 from ...sim.config import OPTIONS
 from ...sim.presets import GAITS
+from ...core.lazy import lazy_import
+
+plt = lazy_import("matplotlib.pyplot")
 
 #: Gait classes in the order of their phase lag (wave, ripple, tetrapod, tripod), then the rest.
 CLASS_ORDER = [*GAIT_TABLES, "regular", "irregular", "standing", "unknown"]

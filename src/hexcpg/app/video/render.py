@@ -14,13 +14,15 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 from ...core.errors import HexcpgError
 from ...core.progress import bar_disabled
 from .overlay import TextOverlay
 from ...core.trajectory import Trajectory
+from ...core.lazy import lazy_import
+
+mujoco = lazy_import("mujoco")
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,6 @@ import json
 from importlib import resources
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 from ...analysis.metrics import formatted
@@ -28,13 +27,14 @@ from ...sim.config import WalkConfig, load_config_file, resolve
 from ...sim.simulation import cached_model
 from ...sim.walk import make_simulation
 from ..run_files import load_run
+from ...core.lazy import lazy_import
+
+mujoco = lazy_import("mujoco")
 
 #: Frames per simulated second in the page (the trajectory's rate or less).
 MAX_FRAME_RATE = 50.0
-GEOM_TYPES = {int(mujoco.mjtGeom.mjGEOM_PLANE): "plane", int(mujoco.mjtGeom.mjGEOM_HFIELD): "hfield",
-              int(mujoco.mjtGeom.mjGEOM_SPHERE): "sphere", int(mujoco.mjtGeom.mjGEOM_CAPSULE): "capsule",
-              int(mujoco.mjtGeom.mjGEOM_ELLIPSOID): "ellipsoid", int(mujoco.mjtGeom.mjGEOM_CYLINDER): "cylinder",
-              int(mujoco.mjtGeom.mjGEOM_BOX): "box"}
+#: The geom kinds the page draws, by MuJoCo's name (their numbers are read from mujoco when a page is built).
+GEOM_KINDS = ("plane", "hfield", "sphere", "capsule", "ellipsoid", "cylinder", "box")
 
 
 def _b64(a: np.ndarray, dtype=np.float32) -> str:
@@ -68,10 +68,11 @@ def body_poses(model: mujoco.MjModel, traj: Trajectory, frames: np.ndarray) -> n
 
 def geoms(model: mujoco.MjModel) -> list[dict]:
     """Every visible geom: shape, size, body, pose in its body, colour."""
+    geom_types = {int(getattr(mujoco.mjtGeom, f"mjGEOM_{k.upper()}")): k for k in GEOM_KINDS}
     foot_bodies = {model.body(f"foot_{leg}").id: i for i, leg in enumerate(LEGS)}
     out = []
     for g in range(model.ngeom):
-        kind = GEOM_TYPES.get(int(model.geom_type[g]))
+        kind = geom_types.get(int(model.geom_type[g]))
         if kind is None or model.geom_rgba[g][3] == 0:
             continue
         rec = {"type": kind, "size": model.geom_size[g].tolist(), "body": int(model.geom_bodyid[g]),

@@ -11,12 +11,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-import mujoco
 import numpy as np
 
 from ...core.options import option, validate_fields
+from ...core.lazy import lazy_import
 
-G = mujoco.mjtGeom
+mujoco = lazy_import("mujoco")
+
+G = lazy_import("mujoco", "mjtGeom")
 OBSTACLE_RGBA = (0.55, 0.5, 0.45, 1.0)
 OBSTACLE_RGBA_ALT = (0.62, 0.56, 0.5, 1.0)
 #: Obstacles span the path this far to each side [m].

@@ -22,12 +22,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 
-import mujoco
 import numpy as np
 
 from ...core.errors import HexcpgError
 from ...core.options import option
 from .base import HALF_WIDTH, OBSTACLE_RGBA, OBSTACLE_RGBA_ALT, Arena, G
+from ...core.lazy import lazy_import
+
+mujoco = lazy_import("mujoco")
 
 #: Depth of the pit under gaps [m], and how the floor is drawn there.
 PIT_DEPTH = 0.3

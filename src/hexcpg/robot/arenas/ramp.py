@@ -4,11 +4,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
 from ...core.options import option
 from .base import HALF_WIDTH, Arena
+from ...core.lazy import lazy_import
+
+mujoco = lazy_import("mujoco")
 
 #: Thickness of the ramp's board [m].
 THICKNESS = 0.05

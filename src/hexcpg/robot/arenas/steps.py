@@ -3,11 +3,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
 from ...core.options import option
 from .base import HALF_WIDTH, OBSTACLE_RGBA, OBSTACLE_RGBA_ALT, Arena
+from ...core.lazy import lazy_import
+
+mujoco = lazy_import("mujoco")
 
 
 @dataclass(frozen=True, kw_only=True)
