@@ -56,7 +56,7 @@ def render(model, traj, k: int, settings: RenderSettings) -> np.ndarray:
 
 
 def still(path: Path, title: str, result, k: int, leg: str) -> None:
-    settings = RenderSettings(640, 400, "high")
+    settings = RenderSettings(800, 500, "high")
     tr = result.trajectory
     k2 = min(k + 30, len(tr.t) - 1)
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.4))
@@ -67,7 +67,7 @@ def still(path: Path, title: str, result, k: int, leg: str) -> None:
         ax.axis("off")
     fig.suptitle(title, fontsize=11)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=200)
     plt.close(fig)
     print("wrote", path)
 

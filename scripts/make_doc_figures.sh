@@ -2,7 +2,9 @@
 # Rebuild the figures in docs/img from the shipped experiments and a few walks
 # (what docs/experiments.md and the README show), then the findings they quote:
 #   bash scripts/make_doc_figures.sh            # about 5 minutes on 2 cores
+#   bash scripts/make_doc_figures.sh --figures  # the figures only (docs/data/findings.json untouched)
 set -euo pipefail
+FIGURES_ONLY=$([ "${1:-}" = "--figures" ] && echo 1 || echo 0)
 cd "$(dirname "$0")/.."
 H=.venv/bin/hexcpg
 R=runs/docs
@@ -35,6 +37,11 @@ for g in wave ripple tripod; do
   cp "$R/walk-$g/gait.png" "$I/gait-$g.png"
 done
 cp "$R/walk-tripod/path.png" "$I/path-tripod.png"
+$H walk --gait tripod --terrain steps --step-height 0.03 --terrain-start 0.6 --duration 12 --no-video --no-viewer \
+  --out "$R/steps-walk" --overwrite -q
+cp "$R/steps-walk/path.png" "$I/steps-path.png"
+rm -rf "$R/cpg-tripod" && $H cpg --gait tripod --duration 10 --out "$R/cpg-tripod" -q
+for f in oscillator phase_shift_neuron chain leg_outputs; do cp "$R/cpg-tripod/$f.png" "$I/"; done
 cp "$R/walk-tripod/phases.png" "$I/phases-tripod.png"
 $H walk --gait tripod --terrain mixed --terrain-seed 3 --duration 20 --no-video --no-viewer --out "$R/mixed" --overwrite -q
 cp "$R/mixed/path.png" "$I/mixed-path.png"
@@ -48,4 +55,5 @@ cp "$R/transition/gait.png" "$I/transition.png"
 .venv/bin/python scripts/controller_stills.py --out "$I"
 $H compare-circuits --out "$R/circuits" -q
 cp "$R/circuits/lock_in.png" "$R/circuits/frequency_mismatch.png" "$I/"
-.venv/bin/python scripts/findings.py --runs "$R" --out docs/data/findings.json
+.venv/bin/python scripts/readme_pictures.py --out "$I"     # walk.png, steps-frame.png, viewer.png
+[ "$FIGURES_ONLY" = 1 ] || .venv/bin/python scripts/findings.py --runs "$R" --out docs/data/findings.json

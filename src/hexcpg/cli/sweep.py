@@ -110,6 +110,12 @@ def _same(value, text: str) -> bool:
         return str(value) == text
 
 
+def _title(meta: dict, what: str, where: list[str] | None) -> str:
+    """A figure's default title: the sweep, what is drawn, and what was held fixed."""
+    fixed = f" ({', '.join(c.replace('=', ' = ') for c in where)})" if where else ""
+    return f"{meta.get('name', '')}: {what}{fixed}"
+
+
 def _cmd_plot(a) -> int:
     with open_existing(a.run) as store:
         return _plot(a, store)
@@ -153,12 +159,14 @@ def _plot(a, store) -> int:
                 mx, my = (float(v) for v in m.split(","))
             except ValueError:
                 raise HexcpgError(f"--mark takes X,Y numbers, got {m!r}") from None
-            marks.append((mx, my, f"({mx:g}, {my:g})"))
-        fig = heatmap_figure(rows, a.x, a.y, a.z, title=a.title or f"{meta.get('name', '')}: {a.z}", marks=marks,
+            marks.append((mx, my, f"marked: {a.x} = {mx:g}, {a.y} = {my:g}"))
+        what = f"{a.z} over {a.x} and {a.y}" + (f", the lowest over {a.min_over}" if a.min_over else "")
+        fig = heatmap_figure(rows, a.x, a.y, a.z, title=a.title or _title(meta, what, a.where), marks=marks,
                              min_over=a.min_over)
     else:
-        fig = line_figure(rows, a.x, a.y, a.hue, title=a.title or f"{meta.get('name', '')}: {a.y} against {a.x}",
-                          also=a.also, logy=a.logy)
+        what = f"{a.y} against {a.x}" + (f" by {a.hue}" if a.hue else "") + (f" (dashed: {a.also})" if a.also else "")
+        fig = line_figure(rows, a.x, a.y, a.hue, title=a.title or _title(meta, what, a.where), also=a.also,
+                          logy=a.logy)
     out = a.out or Path(a.run) / f"{a.y if not a.z else a.z}_vs_{a.x}{'_by_' + a.hue if a.hue else ''}.png"
     save_figure(fig, out)
     plt.close(fig)

@@ -33,15 +33,17 @@ def oscillator_figure(mu: float, omega: float, alphas=(5.0, 1.0), duration: floa
         ax.plot(sol.y[0], sol.y[1], lw=1)
         th = np.linspace(0, 2 * np.pi, 200)
         ax.plot(r * np.cos(th), r * np.sin(th), "k--", lw=0.8, label=f"limit cycle r = sqrt(mu) = {r:g}")
-        ax.set(xlabel="y0", ylabel="y1", title=f"Phase plane, alpha = {alpha:g}", aspect="equal")
-        ax.legend(loc="upper right", fontsize=8)
+        ax.plot(sol.y[0][0], sol.y[1][0], "o", color="tab:blue", ms=4, label="start")
+        ax.set(xlabel="y0 [state units]", ylabel="y1 [state units]", title=f"Phase plane, alpha = {alpha:g} 1/s",
+               aspect="equal")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=2, fontsize=8, frameon=False)
         ax = axes[1, col]
         ax.plot(sol.t, sol.y[0], lw=1, label="y0")
         ax.axhline(r, color="k", ls="--", lw=0.8, label="+/- sqrt(mu)")
         ax.axhline(-r, color="k", ls="--", lw=0.8)
-        ax.set(xlabel="time [s]", ylabel="y0", title=f"y0(t), alpha = {alpha:g}")
-        ax.legend(loc="lower right", fontsize=8)
-    fig.suptitle(f"Hopf oscillator (mu = {mu:g}, omega = {omega:.3g} rad/s)")
+        ax.set(xlabel="time [s]", ylabel="y0 [state units]", title=f"y0(t), alpha = {alpha:g} 1/s")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2, fontsize=8, frameon=False)
+    fig.suptitle(f"Hopf oscillator (mu = {mu:g} state units^2, omega = {omega:.3g} rad/s): two rates of approach")
     fig.tight_layout()
     return fig
 
@@ -58,7 +60,7 @@ def single_neuron_figure(omega: float, mu: float, phase: float = 60.0, periods: 
     settle, period = 10 * tau + 4.0, 2 * math.pi / omega
     t = np.linspace(settle, settle + periods * period, 600)
     sol = rkf45(f, (0, t[-1]), [r, 0.0, 0.0], t_eval=t, rtol=1e-9, atol=1e-11)
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig, ax = plt.subplots(figsize=(10, 4))
     ts = sol.t - settle
     ax.plot(ts, sol.y[0], color="tab:red", label="input I = y0")
     ax.plot(ts, sol.y[2], color="tab:green", label=f"output y (requested lag {phase:g} deg)")
@@ -70,9 +72,10 @@ def single_neuron_figure(omega: float, mu: float, phase: float = 60.0, periods: 
 
 
 def _neuron_axes(fig, ax, xlabel: str, title: str):
-    """Labels, legend and layout shared by the neuron-state figures."""
-    ax.set(xlabel=xlabel, ylabel="neuron state", title=title)
-    ax.legend(loc="lower right", fontsize=8)
+    """Labels, legend (beside the axes, never over a curve) and layout shared
+    by the neuron-state figures."""
+    ax.set(xlabel=xlabel, ylabel="neuron state [state units]", title=title)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0, fontsize=8, frameon=False)
     fig.tight_layout()
     return fig
 
@@ -83,10 +86,11 @@ def chain_figure(sol: CircuitSolution, periods: float = 3.0):
     t_end = sol.t[-1]
     period = 2 * math.pi / sol.circuit.omega
     m = sol.t >= t_end - periods * period
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig, ax = plt.subplots(figsize=(9.5, 4))
     for nm, style in (("y0", "-"), ("y2", "--"), ("y3", "-."), ("y4", "-")):
         if nm in names:
-            ax.plot(sol.t[m], sol.y[names.index(nm), m], style, label=nm)
+            ax.plot(sol.t[m], sol.y[names.index(nm), m], style,
+                    label={"y0": "y0 (oscillator, LF)", "y4": "y4 (chain output, LM)"}.get(nm, f"{nm} (in the chain)"))
     phi = sol.circuit.options.get("phase", sol.circuit.spec.phase) or 180.0
     weight, per = chain_plan(phi)
     split = f"inverting input (180) + 3 x {per:g} deg" if weight < 0 else f"3 x {per:g} deg"
@@ -98,16 +102,18 @@ def leg_outputs_figure(sol: CircuitSolution, periods: float = 4.0):
     period = 2 * math.pi / sol.circuit.omega
     m = sol.t >= sol.t[-1] - periods * period
     thr = sol.circuit.options.get("thresh")
-    fig, axes = plt.subplots(len(LEGS), 1, figsize=(9, 9), sharex=True)
+    fig, axes = plt.subplots(len(LEGS), 1, figsize=(9, 9.5), sharex=True)
     for i, (leg, ax) in enumerate(zip(LEGS, axes)):
-        ax.plot(sol.t[m], sol.outputs[i, m], color=LEG_COLOURS[leg], label=f"output {leg}")
-        ax.plot(sol.t[m], sol.legs[i, m], color="k", lw=1, ls="--", label=f"leg neuron {leg}'")
+        ax.plot(sol.t[m], sol.outputs[i, m], color=LEG_COLOURS[leg], label="chain output (drives the foot)")
+        ax.plot(sol.t[m], sol.legs[i, m], color="k", lw=1, ls="--", label="leg neuron (drives the hip)")
         if thr is not None:
-            ax.axhline(thr, color="grey", ls=":", lw=0.8, label=f"thresh {thr:g}")
-        ax.set_ylabel(leg)
-        ax.legend(loc="upper right", ncol=3, fontsize=7)
+            ax.axhline(thr, color="grey", ls=":", lw=0.8, label=f"threshold {thr:g}")
+        ax.set_ylabel(f"{leg}\n[state units]")
     phase = f", phase {sol.circuit.spec.phase:g} deg" if sol.circuit.spec.phase is not None else ""
-    axes[0].set_title(f"{sol.circuit.name} circuit{phase}: chain outputs (feet) and leg neurons (hips)")
+    axes[0].set_title(f"{sol.circuit.name} circuit{phase}: chain outputs (feet) and leg neurons (hips)", pad=24)
+    handles, labels = axes[0].get_legend_handles_labels()  # one key for every panel, above them
+    axes[0].legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3, fontsize=8,
+                   frameon=False)
     axes[-1].set_xlabel("time [s]")
     fig.tight_layout()
     return fig

@@ -18,8 +18,9 @@ def _bars(ax, t, lifted, title):
         d = np.diff(np.concatenate([[0], up.astype(int), [0]]))
         starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
         dt = t[1] - t[0] if len(t) > 1 else 0.01
-        for s, e in zip(starts, ends):
-            ax.broken_barh([(t[s], t[min(e, len(t)) - 1] - t[s] + dt)], (row - 0.4, 0.8), color="k")
+        spans = [(t[s], t[min(e, len(t)) - 1] - t[s] + dt) for s, e in zip(starts, ends)]
+        if spans:  # one collection per leg: drawing cost does not grow with the number of steps
+            ax.broken_barh(spans, (row - 0.4, 0.8), color="k")
     ax.set_yticks(range(len(LEGS)), LEGS)
     ax.set_ylim(len(LEGS) - 0.5, -0.5)
     ax.set(xlabel="time [s]", title=title)

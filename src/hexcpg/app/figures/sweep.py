@@ -34,11 +34,44 @@ def category_order(name: str, values) -> list:
 
 
 def axis_label(name: str) -> str:
-    """A parameter's or a metric's name with its unit, from their declarations."""
+    """A parameter's or a metric's name with its unit, from their
+    declarations ("[-]" for a dimensionless number)."""
     if name in METRICS:
-        return f"{name}: {METRICS[name].axis_label()}"
+        m = METRICS[name]
+        return f"{name}: {m.label} [{m.unit}]" if m.unit else f"{name}: {m.label}"
     o = OPTIONS.get(name)
-    return f"{name} [{o.unit}]" if o is not None and o.unit and o.unit != "-" else name
+    return f"{name} [{o.unit}]" if o is not None and o.unit else name
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson score interval of a proportion (95 % for z = 1.96)."""
+    if n == 0:
+        return (np.nan, np.nan)
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def is_outcome(rows: list[dict], y: str) -> bool:
+    """Whether metric y is a pass/fail outcome (every value 0 or 1)."""
+    vals = {_num(r.get(y)) for r in rows} - {np.nan}
+    vals = {v for v in vals if np.isfinite(v)}
+    return bool(vals) and vals <= {0.0, 1.0} and (y not in METRICS or METRICS[y].column == "INTEGER")
+
+
+def _proportion(vals: np.ndarray) -> tuple[float, float, float, int]:
+    """(share, interval low, interval high, n) of the 1s among finite 0/1 values."""
+    vals = vals[np.isfinite(vals)]
+    if vals.size == 0:
+        return (np.nan, np.nan, np.nan, 0)
+    k = int(vals.sum())
+    lo, hi = wilson_interval(k, vals.size)
+    return (k / vals.size, lo, hi, vals.size)
+
+
+def _hue_label(hue: str, h) -> str:
+    return f"{hue} = {h}"
 
 
 def _num(v):
@@ -51,39 +84,68 @@ def _num(v):
 def line_figure(rows: list[dict], x: str, y: str, hue: str | None = None, title: str = "", also: str | None = None,
                 logy: bool = False):
     """Mean of y against x (one line per hue value), shaded +- one standard
-    deviation over the points that share x and hue (seeds)."""
+    deviation over the points that share x and hue (seeds).  A pass/fail
+    outcome is drawn as the share of walks that passed, with 95 % Wilson
+    intervals; against a metric (not a parameter) every walk is a point,
+    since walks do not share its values."""
     rows = [r for r in rows if r.get(x) is not None]
-    fig, ax = plt.subplots(figsize=(8, 4.8))
-    hues = sorted({r.get(hue) for r in rows}, key=lambda v: (str(type(v)), v)) if hue else [None]
+    left_out = 0
+    if hue and any(r.get(hue) is None for r in rows) and any(r.get(hue) is not None for r in rows):
+        left_out = sum(r.get(hue) is None for r in rows)  # e.g. a scheduled walk, which has no single gait
+        rows = [r for r in rows if r.get(hue) is not None]
+    hues = category_order(hue, [r.get(hue) for r in rows]) if hue else [None]
     numeric_y = any(isinstance(r.get(y), (int, float)) and not isinstance(r.get(y), bool) for r in rows)
     if not numeric_y:
         return category_figure(rows, x, y, title)
     categorical_x = any(np.isnan(_num(r.get(x))) for r in rows)
     if categorical_x:
         return bar_figure(rows, x, y, hue, hues, title, logy)
-    for h in hues:
+    outcome = is_outcome(rows, y)
+    fig, ax = plt.subplots(figsize=(8, 4.8))
+    for k, h in enumerate(hues):
         sel = [r for r in rows if hue is None or r.get(hue) == h]
+        label = None if hue is None else _hue_label(hue, h)
+        if x in METRICS:  # a metric on the x axis: one point per walk, nothing to join
+            ax.plot([_num(r.get(x)) for r in sel], [_num(r.get(y)) for r in sel], "o", ms=4, alpha=0.8,
+                    label=label)
+            continue
         xs = sorted({r.get(x) for r in sel}, key=lambda v: (_num(v), str(v)))
-        mean, sd, xv = [], [], []
+        xv, stats = [], []
         for xx in xs:
             vals = np.array([_num(r.get(y)) for r in sel if r.get(x) == xx])
-            vals = vals[np.isfinite(vals)]
-            if vals.size == 0:
+            if outcome:
+                share, lo, hi, n = _proportion(vals)
+                if n:
+                    xv.append(_num(xx))
+                    stats.append((share, lo, hi))
                 continue
-            xv.append(xx)
-            mean.append(vals.mean())
-            sd.append(vals.std())
+            vals = vals[np.isfinite(vals)]
+            if vals.size:
+                xv.append(_num(xx))
+                stats.append((vals.mean(), vals.mean() - vals.std(), vals.mean() + vals.std()))
         if not xv:
             continue
-        xp = np.array([_num(v) for v in xv])
-        mean, sd = np.array(mean), np.array(sd)
-        label = None if hue is None else f"{hue} = {h}"
+        xp = np.array(xv)
+        mean, lo, hi = (np.array(c) for c in zip(*stats))
+        if outcome:  # shares at each tested value: markers with their intervals, no slope between them
+            dx = 0.012 * (xp.max() - xp.min() if xp.size > 1 else 1.0) * (k - (len(hues) - 1) / 2)
+            n = sorted({int(np.isfinite([_num(r.get(y)) for r in sel if r.get(x) == xx]).sum()) for xx in xs} - {0})
+            counts = f"{n[0]}" if len(n) == 1 else f"{n[0]}-{n[-1]}"
+            ax.errorbar(xp + dx, mean, yerr=[mean - lo, hi - mean], fmt="o", ms=5, capsize=3,
+                        label=f"{label or y} (n = {counts} walk{'' if counts == '1' else 's'} per point)")
+            continue
         line, = ax.plot(xp, mean, "o-", ms=3, label=label if not also else f"{label or y}: {y}")
-        ax.fill_between(xp, mean - sd, mean + sd, alpha=0.2, color=line.get_color())
+        ax.fill_between(xp, lo, hi, alpha=0.2, color=line.get_color())
         if also:
-            av = [np.nanmean([_num(r.get(also)) for r in sel if r.get(x) == xx]) for xx in xv]
+            av = [np.nanmean([_num(r.get(also)) for r in sel if _num(r.get(x)) == xx]) for xx in xv]
             ax.plot(xp, av, "--", color=line.get_color(), label=f"{label or also}: {also}")
-    ax.set(xlabel=axis_label(x), ylabel=axis_label(y), title=title or f"{y} against {x}" + (f" by {hue}" if hue else ""))
+    ylabel = axis_label(y)
+    if outcome:
+        ylabel = f"share of walks: {METRICS[y].label if y in METRICS else y}\n(95 % Wilson interval)"
+        ax.set_ylim(-0.05, 1.05)
+    ax.set(xlabel=axis_label(x), ylabel=ylabel,
+           title=(title or f"{y} against {x}" + (f" by {hue}" if hue else ""))
+           + (f"\n({left_out} point(s) without a {hue} left out)" if left_out else ""))
     if logy:
         ax.set_yscale("log")
     if hue or also:
@@ -98,6 +160,7 @@ def bar_figure(rows, x, y, hue, hues, title="", logy=False):
     mean with +- one standard deviation, categories in a meaningful order,
     one bar per hue value side by side."""
     cats = category_order(x, [r.get(x) for r in rows])
+    outcome = is_outcome(rows, y)
     fig, ax = plt.subplots(figsize=(8, 4.8))
     width = 0.8 / max(1, len(hues))
     for k, h in enumerate(hues):
@@ -105,13 +168,21 @@ def bar_figure(rows, x, y, hue, hues, title="", logy=False):
         stats = []
         for c in cats:
             vals = np.array([_num(r.get(y)) for r in sel if r.get(x) == c])
+            if outcome:  # a share with its Wilson interval: never below 0 or above 1
+                share, lo, hi, _n = _proportion(vals)
+                stats.append((share, share - lo, hi - share))
+                continue
             vals = vals[np.isfinite(vals)]
-            stats.append((vals.mean(), vals.std()) if vals.size else (np.nan, np.nan))
+            stats.append((vals.mean(), vals.std(), vals.std()) if vals.size else (np.nan, np.nan, np.nan))
         pos = np.arange(len(cats)) + (k - (len(hues) - 1) / 2) * width
-        ax.bar(pos, [m for m, _ in stats], width * 0.9, yerr=[sd for _, sd in stats], capsize=3,
-               label=None if hue is None else f"{hue} = {h}")
+        ax.bar(pos, [m for m, _, _ in stats], width * 0.9, yerr=[[lo for _, lo, _ in stats], [hi for _, _, hi in stats]],
+               capsize=3, label=None if hue is None else _hue_label(hue, h))
     ax.set_xticks(np.arange(len(cats)), [str(c) for c in cats])
-    ax.set(xlabel=axis_label(x), ylabel=axis_label(y) + " (mean, bar: +- 1 sd)",
+    ylabel = (f"share of walks: {METRICS[y].label if y in METRICS else y}\n(bar: 95 % Wilson interval)" if outcome
+              else axis_label(y) + " (mean, bar: +- 1 sd)")
+    if outcome:
+        ax.set_ylim(0, 1.05)
+    ax.set(xlabel=axis_label(x), ylabel=ylabel,
            title=title or f"{y} by {x}" + (f" and {hue}" if hue else ""))
     if logy:
         ax.set_yscale("log")

@@ -32,8 +32,12 @@ class RenderSettings:
     quality: str = "fast"  # fast | high
 
     def apply(self, model: mujoco.MjModel) -> None:
-        """Model-side settings, needed before a Renderer is made."""
+        """Model-side settings, needed before a Renderer is made (the
+        offscreen framebuffer at least the frame's size: any --width and
+        --height the options allow)."""
         model.vis.quality.offsamples = 0 if self.quality == "fast" else 4
+        model.vis.global_.offwidth = max(int(model.vis.global_.offwidth), self.width)
+        model.vis.global_.offheight = max(int(model.vis.global_.offheight), self.height)
 
     def apply_scene(self, scene: mujoco.MjvScene) -> None:
         fast = self.quality == "fast"
@@ -249,3 +253,26 @@ def render_video(model: mujoco.MjModel, traj: Trajectory, path: Path, *, fps: fl
             "render_ms_per_frame": round(1e3 * render_s / n_frames, 3),
             "frame_ms": round(1e3 * loop_s / n_frames, 3),
             "setup_and_finish_s": round(setup_s + time.perf_counter() - t_close, 3)}
+
+
+def render_still(model: mujoco.MjModel, traj: Trajectory, t: float, *, settings: RenderSettings = RenderSettings(),
+                 ground_height=lambda x: np.zeros_like(x)) -> np.ndarray:
+    """One frame at time ``t`` [s] as the video draws it (follow camera, the
+    body's pen and the feet's marks so far): an RGB array, e.g. for a
+    picture at a higher resolution than the video's."""
+    k = int(np.clip(np.searchsorted(traj.t, t), 0, len(traj.t) - 1))
+    pts, pts_t = trail_points(traj, ground_height)
+    renderer = make_renderer(model, settings)
+    try:
+        data = mujoco.MjData(model)
+        data.qpos[:] = traj.qpos[k]
+        mujoco.mj_kinematics(model, data)
+        renderer.update_scene(data, camera=follow_camera(traj.qpos[k, :3]))
+        settings.apply_scene(renderer.scene)
+        add_trail(renderer.scene, pts[pts_t <= traj.t[k] - traj.t[0] + 1e-9])
+        for mark_t, leg, a, b in stance_marks(traj, ground_height):
+            if mark_t <= traj.t[k] - traj.t[0] + 1e-9:
+                add_segment(renderer.scene, a, b, 5.0, FOOT_RGBA[leg])
+        return renderer.render()
+    finally:
+        renderer.close()
