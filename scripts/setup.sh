@@ -57,4 +57,9 @@ if [ -z "$have" ]; then
   .venv/bin/python -m pip install -q -e ".$extras"
   echo "$hash${extras:+ test}" > "$stamp"
 fi
+# The package is installed editable (from src/), so its bytecode is not
+# compiled at install as pip does for a wheel, and where PYTHONDONTWRITEBYTECODE
+# is set it would be compiled again at every start (0.3 s of each command).
+# compileall writes only what changed since the last time.
+.venv/bin/python -m compileall -q src/hexcpg >/dev/null || true
 echo "setup: ready (.venv/bin/hexcpg)"

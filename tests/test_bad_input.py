@@ -685,7 +685,7 @@ def test_a_killed_dask_scheduler_is_one_line_and_the_rerun_resumes(tmp_path):
 def test_ctrl_c_at_any_moment_of_start_up_exits_quietly_with_130(tmp_path):
     for delay in (0.1, 0.3, 0.6, 1.0, 1.5, 2.5):
         # a walk long enough to be still running at the last delay (start-up is now well under a second)
-        p = subprocess.Popen([sys.executable, "-m", "hexcpg", "walk", "--duration", "60", "--no-video",
+        p = subprocess.Popen([sys.executable, "-m", "hexcpg", "walk", "--duration", "400", "--no-video",
                               "--overwrite", "--out", str(tmp_path / "w")], stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True)
         time.sleep(delay)

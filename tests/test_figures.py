@@ -7,7 +7,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from hexcpg.app.figures.sweep import axis_label, bar_figure, line_figure, wilson_interval

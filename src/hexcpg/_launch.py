@@ -48,7 +48,7 @@ def run() -> None:
     try:
         main = importlib.import_module("hexcpg.cli").main  # deferred on purpose: the handler is in place first
         _working = True
-        code = main()
+        code = main(figure_worker=True)
     except KeyboardInterrupt:
         _leave_interrupted()
     except ImportError:

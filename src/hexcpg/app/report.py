@@ -7,20 +7,21 @@ from pathlib import Path
 from ..analysis.metrics import formatted, gait_document, leg_table, metric_values
 from ..analysis.results import WalkAnalysis, analyze_walk
 from ..core.errors import HexcpgError
-from ..core.files import save_figure, write_json
+from ..core.files import write_json
 from ..core.folders import check_writable, rewriting
 from ..core.layout import LEGS
 from ..core.trajectory import Trajectory
 from .figures.gait import gait_figure, phases_figure
+from .figures.pool import Drawing, draw
 from .run_files import load_run
-from ..core.lazy import lazy_import
-
-plt = lazy_import("matplotlib.pyplot")
 
 
-def write_gait_files(traj: Trajectory, a: WalkAnalysis, out: Path, summary: dict) -> list[str]:
+def write_gait_files(traj: Trajectory, a: WalkAnalysis, out: Path, summary: dict,
+                     drawings: list[Drawing] | None = None) -> list[str]:
     """gait.json (from the metric registry), gait.png and phases.png for a
-    walk with a gait analysis."""
+    walk with a gait analysis.  With ``drawings``, the figures may still be
+    being drawn (figures_in_parallel) when this returns: their Drawing is
+    appended there, to be waited for; without, they are written here."""
     res = a.gait
     p = summary["parameters"]
     targets = summary.get("target_phases_deg") or {}
@@ -29,16 +30,17 @@ def write_gait_files(traj: Trajectory, a: WalkAnalysis, out: Path, summary: dict
     period = 1.0 / freq if freq else res["stride_period_s"]
     sched = p.get("schedule") or []
     marks = [(f["time"], f["time"] + f["transition"]) for f in sched[1:]]
-    fig = gait_figure(traj.t, traj.contact, targets, res["target_duty_factor"], period,
-                      measured_label=f"(class: {res['class']})", schedule_marks=marks,
-                      window=traj.t[-1] - traj.t[0] if sched else 4.0,
-                      classes=a.class_over_time if sched else None)
-    save_figure(fig, out / "gait.png")
-    plt.close(fig)
-    fig = phases_figure({leg: res["legs"][leg]["phase_deg"] for leg in LEGS}, targets,
-                        title=f"Measured phase behind LF [deg] (target); class {res['class']}")
-    save_figure(fig, out / "phases.png")
-    plt.close(fig)
+    pending = [draw(gait_figure, out / "gait.png", t=traj.t, contact=traj.contact, target_phases=targets,
+                    target_duty=res["target_duty_factor"], period=period, measured_label=f"(class: {res['class']})",
+                    schedule_marks=marks, window=traj.t[-1] - traj.t[0] if sched else 4.0,
+                    classes=a.class_over_time if sched else None),
+               draw(phases_figure, out / "phases.png", measured={leg: res["legs"][leg]["phase_deg"] for leg in LEGS},
+                    target=targets, title=f"Measured phase behind LF [deg] (target); class {res['class']}")]
+    if drawings is None:
+        for d in pending:
+            d.wait()
+    else:
+        drawings += pending
     return ["gait.json", "gait.png", "phases.png"]
 
 

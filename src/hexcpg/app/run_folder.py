@@ -8,10 +8,11 @@ from pathlib import Path
 import numpy as np
 
 from ..core.errors import HexcpgError
-from ..core.files import VECTOR_FORMATS, save_figure, write_json, write_text
+from ..core.files import VECTOR_FORMATS, write_json, write_text
 from ..core.folders import check_inside, check_writable, commit, locked, staged
 from .config_file import config_toml
 from .figures.path import path_figure
+from .figures.pool import draw
 from .report import write_gait_files
 from .versions import software_versions
 from .video import RenderSettings, render_video
@@ -118,6 +119,16 @@ def _write_files(result: WalkResult, out: Path, progress: bool) -> tuple[dict, l
                                                                   "THIS_FILE reproduces the run",
                                                     **software_versions()}))
     files = ["trajectory.csv", CONFIG_FILE, "summary.json", "path.png"]
+    drawings: list = []  # the figures first: in figures_in_parallel they are drawn while the rest is written
+    if result.analysis.gait:
+        files += write_gait_files(result.trajectory, result.analysis, out, summary, drawings)
+    gait = cfg.gait or f"phase {cfg.circuit.get('phase', '?')}"
+    turning = not cfg.turn_schedule and cfg.circuit.get("turn", 0) != 0  # one circle only for a constant turn
+    circle = summary["gait"].get("circle") if turning else None
+    speed = (f"{summary['mean_forward_speed_m_s']:.3f} m/s" if not circle else
+             f"{result.analysis.gait['path_speed_m_s']:.3f} m/s along the path, radius {circle['radius']:.2f} m")
+    drawings.append(draw(path_figure, out / "path.png", traj=result.trajectory, terrain=cfg.terrain, circle=circle,
+                         title=f"{gait}: body path (pen) and foot marks, {speed}"))
     if cfg.video.video:
         v = cfg.video
         summary["video"] = render_video(result.model, result.trajectory, out / "walk.mp4", fps=v.fps,
@@ -127,18 +138,9 @@ def _write_files(result: WalkResult, out: Path, progress: bool) -> tuple[dict, l
                                         body_rgba=schedule_colours(cfg.schedule) if cfg.schedule else None,
                                         label=video_label(cfg, result.trajectory))
         files.append("walk.mp4")
-    if result.analysis.gait:
-        files += write_gait_files(result.trajectory, result.analysis, out, summary)
-    gait = cfg.gait or f"phase {cfg.circuit.get('phase', '?')}"
-    turning = not cfg.turn_schedule and cfg.circuit.get("turn", 0) != 0  # one circle only for a constant turn
-    circle = summary["gait"].get("circle") if turning else None
-    speed = (f"{summary['mean_forward_speed_m_s']:.3f} m/s" if not circle else
-             f"{result.analysis.gait['path_speed_m_s']:.3f} m/s along the path, radius {circle['radius']:.2f} m")
-    fig = path_figure(result.trajectory, cfg.terrain, circle=circle,
-                      title=f"{gait}: body path (pen) and foot marks, {speed}")
-    save_figure(fig, out / "path.png")
-    plt.close(fig)
     if cfg.video.viewer:
         write_viewer(out, summary=summary)
         files.append("viewer.html")
+    for d in drawings:  # every figure on disk before the folder is committed
+        d.wait()
     return summary, files

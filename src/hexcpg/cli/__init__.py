@@ -18,7 +18,8 @@ from ..core.errors import HexcpgError, describe_os_error, did_you_mean
 from ..app.versions import hexcpg_version
 from ..core.files import set_figure_format
 from ..core.progress import set_quiet
-from .commands import COMMANDS, HELP
+from ..app.figures.pool import figures_in_parallel
+from .commands import COMMANDS, DRAWS_FIGURES, HELP
 
 
 class Parser(argparse.ArgumentParser):
@@ -124,10 +125,21 @@ def use_file_backend() -> None:
         os.environ["MPLBACKEND"] = "Agg"
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, *, figure_worker: bool = False) -> int:
+    """Run one command; its exit code.  ``figure_worker`` (the `hexcpg`
+    program, not a caller in-process) lets a walk's figures be drawn by a
+    worker process forked now, before anything heavy loads."""
     use_file_backend()
     argv = sys.argv[1:] if argv is None else list(argv)
-    parser = build_parser(requested_command(argv), everything=False)
+    command = requested_command(argv)
+    if figure_worker and command in DRAWS_FIGURES:
+        with figures_in_parallel():
+            return _run(argv, command)
+    return _run(argv, command)
+
+
+def _run(argv: list[str], command: str | None) -> int:
+    parser = build_parser(command, everything=False)
     a = parser.parse_args(argv)
     if not getattr(a, "func", None):
         parser.print_help()

@@ -21,3 +21,6 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "limit": ("limit", 'the steepest ramp (slope) or highest steps (step_height) a walk climbs, by bisection'),
 }
 HELP: dict[str, str] = {name: help_ for name, (_module, help_) in COMMANDS.items()}
+#: The commands whose figures are drawn by a worker process started before
+#: anything else loads (hexcpg.app.figures.pool), when run as the `hexcpg` program.
+DRAWS_FIGURES = ("walk", "analyze")

@@ -136,6 +136,11 @@ def set_figure_format(fmt: str) -> None:
     _extra_formats[:] = [] if fmt == "png" else [fmt]
 
 
+def extra_figure_formats() -> list[str]:
+    """The vector formats written beside every PNG (set_figure_format)."""
+    return list(_extra_formats)
+
+
 def save_figure(fig, path: Path, dpi: int = 200) -> list[Path]:
     """A matplotlib figure written atomically; the format follows the suffix.
     A PNG gets a vector copy beside it when set_figure_format asked for one.

@@ -53,7 +53,8 @@ def gait_figure(t, contact, target_phases: dict, target_duty: float, period: flo
     if schedule_marks:
         handles.append(Patch(color="tab:red", alpha=0.25, label="schedule transition"))
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, frameon=False)
-    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    # fixed margins (the layout never changes): tight_layout would cost more than drawing the figure
+    fig.subplots_adjust(left=0.045 if not wide else 0.035, right=0.99, bottom=0.22, top=0.9, wspace=0.1)
     return fig
 
 
@@ -88,5 +89,5 @@ def phases_figure(measured: dict, target: dict, title: str = ""):
                               "(target) [deg]"),
                        Line2D([], [], color="tab:red", label="neighbours: phase difference, measured (target) [deg]")],
               loc="lower center", fontsize=8, frameon=False, bbox_to_anchor=(0.5, -0.02))
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.02, right=0.98, bottom=0.04, top=0.94)  # axes off: no layout to compute
     return fig
