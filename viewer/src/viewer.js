@@ -29,14 +29,41 @@ function quat(a, i) {
   return new THREE.Quaternion(a[i + 1], a[i + 2], a[i + 3], a[i]);
 }
 
+// One metre of ground: 10 cm lines, the metre's own edge darker; repeated over the plane.
+function gridTexture(sx, sy) {
+  const n = 256, canvas = document.createElement("canvas");
+  canvas.width = canvas.height = n;
+  const ctx = canvas.getContext("2d");
+  ctx.fillStyle = "#ffffff";
+  ctx.fillRect(0, 0, n, n);
+  ctx.fillStyle = "#b8c0c8";
+  for (let k = 1; k < 10; k++) {
+    ctx.fillRect(Math.round((k * n) / 10), 0, 1, n);
+    ctx.fillRect(0, Math.round((k * n) / 10), n, 1);
+  }
+  ctx.fillStyle = "#5d6874";
+  ctx.fillRect(0, 0, 3, n);
+  ctx.fillRect(0, 0, n, 3);
+  const tex = new THREE.CanvasTexture(canvas);
+  tex.wrapS = tex.wrapT = THREE.RepeatWrapping;
+  tex.repeat.set(sx, sy);
+  tex.offset.set((sx / 2) % 1, (sy / 2) % 1); // lines on whole metres of the world, not of the plane's corner
+  tex.minFilter = THREE.LinearMipmapNearestFilter; // one mip level per pixel: half the cost in software
+  tex.colorSpace = THREE.SRGBColorSpace;
+  return tex;
+}
+
 function geomMesh(g) {
   const colour = new THREE.Color(g.rgba[0], g.rgba[1], g.rgba[2]);
-  const mat = new THREE.MeshStandardMaterial({ color: colour, roughness: 0.8, metalness: 0.05 });
+  // Lambert shading: per pixel a fraction of the physically based material's cost, which decides the frame
+  // rate where WebGL runs in software (SwiftShader, llvmpipe)
+  const mat = new THREE.MeshLambertMaterial({ color: colour });
   let geo;
   if (g.type === "plane") {
     const sx = g.size[0] > 0 ? 2 * g.size[0] : 40, sy = g.size[1] > 0 ? 2 * g.size[1] : 40;
     geo = new THREE.PlaneGeometry(sx, sy);
-    mat.color = new THREE.Color(0.82, 0.84, 0.86);
+    mat.color = new THREE.Color(0.86, 0.88, 0.9);
+    mat.map = gridTexture(sx, sy); // the grid is painted on the ground: no line to lose a depth test
   } else if (g.type === "box") {
     geo = new THREE.BoxGeometry(2 * g.size[0], 2 * g.size[1], 2 * g.size[2]);
   } else if (g.type === "capsule") {
@@ -111,6 +138,7 @@ class Replay {
     this.renderer = new THREE.WebGLRenderer({ antialias: !this.software, preserveDrawingBuffer: true });
     this.renderer.setSize(w, h);
     this.renderer.shadowMap.enabled = true;
+    this.renderer.shadowMap.type = THREE.BasicShadowMap; // one depth test per pixel: filtered kinds cost most in software
     el.appendChild(this.renderer.domElement);
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(0xeef1f5);
@@ -148,6 +176,7 @@ class Replay {
       }
       if (g.foot !== undefined && g.foot !== null) this.footMeshes[g.foot] = mesh;
     }
+    this.addGroundMarks(world);
     // pens: the body's path and the six feet's
     const pen = (colour, values, stride, offset) => {
       const pos = new Float32Array(this.n * 3);
@@ -164,6 +193,35 @@ class Replay {
     this.footPens = LEGS.map((_, l) => pen(GAIT_COLOURS[l], this.feet, 18, 3 * l));
   }
 
+  addGroundMarks(world) {
+    // the distance along the initial heading every metre, beside the path (the ground's grid, 10 cm
+    // lines and every metre darker, is its texture): a walk seen with "follow" on shows that it
+    // moves, and how far
+    let x0 = Infinity, x1 = -Infinity, y0 = Infinity;
+    for (let i = 0; i < this.n; i++) {
+      const o = i * this.nb * 7;
+      x0 = Math.min(x0, this.poses[o]); x1 = Math.max(x1, this.poses[o]);
+      y0 = Math.min(y0, this.poses[o + 1]);
+    }
+    this.grid = this.d.geoms.filter((g) => g.type === "plane" && g.body === 0).length;
+    this.distanceMarks = [];
+    for (let m = Math.floor(x0); m <= Math.ceil(x1) + 1; m++) {
+      const canvas = document.createElement("canvas");
+      canvas.width = 128; canvas.height = 48;
+      const ctx = canvas.getContext("2d");
+      ctx.font = "bold 34px sans-serif";
+      ctx.fillStyle = "#2b3440";
+      ctx.textAlign = "center";
+      ctx.fillText(`${m} m`, 64, 36);
+      const sprite = new THREE.Sprite(new THREE.SpriteMaterial({ map: new THREE.CanvasTexture(canvas),
+        depthWrite: false }));
+      sprite.scale.set(0.24, 0.09, 1);
+      sprite.position.set(m, y0 - 0.35, 0.05);
+      world.add(sprite);
+      this.distanceMarks.push(m);
+    }
+  }
+
   buildPanels(root) {
     this.panels = [...root.querySelectorAll("canvas.panel")];
     for (const c of this.panels) {
@@ -171,6 +229,16 @@ class Replay {
         const r = c.getBoundingClientRect();
         this.seek(this.timeAt(c, e.clientX - r.left));
       });
+      // the time cursor is an element over the canvas: moving it redraws no pixels of the panel
+      const holder = document.createElement("div");
+      holder.style.cssText = `position:relative;width:${c.width}px`;
+      c.replaceWith(holder);
+      holder.appendChild(c);
+      const cursor = document.createElement("div");
+      cursor.style.cssText = "position:absolute;top:1px;width:2px;background:#d62728;pointer-events:none;" +
+        `height:${c.height}px;left:0`;
+      holder.appendChild(cursor);
+      c._cursor = cursor;
     }
     this.span = [this.t[0], this.t[this.n - 1]];
   }
@@ -188,32 +256,69 @@ class Replay {
 
   drawPanels() {
     for (const c of this.panels) {
-      if (!c._static) c._static = this.drawStatic(c);
-      const ctx = c.getContext("2d");
-      ctx.putImageData(c._static, 0, 0);
+      if (!c._drawn) { this.drawStatic(c); c._drawn = true; }
       const x = this.xOf(c, this.t[this.frame]);
-      ctx.strokeStyle = "#d62728";
-      ctx.lineWidth = 2;
-      ctx.beginPath();
-      ctx.moveTo(x, 0);
-      ctx.lineTo(x, c.height);
-      ctx.stroke();
+      c._cursor.style.transform = `translateX(${(x - 1).toFixed(1)}px)`;
       c.dataset.cursor = x.toFixed(2);
     }
   }
 
+  timeTicks(ctx, c, bottom) {
+    // ticks every 1, 2 or 5 x 10^k s, about one per 60 px, labelled in seconds
+    const span = this.span[1] - this.span[0];
+    const want = span / Math.max(1, (c.width - 48) / 60);
+    const mag = Math.pow(10, Math.floor(Math.log10(want)));
+    const step = [1, 2, 5, 10].map((m) => m * mag).find((v) => v >= want) || 10 * mag;
+    ctx.strokeStyle = "#888";
+    ctx.fillStyle = "#444";
+    ctx.lineWidth = 1;
+    ctx.textAlign = "center";
+    const digits = step < 1 ? Math.ceil(-Math.log10(step)) : 0;
+    for (let t = Math.ceil(this.span[0] / step) * step; t <= this.span[1] + 1e-9; t += step) {
+      const x = Math.round(this.xOf(c, t)) + 0.5;
+      ctx.beginPath();
+      ctx.moveTo(x, bottom);
+      ctx.lineTo(x, bottom + 4);
+      ctx.stroke();
+      if (x < c.width - 36) ctx.fillText(t.toFixed(digits), x, bottom + 14); // the unit's place is kept
+    }
+    ctx.textAlign = "right";
+    ctx.fillText("t [s]", c.width - 2, bottom + 14);
+    ctx.textAlign = "left";
+  }
+
+  key(ctx, entries, x, y) {
+    // the colour key: a sample of each line (dashed where the line is) and its name
+    ctx.font = "11px sans-serif";
+    for (const [name, colour, dashed] of entries) {
+      ctx.strokeStyle = colour;
+      ctx.lineWidth = 2;
+      ctx.setLineDash(dashed ? [4, 3] : []);
+      ctx.beginPath();
+      ctx.moveTo(x, y - 4);
+      ctx.lineTo(x + 16, y - 4);
+      ctx.stroke();
+      ctx.setLineDash([]);
+      ctx.fillStyle = "#333";
+      ctx.fillText(name, x + 20, y);
+      x += 26 + ctx.measureText(name).width;
+    }
+  }
+
   drawStatic(c) {
+    // layout: a title and colour key on top, the plot, the time axis below
     const ctx = c.getContext("2d");
     ctx.fillStyle = "#fff";
     ctx.fillRect(0, 0, c.width, c.height);
     ctx.font = "11px sans-serif";
     ctx.fillStyle = "#333";
+    const top = 16, bottom = c.height - 18;
     const kind = c.dataset.kind;
     if (kind === "footfall") {
-      const rowH = (c.height - 18) / 6;
+      const rowH = (bottom - top) / 6;
       LEGS.forEach((leg, l) => {
         ctx.fillStyle = "#333";
-        ctx.fillText(leg, 8, 12 + rowH * l + rowH / 2);
+        ctx.fillText(leg, 8, top + rowH * l + rowH / 2 + 4);
         ctx.fillStyle = "#000";
         let i = 0;
         while (i < this.n - 1) { // one bar per run of raised samples
@@ -221,25 +326,34 @@ class Replay {
           let j = i;
           while (j < this.n - 1 && !this.contact[j * 6 + l]) j++;
           const x0 = this.xOf(c, this.t[i]), x1 = this.xOf(c, this.t[j]);
-          ctx.fillRect(x0, 4 + rowH * l, Math.max(1, x1 - x0), rowH - 3);
+          ctx.fillRect(x0, top + rowH * l + 1, Math.max(1, x1 - x0), rowH - 2);
           i = j;
         }
       });
       ctx.fillStyle = "#333";
-      ctx.fillText("black = foot raised; time [s] " + this.span[0].toFixed(1) + "–" + this.span[1].toFixed(1),
-        40, c.height - 3);
+      ctx.fillText("footfall diagram:", 40, 11);
+      ctx.fillStyle = "#000";
+      ctx.fillRect(140, 3, 16, 9);
+      ctx.fillStyle = "#333";
+      ctx.fillText("foot raised (swing)", 160, 11);
+      ctx.strokeStyle = "#999";
+      ctx.strokeRect(275.5, 3.5, 16, 9);
+      ctx.fillText("foot down (stance)", 296, 11);
     } else {
       const names = c.dataset.series.split(",");
       const vals = names.map((k) => this.series[k]).filter(Boolean);
       let lo = Infinity, hi = -Infinity;
       for (const v of vals) for (const y of v) { if (y < lo) lo = y; if (y > hi) hi = y; }
       if (!(hi > lo)) { lo -= 1; hi += 1; }
-      const yOf = (y) => 6 + (1 - (y - lo) / (hi - lo)) * (c.height - 24);
+      const yOf = (y) => top + 2 + (1 - (y - lo) / (hi - lo)) * (bottom - top - 4);
+      const entries = [];
       names.forEach((k, j) => {
         const v = this.series[k];
         if (!v) return;
-        ctx.strokeStyle = GAIT_COLOURS[j % GAIT_COLOURS.length];
-        ctx.setLineDash(k.includes("target") ? [4, 3] : []);
+        const colour = GAIT_COLOURS[j % GAIT_COLOURS.length], dashed = k.includes("target");
+        entries.push([k, colour, dashed]);
+        ctx.strokeStyle = colour;
+        ctx.setLineDash(dashed ? [4, 3] : []);
         ctx.lineWidth = 1;
         ctx.beginPath();
         for (let i = 0; i < this.n; i++) {
@@ -250,11 +364,20 @@ class Replay {
       });
       ctx.setLineDash([]);
       ctx.fillStyle = "#333";
-      ctx.fillText(c.dataset.title + " [" + c.dataset.unit + "]: " + names.join(", "), 40, c.height - 3);
-      ctx.fillText(hi.toPrecision(3), 2, 12);
-      ctx.fillText(lo.toPrecision(3), 2, c.height - 16);
+      const title = `${c.dataset.title} [${c.dataset.unit}]`;
+      ctx.fillText(title, 40, 11);
+      this.key(ctx, entries, 48 + ctx.measureText(title).width, 11);
+      ctx.fillStyle = "#333";
+      ctx.fillText(hi.toPrecision(3), 2, top + 9);
+      ctx.fillText(lo.toPrecision(3), 2, bottom - 2);
     }
-    return ctx.getImageData(0, 0, c.width, c.height);
+    ctx.strokeStyle = "#bbb";
+    ctx.lineWidth = 1;
+    ctx.beginPath();
+    ctx.moveTo(40, bottom + 0.5);
+    ctx.lineTo(c.width - 8, bottom + 0.5);
+    ctx.stroke();
+    this.timeTicks(ctx, c, bottom);
   }
 
   buildControls(root) {
@@ -270,8 +393,8 @@ class Replay {
       for (const c of this.panels) {
         if (c.dataset.joint) {
           c.dataset.series = `${c.dataset.joint}_${legSel.value},${c.dataset.joint}_target_${legSel.value}`;
-          c.dataset.title = `${legSel.value} ${c.dataset.joint}: target (dashed) and ${c.dataset.joint === "hip" ? "angle" : "position"}`;
-          c._static = null;
+          c.dataset.title = `${legSel.value} ${c.dataset.joint}`;
+          c._drawn = false;
         }
       }
       this.drawPanels();
@@ -330,7 +453,7 @@ class Replay {
     }
     for (let l = 0; l < 6; l++) {
       const m = this.footMeshes[l];
-      if (m) m.material.emissive = new THREE.Color(this.contact[i * 6 + l] ? 0xcc2200 : 0x000000);
+      if (m) m.material.emissive.setHex(this.contact[i * 6 + l] ? 0xcc2200 : 0x000000);
     }
     this.bodyPen.geometry.setDrawRange(0, i + 1);
     for (const p of this.footPens) p.geometry.setDrawRange(0, i + 1);
@@ -412,6 +535,7 @@ function start() {
       replay.controls.update();
     },
     softwareRendering: !!replay.software,
+    ground: () => ({ gridPlanes: replay.grid || 0, distanceMarks: replay.distanceMarks || [] }),
     setShadows: (on) => {
       if (!replay.has3d) return;
       replay.renderer.shadowMap.enabled = on;

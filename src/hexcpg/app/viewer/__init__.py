@@ -163,15 +163,15 @@ def _read_json(path: Path):
 
 
 PANELS = """
-<canvas class="panel" data-kind="footfall" width="560" height="130"></canvas>
+<canvas class="panel" data-kind="footfall" width="560" height="140"></canvas>
 <canvas class="panel" data-kind="series" data-title="oscillator and leg neurons" data-unit="-"
-        data-series="osc_y0,osc_y1,leg_LF,leg_RF" width="560" height="120"></canvas>
+        data-series="osc_y0,osc_y1,leg_LF,leg_RF" width="560" height="130"></canvas>
 <div>joints of leg <select id="leg"><option>LF</option><option>LM</option><option>LR</option><option>RF</option>
 <option>RM</option><option>RR</option></select></div>
-<canvas class="panel" data-kind="series" data-joint="hip" data-title="LF hip: target (dashed) and angle"
-        data-unit="rad" data-series="hip_LF,hip_target_LF" width="560" height="100"></canvas>
-<canvas class="panel" data-kind="series" data-joint="foot" data-title="LF foot: target (dashed) and position"
-        data-unit="m" data-series="foot_LF,foot_target_LF" width="560" height="100"></canvas>
+<canvas class="panel" data-kind="series" data-joint="hip" data-title="LF hip"
+        data-unit="rad" data-series="hip_LF,hip_target_LF" width="560" height="115"></canvas>
+<canvas class="panel" data-kind="series" data-joint="foot" data-title="LF foot"
+        data-unit="m" data-series="foot_LF,foot_target_LF" width="560" height="115"></canvas>
 """
 
 STYLE = """body{font:13px sans-serif;margin:8px;color:#222}#wrap{display:flex;gap:12px;flex-wrap:wrap}#left{width:642px}
