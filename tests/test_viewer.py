@@ -270,3 +270,30 @@ def test_keys_step_once_whatever_has_focus_and_the_camera_stays_above_ground(bro
         assert browser.execute_script(f"return {v}.cameraAboveGround()")
         time.sleep(0.2)
         assert browser.execute_script(f"return {v}.renderedFrames()") > n0  # a change is drawn
+
+
+def test_the_ground_has_a_grid_and_distance_marks_and_the_panels_ticks_and_keys(browser, walk_dir):
+    open_page(browser, walk_dir / "viewer.html")
+    v = "window.hexcpgViewer"
+    browser.execute_script(f"{v}.seek(4.0)")
+    panels = browser.execute_script("return [...document.querySelectorAll('canvas.panel')].map(c => "
+                                    "[c.dataset.kind, c.dataset.ticks || '', c.dataset.key || '', c.dataset.series || ''])")
+    for kind, ticks, key, series in panels:
+        labels = [float(x) for x in ticks.split(",") if x]
+        assert len(labels) >= 3 and labels == sorted(labels) and labels[0] <= 1.0, (kind, ticks)  # a time axis
+        if kind == "series":
+            assert key.split(",") == series.split(","), (key, series)  # every line in the key, in its order
+    browser.execute_script("document.getElementById('leg').value = 'RM'; "
+                           "document.getElementById('leg').dispatchEvent(new Event('change'))")
+    keys = browser.execute_script("return [...document.querySelectorAll('canvas.panel[data-joint]')]"
+                                  ".map(c => c.dataset.key)")
+    assert keys == ["hip_RM,hip_target_RM", "foot_RM,foot_target_RM"]
+    if not browser.execute_script(f"return {v}.has3d"):
+        pytest.skip("no WebGL in this browser: the 3D checks need it")
+    ground = browser.execute_script(f"return {v}.ground()")
+    x_end = browser.execute_script(f"{v}.seek(6.0); return {v}.bodyPose()[0]")
+    assert ground["gridPlanes"] >= 1
+    assert ground["distanceMarks"][0] <= 0 and ground["distanceMarks"][-1] >= x_end  # marks along the whole walk
+    lo, hi = browser.execute_script(f"return {v}.groundContrast()")
+    assert hi - lo > 60, (lo, hi)  # grid lines show on the ground in front of the camera, not only far away
+    save_shot(browser, "viewer-ground-grid.png")

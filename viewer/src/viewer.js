@@ -62,8 +62,15 @@ function geomMesh(g) {
   if (g.type === "plane") {
     const sx = g.size[0] > 0 ? 2 * g.size[0] : 40, sy = g.size[1] > 0 ? 2 * g.size[1] : 40;
     geo = new THREE.PlaneGeometry(sx, sy);
-    mat.color = new THREE.Color(0.86, 0.88, 0.9);
-    mat.map = gridTexture(sx, sy); // the grid is painted on the ground: no line to lose a depth test
+    // unlit: the ground is most of the picture, and where WebGL runs in software its lighting would
+    // cost more than everything else drawn; the grid is painted on it (no line to lose a depth test)
+    const ground = new THREE.MeshBasicMaterial({ color: new THREE.Color(0.86, 0.88, 0.9), map: gridTexture(sx, sy) });
+    const mesh = new THREE.Mesh(geo, ground);
+    mesh.position.set(g.pos[0], g.pos[1], g.pos[2]);
+    mesh.quaternion.copy(quat(g.quat, 0));
+    mesh.receiveShadow = true;
+    mesh.userData.ground = true;
+    return mesh;
   } else if (g.type === "box") {
     geo = new THREE.BoxGeometry(2 * g.size[0], 2 * g.size[1], 2 * g.size[2]);
   } else if (g.type === "capsule") {
@@ -137,8 +144,10 @@ class Replay {
     this.software = /swiftshader|llvmpipe|software/i.test(gpu);
     this.renderer = new THREE.WebGLRenderer({ antialias: !this.software, preserveDrawingBuffer: true });
     this.renderer.setSize(w, h);
-    this.renderer.shadowMap.enabled = true;
-    this.renderer.shadowMap.type = THREE.BasicShadowMap; // one depth test per pixel: filtered kinds cost most in software
+    // The default look has no shadow map (a soft shadow under the body instead): in software WebGL a
+    // shadow-mapped frame costs about twice as much.  setShadows(true) turns real shadows on.
+    this.renderer.shadowMap.enabled = false;
+    this.renderer.shadowMap.type = THREE.PCFShadowMap;
     el.appendChild(this.renderer.domElement);
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(0xeef1f5);
@@ -177,6 +186,7 @@ class Replay {
       if (g.foot !== undefined && g.foot !== null) this.footMeshes[g.foot] = mesh;
     }
     this.addGroundMarks(world);
+    if (!this.obstacles) this.addBodyShadow();
     // pens: the body's path and the six feet's
     const pen = (colour, values, stride, offset) => {
       const pos = new Float32Array(this.n * 3);
@@ -191,6 +201,25 @@ class Replay {
     };
     this.bodyPen = pen(0x111111, this.poses, this.nb * 7, 0);
     this.footPens = LEGS.map((_, l) => pen(GAIT_COLOURS[l], this.feet, 18, 3 * l));
+  }
+
+  addBodyShadow() {
+    // a soft dark patch on flat ground under the body, following it: the depth cue a shadow gives
+    const n = 64, canvas = document.createElement("canvas");
+    canvas.width = canvas.height = n;
+    const ctx = canvas.getContext("2d");
+    const grad = ctx.createRadialGradient(n / 2, n / 2, 0, n / 2, n / 2, n / 2);
+    grad.addColorStop(0, "rgba(0,0,0,0.45)");
+    grad.addColorStop(1, "rgba(0,0,0,0)");
+    ctx.fillStyle = grad;
+    ctx.fillRect(0, 0, n, n);
+    const body = this.d.geoms.find((g) => g.body !== 0 && g.type === "box");
+    const sx = body ? 2.6 * body.size[0] : 0.6, sy = body ? 2.6 * Math.max(body.size[1], 0.1) : 0.3;
+    this.blob = new THREE.Mesh(new THREE.PlaneGeometry(sx, sy),
+      new THREE.MeshBasicMaterial({ map: new THREE.CanvasTexture(canvas), transparent: true, depthWrite: false,
+        polygonOffset: true, polygonOffsetFactor: -4, polygonOffsetUnits: -64 })); // in front of the ground, at any depth precision
+    this.blob.position.z = 0.004;
+    this.scene.add(this.blob);
   }
 
   addGroundMarks(world) {
@@ -274,20 +303,26 @@ class Replay {
     ctx.lineWidth = 1;
     ctx.textAlign = "center";
     const digits = step < 1 ? Math.ceil(-Math.log10(step)) : 0;
+    const labels = [];
     for (let t = Math.ceil(this.span[0] / step) * step; t <= this.span[1] + 1e-9; t += step) {
       const x = Math.round(this.xOf(c, t)) + 0.5;
       ctx.beginPath();
       ctx.moveTo(x, bottom);
       ctx.lineTo(x, bottom + 4);
       ctx.stroke();
-      if (x < c.width - 36) ctx.fillText(t.toFixed(digits), x, bottom + 14); // the unit's place is kept
+      if (x < c.width - 36) { // the unit's place is kept
+        ctx.fillText(t.toFixed(digits), x, bottom + 14);
+        labels.push(t.toFixed(digits));
+      }
     }
+    c.dataset.ticks = labels.join(",");
     ctx.textAlign = "right";
     ctx.fillText("t [s]", c.width - 2, bottom + 14);
     ctx.textAlign = "left";
   }
 
   key(ctx, entries, x, y) {
+    ctx.canvas.dataset.key = entries.map(([name]) => name).join(",");
     // the colour key: a sample of each line (dashed where the line is) and its name
     ctx.font = "11px sans-serif";
     for (const [name, colour, dashed] of entries) {
@@ -421,6 +456,7 @@ class Replay {
   pause() {
     this.playing = false;
     this.ui.play.textContent = "play";
+    this.show(this.frame); // the cursors and clock to the frame the 3D view shows
   }
 
   step(k) {
@@ -440,6 +476,12 @@ class Replay {
     this.frame = i;
     this.dirty = true;
     if (this.has3d) this.pose3d(i);
+    // While playing, the page around the 3D view (panel cursors, scrubber, clock) follows at 10 Hz:
+    // where the browser composites in software, a frame that changes only the 3D view costs a
+    // fraction of one that changes the whole page.  Paused, seeking or stepping: at once.
+    const now = performance.now();
+    if (this.playing && now - (this.domAt || 0) < 100) return;
+    this.domAt = now;
     this.ui.scrub.value = String(i);
     this.ui.time.textContent = this.t[i].toFixed(2) + " s";
     this.drawPanels();
@@ -454,6 +496,14 @@ class Replay {
     for (let l = 0; l < 6; l++) {
       const m = this.footMeshes[l];
       if (m) m.material.emissive.setHex(this.contact[i * 6 + l] ? 0xcc2200 : 0x000000);
+    }
+    if (this.blob) {
+      const o = i * this.nb * 7;
+      this.blob.position.x = this.poses[o];
+      this.blob.position.y = this.poses[o + 1];
+      const q = quat(this.poses, o + 3);
+      this.blob.rotation.z = new THREE.Euler().setFromQuaternion(q, "ZYX").z;
+      this.blob.visible = !this.renderer.shadowMap.enabled;
     }
     this.bodyPen.geometry.setDrawRange(0, i + 1);
     for (const p of this.footPens) p.geometry.setDrawRange(0, i + 1);
@@ -536,6 +586,25 @@ function start() {
     },
     softwareRendering: !!replay.software,
     ground: () => ({ gridPlanes: replay.grid || 0, distanceMarks: replay.distanceMarks || [] }),
+    groundContrast: () => { // the darkest and lightest luminance in the lower third of the 3D view, the ground alone
+      if (!replay.has3d) return null;
+      const hidden = [];
+      replay.scene.traverse((o) => {
+        if ((o.isMesh || o.isLine || o.isSprite) && !o.userData.ground && o.visible) { o.visible = false; hidden.push(o); }
+      });
+      replay.renderer.render(replay.scene, replay.camera);
+      for (const o of hidden) o.visible = true;
+      const gl = replay.renderer.getContext(), w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+      const px = new Uint8Array(w * Math.floor(h / 3) * 4);
+      gl.readPixels(0, 0, w, Math.floor(h / 3), gl.RGBA, gl.UNSIGNED_BYTE, px);
+      let lo = 255, hi = 0;
+      for (let i = 0; i < px.length; i += 4) {
+        const l = 0.3 * px[i] + 0.59 * px[i + 1] + 0.11 * px[i + 2];
+        if (l < lo) lo = l;
+        if (l > hi) hi = l;
+      }
+      return [lo, hi];
+    },
     setShadows: (on) => {
       if (!replay.has3d) return;
       replay.renderer.shadowMap.enabled = on;
