@@ -68,3 +68,12 @@ def test_a_walk_writes_its_figures_at_200_dpi(tmp_path):
     hexcpg.walk(tmp_path / "w", duration=3, video=False, viewer=False)
     for name in ("path.png", "gait.png", "phases.png"):
         assert Image.open(tmp_path / "w" / name).info["dpi"][0] >= 199, name
+
+
+def test_the_command_line_chooses_agg_for_itself_without_touching_the_environment(hexcpg_run, tmp_path, monkeypatch):
+    monkeypatch.delenv("MPLBACKEND", raising=False)
+    rc, _out, err = hexcpg_run("walk", "--duration", "2", "--no-video", "--no-viewer", "--out", str(tmp_path / "w"))
+    assert rc == 0, err
+    import matplotlib
+    assert matplotlib.get_backend().lower() == "agg"
+    assert "MPLBACKEND" not in __import__("os").environ  # a notebook kernel started later keeps its inline backend

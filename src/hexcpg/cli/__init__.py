@@ -9,7 +9,6 @@ from __future__ import annotations
 import argparse
 import importlib
 import logging
-import os
 import re
 import sqlite3
 import sys
@@ -17,6 +16,7 @@ import sys
 from ..core.errors import HexcpgError, describe_os_error, did_you_mean
 from ..app.versions import hexcpg_version
 from ..core.files import set_figure_format
+from ..core.lazy import when_loaded
 from ..core.progress import set_quiet
 from ..app.figures.pool import figures_in_parallel
 from .commands import COMMANDS, DRAWS_FIGURES, HELP
@@ -117,12 +117,14 @@ def configure_logging(quiet: bool, verbose: int) -> None:
 
 def use_file_backend() -> None:
     """The command line only writes files: matplotlib's non-interactive Agg,
-    whatever the display.  Through MPLBACKEND, which matplotlib reads when
-    it is first imported, so that commands that draw nothing never load it."""
+    whatever the display.  Set when pyplot is first loaded (through the
+    figures' lazy_import), so that commands that draw nothing never load
+    matplotlib, and nothing leaks into the environment of other processes
+    (a notebook kernel started later keeps its inline backend)."""
     if "matplotlib" in sys.modules:
         sys.modules["matplotlib"].use("Agg")
     else:
-        os.environ["MPLBACKEND"] = "Agg"
+        when_loaded("matplotlib.pyplot", lambda pyplot: sys.modules["matplotlib"].use("Agg"))
 
 
 def main(argv: list[str] | None = None, *, figure_worker: bool = False) -> int:
