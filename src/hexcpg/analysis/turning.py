@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from ..core.errors import HexcpgError
+from ..core.layout import BODY
 from .motion import fall_state
 from .smoothing import savgol
 
@@ -134,8 +135,8 @@ def turning_metrics(traj, settle: float, stride_period: float, per_leg: dict | N
            "laps": abs(float(yaw[-1] - yaw[0])) / (2 * math.pi),
            "fit_window_s": [float(t[0]), float(t[-1])]}
     if per_leg:
-        left = np.mean([per_leg[l]["stance_stroke_m"] for l in ("LF", "LM", "LR")])
-        right = np.mean([per_leg[l]["stance_stroke_m"] for l in ("RF", "RM", "RR")])
+        left = np.mean([per_leg[leg]["stance_stroke_m"] for leg in BODY.side_legs(+1)])
+        right = np.mean([per_leg[leg]["stance_stroke_m"] for leg in BODY.side_legs(-1)])
         outer, inner = (right, left) if yaw_rate > 0 else (left, right)
         pred = None if abs(outer - inner) < 1e-6 else track_width / 2 * (outer + inner) / (outer - inner)
         out["stroke_left_m"], out["stroke_right_m"] = float(left), float(right)

@@ -22,7 +22,7 @@ import numpy as np
 from ..circuit.network import Circuit
 from ..circuit.spec import with_leg_sensors, with_neighbour_loads
 from ..core import native
-from ..core.layout import LEGS, SENSOR_PREFIX
+from ..core.layout import BODY, LEGS, SENSOR_PREFIX
 from .cpg import CpgController, LoopParts
 from .feedback import ControllerConfig
 from .mapping import JointLimits, MappingConfig
@@ -31,9 +31,7 @@ LOAD_INPUTS = tuple(f"{SENSOR_PREFIX}load_{leg}" for leg in LEGS)
 SHIN_INPUTS = tuple(f"{SENSOR_PREFIX}stumble_{leg}" for leg in LEGS)
 FOOT_INPUTS = tuple(f"{SENSOR_PREFIX}foot_{leg}" for leg in LEGS)
 #: Each leg's front, rear and opposite neighbours.
-NEIGHBOURS: dict[str, tuple[str, ...]] = {
-    leg: tuple(o for o in LEGS if o != leg and ((o[0] == leg[0] and abs("FMR".index(o[1]) - "FMR".index(leg[1])) == 1)
-                                                or (o[0] != leg[0] and o[1] == leg[1]))) for leg in LEGS}
+NEIGHBOURS: dict[str, tuple[str, ...]] = {leg: BODY.neighbours(leg) for leg in LEGS}
 #: The body's orientation quaternion (not a circuit input: the reflexes read it).
 BODY_QUAT = "body.quat"
 

@@ -29,7 +29,7 @@ from ..circuit.network import Circuit
 from ..circuit.spec import ThresholdNeuron
 from ..core import native
 from ..core.errors import HexcpgError
-from ..core.layout import N_CONTROLS, N_LEGS
+from ..core.layout import LEGS, N_CONTROLS, N_LEGS
 from .cpg import LoopParts
 from .feedback import ControllerConfig
 from .hybrid import LOAD_INPUTS
@@ -55,7 +55,7 @@ def leg_neuron_range(circuit: Circuit, settle: float = 5.0) -> tuple[float, floa
 
 
 def rules_par(circuit: Circuit, cfg: ControllerConfig) -> native.RulesPar:
-    neuron = next(n for n in circuit.spec.neurons if n.name == circuit.spec.legs["LF"])
+    neuron = next(n for n in circuit.spec.neurons if n.name == circuit.spec.legs[LEGS[0]])  # the reference leg
     if not isinstance(neuron, ThresholdNeuron):  # pragma: no cover - the spec validates this
         raise HexcpgError("the rules need the circuit's leg neurons to be threshold neurons")
     y_pep, y_aep, amp = leg_neuron_range(circuit)

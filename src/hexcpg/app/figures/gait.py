@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...circuit.phases import wrap180
-from ...core.layout import LEGS
+from ...core.layout import BODY, LEGS
 from ...core.lazy import lazy_import
 
 plt = lazy_import("matplotlib.pyplot")
@@ -58,17 +58,18 @@ def gait_figure(t, contact, target_phases: dict, target_duty: float, period: flo
     return fig
 
 
-_POS = {"LF": (-1, 1), "LM": (-1, 0), "LR": (-1, -1), "RF": (1, 1), "RM": (1, 0), "RR": (1, -1)}
-_NEIGHBOURS = [("LF", "LM"), ("LM", "LR"), ("RF", "RM"), ("RM", "RR"), ("LF", "RF"), ("LM", "RM"), ("LR", "RR")]
+_POS = {leg: BODY.plan_position(leg) for leg in LEGS}
+_NEIGHBOURS = BODY.neighbour_pairs()
 
 
 def phases_figure(measured: dict, target: dict, title: str = ""):
     """Legs placed as on the body: black = phase behind LF, red = phase
     difference between neighbours; measured (target in brackets)."""
     fig, ax = plt.subplots(figsize=(6.5, 6.5))
-    ax.add_patch(plt.Rectangle((-0.45, -1.35), 0.9, 2.7, color="0.85"))
-    ax.annotate("", xy=(0, 1.55), xytext=(0, 1.1), arrowprops=dict(arrowstyle="->"))
-    ax.text(0, 1.6, "forward", ha="center")
+    half = max(y for _x, y in _POS.values()) + 0.35  # the body's half length in the figure: its legs' span
+    ax.add_patch(plt.Rectangle((-0.45, -half), 0.9, 2 * half, color="0.85"))
+    ax.annotate("", xy=(0, half + 0.2), xytext=(0, half - 0.25), arrowprops=dict(arrowstyle="->"))
+    ax.text(0, half + 0.25, "forward", ha="center")
     for leg, (x, y) in _POS.items():
         ax.plot(x, y, "o", ms=28, color="white", mec="k")
         ax.text(x, y + 0.02, leg, ha="center", va="center", fontsize=9, weight="bold")
@@ -82,7 +83,7 @@ def phases_figure(measured: dict, target: dict, title: str = ""):
         ax.plot([x1, x2], [y1, y2], color="tab:red", lw=0.8, alpha=0.4)
         ax.text((x1 + x2) / 2 + (0.12 if x1 == x2 else 0), (y1 + y2) / 2 + (0.1 if y1 == y2 else 0),
                 f"{d:.0f}{tg}", color="tab:red", ha="center", va="center", fontsize=9)
-    ax.set(xlim=(-2, 2), ylim=(-1.7, 1.9), aspect="equal",
+    ax.set(xlim=(-2, 2), ylim=(-half - 0.35, half + 0.55), aspect="equal",
            title=title or "Phase of each leg behind LF [deg] (target)")
     ax.axis("off")
     ax.legend(handles=[Line2D([], [], color="k", marker="o", ls="", mfc="w", label="leg: phase behind LF, measured "

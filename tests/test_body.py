@@ -1,0 +1,73 @@
+"""The body model (core/body.py): legs, sides, order, neighbours and joints
+as data, for the seed's hexapod and for bodies with other numbers of legs;
+the layout every layer imports is read from it."""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from hexcpg.core import layout
+from hexcpg.core.body import HEXAPOD, Body, LegSpec, legged_body
+
+PKG = Path(__file__).resolve().parents[1] / "src" / "hexcpg"
+
+
+def test_the_seed_hexapod_as_the_seed_draws_it():
+    assert HEXAPOD.leg_names == ("LF", "LM", "LR", "RF", "RM", "RR")
+    assert layout.LEGS == HEXAPOD.leg_names and layout.N_CONTROLS == 12 and layout.JOINTS_PER_LEG == 2
+    # each leg's neighbours: the legs before and behind it on its side and its partner across
+    assert HEXAPOD.neighbours("LF") == ("LM", "RF")
+    assert HEXAPOD.neighbours("LM") == ("LF", "LR", "RM")
+    assert HEXAPOD.neighbours("RR") == ("LR", "RM")
+    assert HEXAPOD.partner("LM") == "RM" and HEXAPOD.side_legs(-1) == ("RF", "RM", "RR")
+    assert HEXAPOD.joint_names("hip") == tuple(f"hip_{leg}" for leg in layout.LEGS)
+    assert len(HEXAPOD.sensors) == len(HEXAPOD.sensor_kinds) * 6 and layout.SENSORS == HEXAPOD.sensors
+
+
+@pytest.mark.parametrize("pairs", [1, 2, 3, 4, 6])
+def test_any_number_of_pairs_makes_a_consistent_body(pairs):
+    b = legged_body(pairs)
+    assert b.n_legs == 2 * pairs and b.n_controls == 4 * pairs
+    for leg in b.leg_names:
+        for other in b.neighbours(leg):
+            assert leg in b.neighbours(other)  # neighbourhood is symmetric
+        assert b.partner(b.partner(leg)) == leg
+        ends = b.leg(leg).position in (0, pairs - 1)
+        assert len(b.neighbours(leg)) == (1 if pairs == 1 else 2 if ends else 3)
+    assert len(b.neighbour_pairs()) == 2 * (pairs - 1) + pairs
+    xs = {b.plan_position(leg)[0] for leg in b.leg_names}
+    assert xs == {-1.0, 1.0}
+
+
+def test_a_malformed_body_is_refused_by_name():
+    with pytest.raises(ValueError, match="unique"):
+        Body("twins", (LegSpec("L1", 1, 0), LegSpec("L1", -1, 0)))
+    with pytest.raises(ValueError, match="front to rear"):
+        Body("jumbled", (LegSpec("L2", 1, 1), LegSpec("L1", 1, 0), LegSpec("R1", -1, 0), LegSpec("R2", -1, 1)))
+    with pytest.raises(ValueError, match="partner"):
+        Body("lopsided", (LegSpec("L1", 1, 0), LegSpec("L2", 1, 1), LegSpec("R1", -1, 0)))
+    with pytest.raises(ValueError, match="1 to 12 pairs"):
+        legged_body(0)
+    with pytest.raises(KeyError, match="no leg 'XX'"):
+        HEXAPOD.neighbours("XX")
+
+
+# The seed's reference circuit is still wired by hand for six legs (its y0..y22 as the seed numbers them);
+# generalising it to any even number of legs is the body-model issue's next step.
+STILL_SIX_LEGGED = {"circuit/builders.py"}
+
+
+def test_no_module_lists_the_legs_outside_the_body_model():
+    literal = re.compile(r"""["'](LF|LM|LR|RF|RM|RR)["']""")
+    found = []
+    for path in PKG.rglob("*.py"):
+        rel = path.relative_to(PKG).as_posix()
+        if rel in ("core/body.py", *STILL_SIX_LEGGED):
+            continue
+        for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+            code = line.split("#", 1)[0]
+            if literal.search(code) and not code.strip().startswith(('"', "'")):
+                found.append(f"{rel}:{n}: {line.strip()}")
+    assert not found, "\n".join(found)
