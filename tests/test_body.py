@@ -54,20 +54,46 @@ def test_a_malformed_body_is_refused_by_name():
         HEXAPOD.neighbours("XX")
 
 
-# The seed's reference circuit is still wired by hand for six legs (its y0..y22 as the seed numbers them);
-# generalising it to any even number of legs is the body-model issue's next step.
-STILL_SIX_LEGGED = {"circuit/builders.py"}
-
-
 def test_no_module_lists_the_legs_outside_the_body_model():
     literal = re.compile(r"""["'](LF|LM|LR|RF|RM|RR)["']""")
     found = []
     for path in PKG.rglob("*.py"):
         rel = path.relative_to(PKG).as_posix()
-        if rel in ("core/body.py", *STILL_SIX_LEGGED):
+        if rel == "core/body.py":
             continue
         for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
             code = line.split("#", 1)[0]
             if literal.search(code) and not code.strip().startswith(('"', "'")):
                 found.append(f"{rel}:{n}: {line.strip()}")
     assert not found, "\n".join(found)
+
+
+@pytest.mark.parametrize("pairs", [2, 4])
+@pytest.mark.parametrize("phi", [60.0, 90.0, 180.0, 250.0])
+def test_the_seed_rule_builds_circuits_for_other_bodies_that_meet_their_phase_tables(pairs, phi):
+    from hexcpg.circuit.builders import quadrature_circuit, reference_circuit, target_phases
+
+    body = legged_body(pairs)
+    targets = target_phases(phi, body)
+    # the seed's rule: down the left side phi apart, each right leg half a cycle from its partner
+    for leg in body.legs:
+        expected = (leg.position * phi + (0.0 if leg.side > 0 else 180.0)) % 360.0
+        assert targets[leg.name] == pytest.approx(expected)
+    for build, states in ((reference_circuit, 2 + 3 * (pairs - 1) + 3 * pairs + 2 * pairs),
+                          (quadrature_circuit, 2 + 2 * pairs)):
+        c = build(body=body, phase=phi, freq=1.5)
+        assert c.n_states == states and c.spec.leg_names == body.leg_names
+        sol = c.integrate(20.0)
+        assert sol.outputs.shape[0] == 2 * pairs and sol.legs.shape[0] == 2 * pairs
+        for row in sol.phase_table:  # against theory: the target table
+            assert abs(row["error_deg"]) < 0.05, (build.__name__, row)
+            assert row["amplitude"] == pytest.approx(1.5, rel=1e-3)  # sqrt(mu): the neurons keep the amplitude
+
+
+def test_the_hexapod_reference_circuit_keeps_the_seed_numbering():
+    from hexcpg.circuit.builders import reference_circuit
+
+    spec = reference_circuit(phase=60.0).spec
+    assert {leg: terms[0][0] for leg, terms in spec.outputs.items()} == {
+        "LF": "y0", "LM": "y4", "LR": "y7", "RF": "y10", "RM": "y13", "RR": "y16"}
+    assert list(spec.legs.values()) == [f"y{i}" for i in range(17, 23)]

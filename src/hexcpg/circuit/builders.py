@@ -1,6 +1,8 @@
 """The two shipped circuits, built as `CircuitSpec` data.
 
-Reference (the seed's 23-state circuit, indices as in the seed):
+Both are built for a body (core/body.py; the seed's hexapod unless given),
+with the seed's rule for any number of leg pairs.  Reference (the seed's
+23-state circuit for the hexapod, indices as in the seed):
   y0, y1   Hopf pair; y0 drives LF
   y2-y4    LF -> LM, lag phi      y5-y7    LM -> LR, lag phi
   y8-y10   LF -> RF, 180 deg      y11-y13  LM -> RM, 180 deg
@@ -19,16 +21,20 @@ import math
 from .network import Circuit
 from .neurons import chain_plan, phase_shift_constants
 from .options import CircuitOptions
-from .spec import LEGS, CircuitSpec, Oscillator, PhaseShiftNeuron, ThresholdNeuron
+from ..core.body import Body
+from ..core.layout import BODY
+from .spec import CircuitSpec, Oscillator, PhaseShiftNeuron, ThresholdNeuron
 from .turning import spec_with_oscillator_shift, spec_with_turn
 
 
-def target_phases(phi: float) -> dict[str, float]:
-    """Lag of each leg relative to LF [degrees]: left legs phi apart, right
-    legs 180 degrees from their left partners."""
-    left = {"LF": 0.0, "LM": phi, "LR": 2.0 * phi}
-    right = {"R" + k[1]: v + 180.0 for k, v in left.items()}
-    return {leg: round({**left, **right}[leg] % 360.0, 9) for leg in LEGS}
+def target_phases(phi: float, body: Body = BODY) -> dict[str, float]:
+    """Lag of each leg relative to the first (front left) [degrees]: down
+    the left side phi apart, each right leg 180 degrees from its partner."""
+    lag = {}
+    for leg in body.legs:
+        base = leg.position * phi
+        lag[leg.name] = base if leg.side > 0 else base + 180.0
+    return {leg: round(lag[leg] % 360.0, 9) for leg in body.leg_names}
 
 
 def _chain(first_index: int, source: str, phase: float, omega: float) -> list[PhaseShiftNeuron]:
@@ -42,54 +48,66 @@ def _chain(first_index: int, source: str, phase: float, omega: float) -> list[Ph
     return neurons
 
 
-def _leg_neurons(first_index: int, drivers: dict[str, tuple], opts: CircuitOptions) -> list[ThresholdNeuron]:
+def _leg_neurons(first_index: int, drivers: dict[str, tuple], opts: CircuitOptions,
+                 body: Body) -> list[ThresholdNeuron]:
     return [ThresholdNeuron(f"y{first_index + i}", drivers[leg], opts.tau1, opts.gain, opts.threshold)
-            for i, leg in enumerate(LEGS)]
+            for i, leg in enumerate(body.leg_names)]
 
 
-def reference_spec(opts: CircuitOptions) -> CircuitSpec:
+def reference_spec(opts: CircuitOptions, body: Body = BODY) -> CircuitSpec:
+    """The seed's rule for any body: chains of three phase-shift neurons
+    down the left side (each leg lags its front neighbour by phi), then one
+    chain across to each right leg (180 degrees), then a leg neuron per leg.
+    For the hexapod this numbers the states exactly as the seed does."""
     w, phi = opts.tuning_omega, opts.lag
-    chains = (_chain(2, "y0", phi, w) + _chain(5, "y4", phi, w) + _chain(8, "y0", 180.0, w)
-              + _chain(11, "y4", 180.0, w) + _chain(14, "y7", 180.0, w))
-    out_names = {"LF": "y0", "LM": "y4", "LR": "y7", "RF": "y10", "RM": "y13", "RR": "y16"}
-    outputs = {leg: ((nm, 1.0),) for leg, nm in out_names.items()}
-    legs = _leg_neurons(17, outputs, opts)
+    left, right = body.side_legs(+1), body.side_legs(-1)
+    out_names = {left[0]: "y0"}
+    chains: list[PhaseShiftNeuron] = []
+    for leg in left[1:]:  # down the left side
+        chains += _chain(2 + len(chains), out_names[left[len(out_names) - 1]], phi, w)
+        out_names[leg] = chains[-1].name
+    for l_leg, r_leg in zip(left, right):  # across, 180 degrees
+        chains += _chain(2 + len(chains), out_names[l_leg], 180.0, w)
+        out_names[r_leg] = chains[-1].name
+    outputs = {leg: ((out_names[leg], 1.0),) for leg in body.leg_names}
+    legs = _leg_neurons(2 + len(chains), outputs, opts, body)
     return CircuitSpec(
         name="reference", oscillator=Oscillator(("y0", "y1"), opts.alpha, opts.mu, opts.omega_used),
         neurons=tuple(chains + legs), outputs=outputs,
-        legs={leg: n.name for leg, n in zip(LEGS, legs)}, targets=target_phases(phi),
-        gait=opts.gait, phase=phi)
+        legs={leg: n.name for leg, n in zip(body.leg_names, legs)}, targets=target_phases(phi, body),
+        gait=opts.gait, phase=phi, body=body)
 
 
-def quadrature_spec(opts: CircuitOptions) -> CircuitSpec:
-    targets = target_phases(opts.lag)
+def quadrature_spec(opts: CircuitOptions, body: Body = BODY) -> CircuitSpec:
+    targets = target_phases(opts.lag, body)
     outputs = {}
-    for leg in LEGS:
+    for leg in body.leg_names:
         th = math.radians(targets[leg])
         terms = tuple((nm, round(v, 15)) for nm, v in (("y0", math.cos(th)), ("y1", math.sin(th)))
                       if abs(v) > 1e-12)
         outputs[leg] = terms
-    legs = _leg_neurons(2, outputs, opts)
+    legs = _leg_neurons(2, outputs, opts, body)
     return CircuitSpec(
         name="quadrature", oscillator=Oscillator(("y0", "y1"), opts.alpha, opts.mu, opts.omega_used),
-        neurons=tuple(legs), outputs=outputs, legs={leg: n.name for leg, n in zip(LEGS, legs)},
-        targets=targets, gait=opts.gait, phase=opts.lag)
+        neurons=tuple(legs), outputs=outputs, legs={leg: n.name for leg, n in zip(body.leg_names, legs)},
+        targets=targets, gait=opts.gait, phase=opts.lag, body=body)
 
 
-def reference_circuit(**options) -> Circuit:
-    """The seed's circuit.  Options: phase [deg], alpha, mu, freq [Hz] or
-    omega [rad/s], thresh, tau1 [s], gain, turn, turn_mode (see
-    `CircuitOptions`; gait presets are applied above this layer)."""
+def reference_circuit(*, body: Body = BODY, **options) -> Circuit:
+    """The seed's circuit (for ``body``: the seed's hexapod unless given).
+    Options: phase [deg], alpha, mu, freq [Hz] or omega [rad/s], thresh,
+    tau1 [s], gain, turn, turn_mode (see `CircuitOptions`; gait presets are
+    applied above this layer)."""
     opts = CircuitOptions.from_kwargs(**options)
-    base = spec_with_oscillator_shift(reference_spec(opts), opts.osc_shift)
+    base = spec_with_oscillator_shift(reference_spec(opts, body), opts.osc_shift)
     return Circuit(spec_with_turn(base, opts.turn, opts.turn_mode), {"circuit": "reference", **_as_dict(opts)},
                    base_spec=base)
 
 
-def quadrature_circuit(**options) -> Circuit:
+def quadrature_circuit(*, body: Body = BODY, **options) -> Circuit:
     """The quadrature circuit (investigation 6); same options as the reference."""
     opts = CircuitOptions.from_kwargs(**options)
-    base = spec_with_oscillator_shift(quadrature_spec(opts), opts.osc_shift)
+    base = spec_with_oscillator_shift(quadrature_spec(opts, body), opts.osc_shift)
     return Circuit(spec_with_turn(base, opts.turn, opts.turn_mode), {"circuit": "quadrature", **_as_dict(opts)},
                    base_spec=base)
 

@@ -10,7 +10,6 @@ import numpy as np
 
 from ..core import native
 from ..core.errors import DivergenceError, HexcpgError, positive
-from ..core.layout import LEGS
 from .phases import phase_table
 from .spec import CircuitSpec, PhaseShiftNeuron, ThresholdNeuron
 from .turning import side_factors, swing_fraction
@@ -137,10 +136,10 @@ class Circuit:
 
     @cached_property
     def output_matrix(self) -> np.ndarray:
-        """(6, n_states): row i gives leg i's foot-driving output as a sum of states."""
+        """(legs, n_states): row i gives leg i's foot-driving output as a sum of states."""
         index = {nm: i for i, nm in enumerate(self.state_names)}
-        m = np.zeros((len(LEGS), self.n_states))
-        for r, leg in enumerate(LEGS):
+        m = np.zeros((len(self.spec.leg_names), self.n_states))
+        for r, leg in enumerate(self.spec.leg_names):
             for s, w in self.spec.outputs[leg]:
                 m[r, index[s]] += w
         return m
@@ -148,7 +147,7 @@ class Circuit:
     @cached_property
     def leg_index(self) -> np.ndarray:
         index = {nm: i for i, nm in enumerate(self.state_names)}
-        return np.array([index[self.spec.legs[leg]] for leg in LEGS])
+        return np.array([index[self.spec.legs[leg]] for leg in self.spec.leg_names])
 
     @property
     def targets(self) -> dict[str, float]:
@@ -317,21 +316,23 @@ class CircuitSolution:
 
     @property
     def outputs(self) -> np.ndarray:
-        """(6, T): the chain outputs that drive the feet, legs in LEGS order."""
+        """(legs, T): the chain outputs that drive the feet, in the body's leg order."""
         return self.circuit.output_matrix @ self.y
 
     @property
     def legs(self) -> np.ndarray:
-        """(6, T): the leg neurons that drive the hips."""
+        """(legs, T): the leg neurons that drive the hips."""
         return self.y[self.circuit.leg_index]
 
     @cached_property
     def phase_table(self) -> list[dict]:
-        return phase_table(self.t, self.outputs, self.circuit.omega, self.circuit.targets)
+        return phase_table(self.t, self.outputs, self.circuit.omega, self.circuit.targets,
+                           legs=self.circuit.spec.leg_names)
 
     def columns(self) -> tuple[list[str], np.ndarray]:
         """Header and (T, columns) table as written to neurons.csv."""
         header = ["t"] + [f"y{i}" for i in range(self.circuit.n_states)] + \
-                 [f"out_{leg}" for leg in LEGS] + [f"leg_{leg}" for leg in LEGS]
+                 [f"out_{leg}" for leg in self.circuit.spec.leg_names] + \
+                 [f"leg_{leg}" for leg in self.circuit.spec.leg_names]
         table = np.column_stack([self.t, self.y.T, self.outputs.T, self.legs.T])
         return header, table

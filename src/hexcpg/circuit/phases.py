@@ -45,12 +45,13 @@ def fundamental(t: np.ndarray, x: np.ndarray, omega: float) -> tuple[float, floa
 
 
 def phase_table(t: np.ndarray, outputs: np.ndarray, omega: float, targets: dict[str, float],
-                fraction: float = 0.5) -> list[dict]:
-    """Per leg: target and measured lag relative to LF [deg], its error, amplitude."""
+                fraction: float = 0.5, legs: tuple[str, ...] = LEGS) -> list[dict]:
+    """Per leg (rows of ``outputs``, in ``legs`` order): target and measured
+    lag relative to the first leg [deg], its error, amplitude."""
     mask = steady_window(t, omega, fraction)
     amp, lag = fundamental(t[mask], outputs[:, mask], omega)
     rows = []
-    for i, leg in enumerate(LEGS):
+    for i, leg in enumerate(legs):
         measured = (lag[i] - lag[0]) % 360.0
         target = targets.get(leg)
         rows.append({

@@ -9,7 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 from ..core.errors import HexcpgError
-from ..core.layout import LEGS, SENSOR_KINDS, SENSOR_PREFIX, SENSORS
+from ..core.body import Body
+from ..core.layout import BODY, SENSOR_KINDS, SENSOR_PREFIX
 from .neurons import phase_shift_constants
 
 Terms = tuple[tuple[str, float], ...]
@@ -76,7 +77,8 @@ class CircuitSpec:
 
     outputs: per leg, the weighted sum of states that drives its foot;
     legs: per leg, the threshold neuron that drives its hip;
-    targets: per leg, the intended phase lag relative to LF [degrees].
+    targets: per leg, the intended phase lag relative to LF [degrees];
+    body: whose legs these are (the reference hexapod unless said).
     """
 
     name: str
@@ -87,12 +89,17 @@ class CircuitSpec:
     targets: dict[str, float] = field(default_factory=dict)
     gait: str | None = None
     phase: float | None = None
+    body: Body = BODY
+
+    @property
+    def leg_names(self) -> tuple[str, ...]:
+        return self.body.leg_names
 
     @property
     def sensors(self) -> tuple[str, ...]:
         """The sensor inputs the neurons read (``sensor.load_LF`` ...), in SENSORS order."""
         used = {src for n in self.neurons for src, _ in n.inputs if src.startswith(SENSOR_PREFIX)}
-        return tuple(s for s in SENSORS if s in used)
+        return tuple(s for s in self.body.sensors if s in used)
 
     @property
     def state_names(self) -> tuple[str, ...]:
@@ -109,10 +116,10 @@ class CircuitSpec:
             raise HexcpgError(f"oscillator centre must be finite, got {o.centre}")
         for n in self.neurons:
             for src, _ in n.inputs:
-                if src.startswith(SENSOR_PREFIX) and src not in SENSORS:
+                if src.startswith(SENSOR_PREFIX) and src not in self.body.sensors:
                     raise HexcpgError(f"neuron {n.name!r}: {src!r} is not a sensor (sensors are "
                                       f"sensor.KIND_LEG, KIND one of {', '.join(SENSOR_KINDS)}; LEG one of "
-                                      f"{', '.join(LEGS)})")
+                                      f"{', '.join(self.leg_names)})")
         names = self.state_names
         seen: set[str] = set()
         for nm in names:
@@ -137,17 +144,18 @@ class CircuitSpec:
             if isinstance(n, ThresholdNeuron):
                 if not (abs(n.gain) < float("inf")) or not (abs(n.thresh) < float("inf")):
                     raise HexcpgError(f"{where}: gain and thresh must be finite")
-        missing = [leg for leg in LEGS if leg not in self.outputs]
+        missing = [leg for leg in self.leg_names if leg not in self.outputs]
         if missing:
             raise HexcpgError(f"circuit {self.name!r}: outputs lacks legs {', '.join(missing)}")
         for leg, terms in self.outputs.items():
-            if leg not in LEGS:
-                raise HexcpgError(f"circuit {self.name!r}: unknown leg {leg!r} in outputs (legs are {', '.join(LEGS)})")
+            if leg not in self.leg_names:
+                raise HexcpgError(f"circuit {self.name!r}: unknown leg {leg!r} in outputs (legs are "
+                                  f"{', '.join(self.leg_names)})")
             for src, _w in terms:
                 if src not in seen:
                     raise HexcpgError(f"outputs.{leg}: {src!r} is not a state of the circuit")
         thresh_names = {n.name for n in self.neurons if isinstance(n, ThresholdNeuron)}
-        for leg in LEGS:
+        for leg in self.leg_names:
             nm = self.legs.get(leg)
             if nm is None:
                 raise HexcpgError(f"circuit {self.name!r}: legs.{leg} must name its leg neuron")
@@ -215,7 +223,7 @@ def silent_legs(spec: CircuitSpec) -> list[str]:
                 bound[n.name] = (n.k * r[0], abs(n.k) * r[1] / (1.0 + (n.tau * o.omega) ** 2) ** 0.5)
     silent: dict[str, list[str]] = {}   # one line for the legs that share a reason
     by_name = {n.name: n for n in spec.neurons}
-    for leg in LEGS:
+    for leg in spec.leg_names:
         n = by_name[spec.legs[leg]]
         r = input_range(n.inputs)
         if r is None:
