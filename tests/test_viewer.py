@@ -275,6 +275,8 @@ def test_keys_step_once_whatever_has_focus_and_the_camera_stays_above_ground(bro
 def test_the_ground_has_a_grid_and_distance_marks_and_the_panels_ticks_and_keys(browser, walk_dir):
     open_page(browser, walk_dir / "viewer.html")
     v = "window.hexcpgViewer"
+    from hexcpg.core.layout import LEGS
+    assert browser.execute_script(f"return {v}.legs") == list(LEGS)  # the page's data carries the body's legs
     browser.execute_script(f"{v}.seek(4.0)")
     panels = browser.execute_script("return [...document.querySelectorAll('canvas.panel')].map(c => "
                                     "[c.dataset.kind, c.dataset.ticks || '', c.dataset.key || '', c.dataset.series || ''])")

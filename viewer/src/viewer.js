@@ -7,7 +7,8 @@ import * as THREE from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 import { sweepPage } from "./sweep.js";
 
-const LEGS = ["LF", "LM", "LR", "RF", "RM", "RR"];
+// the body's legs come with the page's data (hexcpg's body model); a page without them is the seed's hexapod
+const SEED_LEGS = ["LF", "LM", "LR", "RF", "RM", "RR"];
 const GAIT_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"];
 
 function floats(b64) {
@@ -110,6 +111,8 @@ class Replay {
     this.n = this.t.length;
     this.poses = floats(data.body_poses); // frame x body x (x y z qw qx qy qz)
     this.nb = data.bodies.length;
+    this.legs = Array.isArray(data.legs) && data.legs.length ? data.legs.map(String) : SEED_LEGS;
+    this.nl = this.legs.length;
     this.contact = bytesOf(data.contact); // frame x leg
     this.feet = floats(data.foot_pos); // frame x leg x 3
     this.series = Object.fromEntries(Object.entries(data.series).map(([k, v]) => [k, floats(v)]));
@@ -200,7 +203,7 @@ class Replay {
       return line;
     };
     this.bodyPen = pen(0x111111, this.poses, this.nb * 7, 0);
-    this.footPens = LEGS.map((_, l) => pen(GAIT_COLOURS[l], this.feet, 18, 3 * l));
+    this.footPens = this.legs.map((_, l) => pen(GAIT_COLOURS[l % GAIT_COLOURS.length], this.feet, 3 * this.nl, 3 * l));
   }
 
   addBodyShadow() {
@@ -350,16 +353,16 @@ class Replay {
     const top = 16, bottom = c.height - 18;
     const kind = c.dataset.kind;
     if (kind === "footfall") {
-      const rowH = (bottom - top) / 6;
-      LEGS.forEach((leg, l) => {
+      const rowH = (bottom - top) / this.nl;
+      this.legs.forEach((leg, l) => {
         ctx.fillStyle = "#333";
         ctx.fillText(leg, 8, top + rowH * l + rowH / 2 + 4);
         ctx.fillStyle = "#000";
         let i = 0;
         while (i < this.n - 1) { // one bar per run of raised samples
-          if (this.contact[i * 6 + l]) { i++; continue; }
+          if (this.contact[i * this.nl + l]) { i++; continue; }
           let j = i;
-          while (j < this.n - 1 && !this.contact[j * 6 + l]) j++;
+          while (j < this.n - 1 && !this.contact[j * this.nl + l]) j++;
           const x0 = this.xOf(c, this.t[i]), x1 = this.xOf(c, this.t[j]);
           ctx.fillRect(x0, top + rowH * l + 1, Math.max(1, x1 - x0), rowH - 2);
           i = j;
@@ -493,9 +496,9 @@ class Replay {
       this.bodyGroups[b].position.set(this.poses[o], this.poses[o + 1], this.poses[o + 2]);
       this.bodyGroups[b].quaternion.copy(quat(this.poses, o + 3));
     }
-    for (let l = 0; l < 6; l++) {
+    for (let l = 0; l < this.nl; l++) {
       const m = this.footMeshes[l];
-      if (m) m.material.emissive.setHex(this.contact[i * 6 + l] ? 0xcc2200 : 0x000000);
+      if (m) m.material.emissive.setHex(this.contact[i * this.nl + l] ? 0xcc2200 : 0x000000);
     }
     if (this.blob) {
       const o = i * this.nb * 7;
@@ -561,6 +564,7 @@ function start() {
     ready: true,
     loadMs: performance.now(),
     frameCount: replay.n,
+    legs: replay.legs,
     obstacles: replay.obstacles,
     time: () => replay.t[replay.frame],
     seek: (t) => {

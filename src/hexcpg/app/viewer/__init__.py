@@ -149,7 +149,7 @@ def viewer_data(folder: Path, summary: dict | None = None) -> dict:
         series.update(commanded_leg_series(cfg, traj.hip_target[frames]))
     gait = _read_json(folder / "gait.json")
     title = f"hexcpg walk: {cfg.gait or 'phase ' + str(cfg.circuit.get('phase'))}, {cfg.terrain.name} terrain"
-    return {"kind": "walk", "title": title, "t": _b64(t), "bodies": list(range(1, model.nbody)),
+    return {"kind": "walk", "title": title, "legs": list(LEGS), "t": _b64(t), "bodies": list(range(1, model.nbody)),
             "body_poses": _b64(body_poses(model, traj, frames)), "geoms": geoms(model),
             "contact": _b64(traj.contact[frames] > 0.5, np.uint8), "foot_pos": _b64(traj.foot_pos[frames]),
             "series": {k: _b64(v) for k, v in series.items()}, "summary": _summary_rows(summary, gait)}
