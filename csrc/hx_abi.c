@@ -48,6 +48,9 @@ static const hx_abi_field FIELDS[] = {
     FIELD(hx_rules_par, contra1), FIELD(hx_rules_par, foot_amp), FIELD(hx_rules_par, foot_tau),
     FIELD(hx_rules_par, touch_load),
 
+    STRUCT(hx_body_layout), FIELD(hx_body_layout, n_legs), FIELD(hx_body_layout, side),
+    FIELD(hx_body_layout, anterior), FIELD(hx_body_layout, posterior), FIELD(hx_body_layout, contralateral),
+
     STRUCT(hx_leg_sensors), FIELD(hx_leg_sensors, load), FIELD(hx_leg_sensors, shin), FIELD(hx_leg_sensors, foot),
     FIELD(hx_leg_sensors, body_quat),
 

@@ -5,10 +5,31 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define HX_RULES_LEGS 6
+/* The body's layout, copied: side, anterior, posterior, contralateral per leg. */
+typedef struct {
+    int n;
+    int *side, *ant, *post, *con;
+} layout;
+
+static int layout_copy(layout *l, const hx_body_layout *b) {
+    if (!b || b->n_legs <= 0 || !b->side || !b->anterior || !b->posterior || !b->contralateral) return 0;
+    size_t n = (size_t)b->n_legs;
+    l->n = b->n_legs;
+    l->side = malloc(sizeof(int) * n); l->ant = malloc(sizeof(int) * n);
+    l->post = malloc(sizeof(int) * n); l->con = malloc(sizeof(int) * n);
+    if (!l->side || !l->ant || !l->post || !l->con) return 0;
+    memcpy(l->side, b->side, sizeof(int) * n); memcpy(l->ant, b->anterior, sizeof(int) * n);
+    memcpy(l->post, b->posterior, sizeof(int) * n); memcpy(l->con, b->contralateral, sizeof(int) * n);
+    for (int i = 0; i < l->n; ++i)
+        if (l->ant[i] >= l->n || l->post[i] >= l->n || l->con[i] >= l->n || l->con[i] < 0) return 0;
+    return 1;
+}
+
+static void layout_free(layout *l) { free(l->side); free(l->ant); free(l->post); free(l->con); }
 
 struct hx_reflex {
     int n_legs, first;
+    layout body;
     double yaw0;  /* the body's heading at the first call: what the heading hold keeps */
     int *leg_idx;
     hx_reflex_par par;
@@ -20,12 +41,18 @@ struct hx_reflex {
 
 static double clampd(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
-hx_reflex *hx_reflex_new(int n_legs, const int *leg_idx, const hx_reflex_par *par, const hx_leg_sensors *sensors) {
-    if (n_legs <= 0 || !leg_idx || !par || !sensors || !sensors->load || !sensors->shin || !sensors->foot ||
-        !sensors->body_quat)
+hx_reflex *hx_reflex_new(const hx_body_layout *body, const int *leg_idx, const hx_reflex_par *par,
+                         const hx_leg_sensors *sensors) {
+    if (!body || body->n_legs <= 0 || !leg_idx || !par || !sensors || !sensors->load || !sensors->shin ||
+        !sensors->foot || !sensors->body_quat)
         return NULL;
+    int n_legs = body->n_legs;
     hx_reflex *r = calloc(1, sizeof *r);
     if (!r) return NULL;
+    if (!layout_copy(&r->body, body)) {
+        hx_reflex_free(r);
+        return NULL;
+    }
     r->n_legs = n_legs;
     r->par = *par;
     r->sens = *sensors;
@@ -52,6 +79,7 @@ void hx_reflex_free(hx_reflex *r) {
     free(r->leg_idx); free(r->prev_y); free(r->prev_foot); free(r->swing_floor); free(r->stance_t); free(r->no_ground_t); free(r->stumble_t);
     free(r->search_t); free(r->off_hip); free(r->off_lift); free(r->swing); free(r->flags); free(r->found); free(r->airborne);
     free(r->n_stumble); free(r->n_search);
+    layout_free(&r->body);
     free(r);
 }
 
@@ -138,30 +166,29 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
     double qn = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
     double cos_tilt = qn > 0.0 ? 1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]) / qn : 1.0;
     /* the heading hold: the body's heading (yaw about the world's z), only when the hold acts */
-    if (L == 6 && p->heading_gain != 0.0) {
+    const layout *B = &r->body;
+    if (p->heading_gain != 0.0) {
         double yaw = qn > 0.0 ? atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), qn - 2.0 * (q[2] * q[2] + q[3] * q[3])) : 0.0;
         if (r->first) r->yaw0 = yaw;
         double turned = remainder(yaw - r->yaw0, 6.283185307179586);  /* wrapped to [-pi, pi] */
-        for (int i = 0; i < L; ++i) ctrl[i] *= clampd(1.0 + (i < 3 ? 1.0 : -1.0) * p->heading_gain * turned, 0.0, 2.0);
+        for (int i = 0; i < L; ++i) ctrl[i] *= clampd(1.0 + B->side[i] * p->heading_gain * turned, 0.0, 2.0);
     }
     int tipping = cos_tilt < cos(p->support_tilt);
-    /* which ends of the body stumble: 1 front, 2 rear (positions 0 and 2 of each side) */
+    /* which ends of the body stumble: 1 front (no leg in front), 2 rear (no leg behind) */
     int stumbling_end = 0;
-    if (L == 6)
-        for (int i = 0; i < L; ++i)
-            if (r->stumble_t[i] > 0.0 && i % 3 != 1) stumbling_end |= (i % 3 == 0) ? 1 : 2;
+    for (int i = 0; i < L; ++i)
+        if (r->stumble_t[i] > 0.0) stumbling_end |= (B->ant[i] < 0 ? 1 : 0) | (B->post[i] < 0 ? 2 : 0);
     /* both ends at once: each posture would shorten the legs the other needs, lowering the whole body */
     if (stumbling_end == 3) stumbling_end = 0;
     for (int i = 0; i < L; ++i) {
         int stumbling = r->stumble_t[i] > 0.0, searching = r->search_t[i] > 0.0, supporting = 0;
-        if (L == 6 && r->swing[i] && tipping) {  /* a retracting neighbour needs this leg down */
-            int side = i < 3 ? 0 : 3, pos = i % 3;
-            supporting = r->search_t[i < 3 ? i + 3 : i - 3] > 0.0 ||
-                         (pos > 0 && r->search_t[side + pos - 1] > 0.0) || (pos < 2 && r->search_t[side + pos + 1] > 0.0);
+        if (r->swing[i] && tipping) {  /* a retracting neighbour needs this leg down */
+            supporting = r->search_t[B->con[i]] > 0.0 || (B->ant[i] >= 0 && r->search_t[B->ant[i]] > 0.0) ||
+                         (B->post[i] >= 0 && r->search_t[B->post[i]] > 0.0);
         }
         /* a stance leg at the other end from a stumbling one shortens: the body pitches up towards it */
-        int climbing = L == 6 && !r->swing[i] && p->climb_drop != 0.0 &&
-                       ((i % 3 == 2 && (stumbling_end & 1)) || (i % 3 == 0 && (stumbling_end & 2)));
+        int climbing = !r->swing[i] && p->climb_drop != 0.0 &&
+                       ((B->post[i] < 0 && (stumbling_end & 1)) || (B->ant[i] < 0 && (stumbling_end & 2)));
         double goal_lift = (stumbling ? p->stumble_lift : 0.0) + (searching ? p->search_lift : 0.0) -
                            (supporting ? p->support_drop : 0.0) + (climbing ? p->climb_drop : 0.0);
         double goal_hip = (stumbling ? p->stumble_retract : 0.0) + (searching ? p->search_retract : 0.0);
@@ -183,28 +210,43 @@ void hx_reflex_counts(const hx_reflex *r, long *stumbles, long *searches) {
 
 struct hx_rules {
     hx_rules_par par;
-    double state[2 * HX_RULES_LEGS];  /* y x 6, s x 6 */
-    int swing[HX_RULES_LEGS];
+    layout body;
+    double *state;  /* y x n, s x n */
+    int *swing;
     const double *const *load;
 };
 
-/* Body layout: 0 LF, 1 LM, 2 LR, 3 RF, 4 RM, 5 RR. */
-static int anterior(int i) { return (i % 3) == 0 ? -1 : i - 1; }
-static int posterior(int i) { return (i % 3) == 2 ? -1 : i + 1; }
-static int contralateral(int i) { return i < 3 ? i + 3 : i - 3; }
-
-hx_rules *hx_rules_new(const hx_rules_par *par, const double *y0, const double *const *load) {
-    if (!par || !y0 || !(par->tau > 0.0) || !(par->y_aep > par->y_pep) || !(par->gain > par->y_aep)) return NULL;
-    hx_rules *r = calloc(1, sizeof *r);
-    if (!r) return NULL;
-    r->par = *par;
-    r->load = load;
-    memcpy(r->state, y0, sizeof r->state);
-    for (int i = 0; i < HX_RULES_LEGS; ++i) r->swing[i] = r->state[HX_RULES_LEGS + i] > 0.0 && r->state[i] < par->y_aep;
-    return r;
+void hx_rules_free(hx_rules *r) {
+    if (!r) return;
+    layout_free(&r->body);
+    free(r->state);
+    free(r->swing);
+    free(r);
 }
 
-void hx_rules_free(hx_rules *r) { free(r); }
+hx_rules *hx_rules_new(const hx_body_layout *body, const hx_rules_par *par, const double *y0,
+                       const double *const *load) {
+    if (!body || !par || !y0 || !(par->tau > 0.0) || !(par->y_aep > par->y_pep) || !(par->gain > par->y_aep))
+        return NULL;
+    hx_rules *r = calloc(1, sizeof *r);
+    if (!r) return NULL;
+    if (!layout_copy(&r->body, body)) {
+        hx_rules_free(r);
+        return NULL;
+    }
+    int n = r->body.n;
+    r->state = malloc(sizeof(double) * 2 * (size_t)n);
+    r->swing = calloc((size_t)n, sizeof(int));
+    if (!r->state || !r->swing) {
+        hx_rules_free(r);
+        return NULL;
+    }
+    r->par = *par;
+    r->load = load;
+    memcpy(r->state, y0, sizeof(double) * 2 * (size_t)n);
+    for (int i = 0; i < n; ++i) r->swing[i] = r->state[n + i] > 0.0 && r->state[i] < par->y_aep;
+    return r;
+}
 
 static double progress(const hx_rules *r, int i) {
     const hx_rules_par *p = &r->par;
@@ -213,14 +255,15 @@ static double progress(const hx_rules *r, int i) {
 
 const double *hx_rules_step(hx_rules *r, double dt) {
     const hx_rules_par *p = &r->par;
-    for (int i = 0; i < HX_RULES_LEGS; ++i) {
+    const int n = r->body.n;
+    for (int i = 0; i < n; ++i) {
         if (r->swing[i]) {
             int touched = r->load && p->touch_load > 0.0 && *r->load[i] > p->touch_load &&
                           r->state[i] >= 0.5 * (p->y_aep + p->y_pep);
             if (r->state[i] >= p->y_aep || touched) r->swing[i] = 0;
             continue;
         }
-        int post = posterior(i), ant = anterior(i), con = contralateral(i);
+        int post = r->body.post[i], ant = r->body.ant[i], con = r->body.con[i];
         int blocked = (post >= 0 && r->swing[post]) || (p->contra1 > 0.0 && r->swing[con]);
         double e = 0.0;
         if (post >= 0 && !r->swing[post] && progress(r, post) < p->early) e += p->w2;
@@ -233,15 +276,15 @@ const double *hx_rules_step(hx_rules *r, double dt) {
         if (!blocked && progress(r, i) >= need) r->swing[i] = 1;
     }
     double ey = exp(-dt / p->tau), es = p->foot_tau > 0.0 ? exp(-dt / p->foot_tau) : 0.0;
-    for (int i = 0; i < HX_RULES_LEGS; ++i) {
+    for (int i = 0; i < n; ++i) {
         double drive = r->swing[i] ? p->gain : 0.0;
         r->state[i] = drive + (r->state[i] - drive) * ey;
         double goal = r->swing[i] ? p->foot_amp : -p->foot_amp;
-        r->state[HX_RULES_LEGS + i] = goal + (r->state[HX_RULES_LEGS + i] - goal) * es;
+        r->state[n + i] = goal + (r->state[n + i] - goal) * es;
     }
     return r->state;
 }
 
 const double *hx_rules_state(const hx_rules *r) { return r->state; }
 
-void hx_rules_swing(const hx_rules *r, int *swing) { memcpy(swing, r->swing, sizeof r->swing); }
+void hx_rules_swing(const hx_rules *r, int *swing) { memcpy(swing, r->swing, sizeof(int) * (size_t)r->body.n); }

@@ -3,7 +3,7 @@
  *
  * hx_reflex  acts on the joint targets after the mapping (the hybrid
  *            controller): stumbling correction and leg retraction.
- * hx_rules   replaces the circuit: six swing/stance state machines coupled
+ * hx_rules   replaces the circuit: a swing/stance state machine per leg coupled
  *            by Walknet's coordination rules 1-3, whose virtual leg neurons
  *            go through the same mapping (hx_controller).
  *
@@ -17,6 +17,16 @@
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/* The body's layout (from hexcpg's body model; nothing about the body is
+ * compiled in): per leg i in the body's leg order, side[i] +1 left / -1
+ * right, and the index of the leg in front of it (anterior), behind it
+ * (posterior) and across from it (contralateral), -1 where there is none.
+ * The arrays are copied by the constructors below. */
+typedef struct {
+    int n_legs;
+    const int *side, *anterior, *posterior, *contralateral;
+} hx_body_layout;
 
 /* Where each leg's signals are read, once per physics step: pointers into
  * the physics' data (the foot's normal load [N], the shin's contact force
@@ -43,7 +53,7 @@ typedef struct {
  * [m] and brought back by search_retract [rad] for search_hold [s], then
  * set down again (once per stance: then the leg takes what it finds).  Support: while a leg retracts and the body tilts (roll
  * or pitch) more than support_tilt [rad], its swinging neighbours (front,
- * rear and opposite; six legs in the body layout's order) lower their feet
+ * rear and opposite, from the body layout) lower their feet
  * by support_drop [m], so they land and carry the body the missing leg
  * would have.  Climbing posture: while a front leg's stumbling correction
  * acts, the rear legs in stance raise their foot targets by climb_drop [m]
@@ -51,8 +61,7 @@ typedef struct {
  * body about its other stance legs and lift the stumbling leg's hip; while
  * a front and a rear leg's corrections act at once, neither posture does.
  * Heading hold: each hip target is scaled by 1 + s heading_gain (yaw - yaw0)
- * (s = +1 for the left legs, -1 for the right ones; the factor clamped to
- * [0, 2]; six legs only), yaw0 the body's heading at the first call, so a
+ * (s = the leg's side: +1 left, -1 right; the factor clamped to [0, 2]), yaw0 the body's heading at the first call, so a
  * walk that has turned left lengthens its left strokes, shortens its right
  * ones and turns back.  Offsets follow their goals with time constant smooth_tau
  * [s] (no jumps in the targets). */
@@ -65,9 +74,10 @@ typedef struct {
 
 typedef struct hx_reflex hx_reflex;  /* opaque */
 
-/* leg_idx: the n_legs state indices of the leg neurons (copied); the
- * sensors' pointer arrays must outlive the handle. NULL on bad arguments. */
-hx_reflex *hx_reflex_new(int n_legs, const int *leg_idx, const hx_reflex_par *par, const hx_leg_sensors *sensors);
+/* leg_idx: the body's n_legs state indices of the leg neurons (copied);
+ * the sensors' pointer arrays must outlive the handle. NULL on bad arguments. */
+hx_reflex *hx_reflex_new(const hx_body_layout *body, const int *leg_idx, const hx_reflex_par *par,
+                         const hx_leg_sensors *sensors);
 void hx_reflex_free(hx_reflex *r);
 void hx_reflex_reset(hx_reflex *r);
 /* Add the reflexes' offsets to ctrl ([hip x n_legs, foot x n_legs]) from
@@ -101,13 +111,13 @@ typedef struct {
 
 typedef struct hx_rules hx_rules;  /* opaque */
 
-/* Legs in the body layout's order (3 per side: front, middle, rear; the
- * left side first).  State layout: [y x 6, s x 6].  load: 6 pointers to
- * the feet's loads (may be NULL: no touchdown ends a swing); they must
- * outlive the handle. */
-hx_rules *hx_rules_new(const hx_rules_par *par, const double *y0, const double *const *load);
+/* Legs in the body layout's order, neighbours from it.  State layout:
+ * [y x n_legs, s x n_legs].  load: n_legs pointers to the feet's loads (may
+ * be NULL: no touchdown ends a swing); they must outlive the handle. */
+hx_rules *hx_rules_new(const hx_body_layout *body, const hx_rules_par *par, const double *y0,
+                       const double *const *load);
 void hx_rules_free(hx_rules *r);
-/* Advance by dt and return the state (12 values). */
+/* Advance by dt and return the state (2 n_legs values). */
 const double *hx_rules_step(hx_rules *r, double dt);
 const double *hx_rules_state(const hx_rules *r);
 /* 1 for each leg in swing. */

@@ -97,3 +97,46 @@ def test_the_hexapod_reference_circuit_keeps_the_seed_numbering():
     assert {leg: terms[0][0] for leg, terms in spec.outputs.items()} == {
         "LF": "y0", "LM": "y4", "LR": "y7", "RF": "y10", "RM": "y13", "RR": "y16"}
     assert list(spec.legs.values()) == [f"y{i}" for i in range(17, 23)]
+
+
+def test_the_c_loop_reads_the_body_layout_it_is_given():
+    from hexcpg.core import native
+
+    layout, arrays = native.body_layout(HEXAPOD)
+    side, ant, post, con = (list(a) for a in arrays)
+    assert layout.n_legs == 6 and side == [1, 1, 1, -1, -1, -1]
+    assert ant == [-1, 0, 1, -1, 3, 4] and post == [1, 2, -1, 4, 5, -1] and con == [3, 4, 5, 0, 1, 2]
+
+
+@pytest.mark.parametrize("pairs", [2, 4])
+def test_walknets_rules_step_every_leg_of_another_body_in_the_c_core(pairs):
+    import ctypes as C
+
+    import numpy as np
+
+    import hexcpg
+    from hexcpg.control.feedback import ControllerConfig
+    from hexcpg.control.rules import rules_par
+    from hexcpg.core import native
+
+    body = legged_body(pairs)
+    n = body.n_legs
+    par = rules_par(hexcpg.reference_circuit(gait="tripod"), ControllerConfig())
+    y0 = np.concatenate([np.linspace(par.y_pep, par.y_aep, n, endpoint=False), np.full(n, -par.foot_amp)])
+    layout, keep = native.body_layout(body)
+    ptr = native.rules_new(C.byref(layout), C.byref(par), native.dptr(y0), None)
+    assert ptr
+    try:
+        ys = []
+        for _ in range(5000):  # 10 s at 2 ms
+            ys.append(np.ctypeslib.as_array(native.rules_step(ptr, 0.002), (2 * n,)).copy())
+        ys = np.array(ys[1000:])
+    finally:
+        native.rules_free(ptr)
+    swing_top = par.y_pep + 0.9 * (par.y_aep - par.y_pep)
+    for i, leg in enumerate(body.leg_names):  # every leg swings and stands, again and again
+        rises = np.count_nonzero(np.diff((ys[:, i] > swing_top).astype(int)) == 1)
+        assert rises >= 3, (leg, rises)
+    bad, _keep = native.body_layout(body)
+    bad.n_legs = 0
+    assert not native.rules_new(C.byref(bad), C.byref(par), native.dptr(y0), None)  # refused, not a crash

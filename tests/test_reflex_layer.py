@@ -12,6 +12,7 @@ import pytest
 from hexcpg.control.feedback import ControllerConfig
 from hexcpg.control.hybrid import reflex_par
 from hexcpg.core import native
+from hexcpg.core.body import HEXAPOD
 
 LF, LM, LR, RF, RM, RR = range(6)
 TRIPOD_A, TRIPOD_B = (LF, RM, LR), (RF, LM, RR)
@@ -38,7 +39,9 @@ class ReflexLayer:
                                           native.dptr(self.quat))
         self._idx = np.arange(6, dtype=np.intc)
         self._par = reflex_par(self.cfg)
-        self.ptr = native.reflex_new(6, native.iptr(self._idx), C.byref(self._par), C.byref(self._sensors))
+        self._body, self._body_arrays = native.body_layout(HEXAPOD)  # the seed's six legs, from the body model
+        self.ptr = native.reflex_new(C.byref(self._body), native.iptr(self._idx), C.byref(self._par),
+                                     C.byref(self._sensors))
         assert self.ptr
         self.y = np.zeros(6)
         self.lo, self.hi = np.array([-0.7, -0.02]), np.array([0.7, 0.02])

@@ -192,8 +192,15 @@ static void test_abi(void) {
             found++;
         }
     }
-    CHECK(structs == 13 && found == 2, "layout table: %d structs, %d rows found", structs, found);
+    CHECK(structs == 14 && found == 2, "layout table: %d structs, %d rows found", structs, found);
 }
+
+/* The seed's hexapod (LF LM LR RF RM RR) as hexcpg's body model passes it in, and a one-legged body. */
+static const int HEX_SIDE[6] = {1, 1, 1, -1, -1, -1}, HEX_ANT[6] = {-1, 0, 1, -1, 3, 4};
+static const int HEX_POST[6] = {1, 2, -1, 4, 5, -1}, HEX_CON[6] = {3, 4, 5, 0, 1, 2};
+static const hx_body_layout HEXAPOD = {6, HEX_SIDE, HEX_ANT, HEX_POST, HEX_CON};
+static const int ONE_SIDE[1] = {1}, ONE_NONE[1] = {-1}, ONE_CON[1] = {0};
+static const hx_body_layout ONE_LEG = {1, ONE_SIDE, ONE_NONE, ONE_NONE, ONE_CON};
 
 /* A leg driven through swing and stance by hand: a shin strike during the
  * swing starts the stumbling correction (hip back, foot up) at once and it
@@ -208,7 +215,7 @@ static void test_reflexes(void) {
     int idx[1] = {0}, flags[1];
     long ns[1], nr[1];
     double lo[2] = {-1, -1}, hi[2] = {1, 1}, dt = 0.001, y = 1.0;
-    hx_reflex *r = hx_reflex_new(1, idx, &par, &sens);
+    hx_reflex *r = hx_reflex_new(&ONE_LEG, idx, &par, &sens);
     CHECK(r != NULL, "reflex created");
     double ctrl[2];
     int first_active = -1, last_active = -1;
@@ -277,7 +284,7 @@ static void test_tip_strike_and_climbing_posture(void) {
     hx_reflex_par par = {1e9, 0.01, 0.2, 0.1, 1.0, 0.05, 0.0, 0.0, 0.2, 0.003, 0.0, 0.05, 0.0, 0.02, 5.0, 0.0};
     int idx[6] = {0, 1, 2, 3, 4, 5}, flags[6];
     double lo[2] = {-1, -1}, hi[2] = {1, 1}, dt = 0.001, y[6] = {1, 1, 1, 1, 1, 1};
-    hx_reflex *r = hx_reflex_new(6, idx, &par, &sens);
+    hx_reflex *r = hx_reflex_new(&HEXAPOD, idx, &par, &sens);
     CHECK(r != NULL, "reflex created (6 legs)");
     double ctrl[12];
     int struck_at = -1, early = 0, posture_ok = 1, posture_seen = 0;
@@ -322,7 +329,7 @@ static void test_tip_strike_and_climbing_posture(void) {
 static void test_rules(void) {
     hx_rules_par par = {0.12, 5.0, 3.4, 0.66, 0.5, 0.3, 0.1, 0.4, 0.1, 0.25, 0.5, 1.0, 1.2, 0.02, 0.0};
     double y0[12] = {3.0, 1.5, 0.9, 1.2, 2.6, 2.0, -1, -1, -1, -1, -1, -1};
-    hx_rules *r = hx_rules_new(&par, y0, NULL);
+    hx_rules *r = hx_rules_new(&HEXAPOD, &par, y0, NULL);
     CHECK(r != NULL, "rules created");
     int prev[6] = {0}, sw[6], onsets[6] = {0}, violations = 0;
     hx_rules_swing(r, prev);

@@ -56,7 +56,9 @@ class Reflexes:
                                                                                    self._foot)), self._quat)
         self._idx = np.ascontiguousarray(leg_index, dtype=np.intc)
         self._par = reflex_par(cfg)
-        self.ptr = native.reflex_new(len(LEGS), native.iptr(self._idx), C.byref(self._par), C.byref(self._sensors))
+        self._body, self._body_arrays = native.body_layout(BODY)  # the neighbours and sides, from the body model
+        self.ptr = native.reflex_new(C.byref(self._body), native.iptr(self._idx), C.byref(self._par),
+                                     C.byref(self._sensors))
         if not self.ptr:
             raise MemoryError("could not create the reflex layer")
 

@@ -29,7 +29,7 @@ from ..circuit.network import Circuit
 from ..circuit.spec import ThresholdNeuron
 from ..core import native
 from ..core.errors import HexcpgError
-from ..core.layout import LEGS, N_CONTROLS, N_LEGS
+from ..core.layout import BODY, LEGS, N_CONTROLS, N_LEGS
 from .cpg import LoopParts
 from .feedback import ControllerConfig
 from .hybrid import LOAD_INPUTS
@@ -74,7 +74,8 @@ class Rules:
         self._par, self._load = par, load
         self._y0 = np.ascontiguousarray(y0, dtype=float)
         ptr = C.cast(load, C.POINTER(native.DP)) if load is not None else None
-        self.ptr = native.rules_new(C.byref(par), native.dptr(self._y0), ptr)
+        self._body, self._body_arrays = native.body_layout(BODY)  # the neighbours, from the body model
+        self.ptr = native.rules_new(C.byref(self._body), C.byref(par), native.dptr(self._y0), ptr)
         if not self.ptr:
             raise HexcpgError("bad parameters for the rule-based legs")
 

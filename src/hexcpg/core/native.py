@@ -19,7 +19,7 @@ _here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 #: The one place the ABI version is written: setup.py and csrc/Makefile read
 #: this line and compile it into the library as HX_ABI_VERSION.
-ABI_VERSION = 8
+ABI_VERSION = 9
 
 
 def _load() -> C.CDLL:
@@ -86,6 +86,27 @@ class RulesPar(C.Structure):
                                           "early", "late", "contra1", "foot_amp", "foot_tau", "touch_load")]
 
 
+class BodyLayout(C.Structure):
+    """hx_body_layout (hx_feedback.h): the body's legs as the C loop needs them."""
+    _fields_ = [("n_legs", C.c_int), ("side", IP), ("anterior", IP), ("posterior", IP), ("contralateral", IP)]
+
+
+def body_layout(body) -> tuple[BodyLayout, list]:
+    """The layout of a core.body.Body for the C core, and the arrays it
+    points into (keep them alive as long as the layout is used)."""
+    names = body.leg_names
+    index = {leg: i for i, leg in enumerate(names)}
+
+    def neighbour(leg, step):
+        me = body.leg(leg)
+        other = [o.name for o in body.legs if o.side == me.side and o.position == me.position + step]
+        return index[other[0]] if other else -1
+    arrays = [np.array(v, dtype=np.intc) for v in (
+        [body.leg(leg).side for leg in names], [neighbour(leg, -1) for leg in names],
+        [neighbour(leg, +1) for leg in names], [index[body.partner(leg)] for leg in names])]
+    return BodyLayout(len(names), *(a.ctypes.data_as(IP) for a in arrays)), arrays
+
+
 class LegSensors(C.Structure):
     """hx_leg_sensors: per leg, where its foot load and shin force are read."""
     _fields_ = [("load", C.POINTER(DP)), ("shin", C.POINTER(DP)), ("foot", C.POINTER(DP)), ("body_quat", DP)]
@@ -142,7 +163,7 @@ class AbiField(C.Structure):
 MIRRORS = {"hx_tableau": Tableau, "hx_stats": Stats, "hx_network": Network, "hx_hopf_par": HOPF_PAR,
            "hx_shift_par": SHIFT_PAR, "hx_thresh_par": THRESH_PAR, "hx_leg_mapping": LegMapping,
            "hx_joint_limits": JointLimits, "hx_reflex_par": ReflexPar, "hx_rules_par": RulesPar,
-           "hx_leg_sensors": LegSensors, "hx_sensing": Sensing, "hx_loop_parts": LoopParts}
+           "hx_leg_sensors": LegSensors, "hx_body_layout": BodyLayout, "hx_sensing": Sensing, "hx_loop_parts": LoopParts}
 
 
 def mirror_layout(mirror) -> dict[str, tuple[int, int]]:
@@ -229,12 +250,12 @@ controller_targets = _sig("hx_controller_targets", None, C.c_void_p, DP, C.c_dou
 controller_map = _sig("hx_controller_map", None, C.c_void_p, C.c_int, DP, C.c_double, DP)
 closed_loop_parts = _sig("hx_closed_loop_parts", C.c_int, C.POINTER(LoopParts), C.c_void_p, C.c_void_p, C.c_void_p,
                          DP, DP, DP, C.c_int, DP, C.c_int, C.c_double, C.c_double, C.c_int, DP, DP)
-reflex_new = _sig("hx_reflex_new", C.c_void_p, C.c_int, IP, C.POINTER(ReflexPar), C.POINTER(LegSensors))
+reflex_new = _sig("hx_reflex_new", C.c_void_p, C.POINTER(BodyLayout), IP, C.POINTER(ReflexPar), C.POINTER(LegSensors))
 reflex_free = _sig("hx_reflex_free", None, C.c_void_p)
 reflex_counts = _sig("hx_reflex_counts", None, C.c_void_p, C.POINTER(C.c_long), C.POINTER(C.c_long))
 reflex_apply = _sig("hx_reflex_apply", None, C.c_void_p, DP, C.c_double, DP, DP, DP)
 reflex_active = _sig("hx_reflex_active", None, C.c_void_p, IP)
-rules_new = _sig("hx_rules_new", C.c_void_p, C.POINTER(RulesPar), DP, C.POINTER(DP))
+rules_new = _sig("hx_rules_new", C.c_void_p, C.POINTER(BodyLayout), C.POINTER(RulesPar), DP, C.POINTER(DP))
 rules_free = _sig("hx_rules_free", None, C.c_void_p)
 rules_step = _sig("hx_rules_step", DP, C.c_void_p, C.c_double)
 rules_state = _sig("hx_rules_state", DP, C.c_void_p)
