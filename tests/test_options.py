@@ -183,3 +183,20 @@ def test_plot_axis_labels_carry_units_from_the_declarations():
     assert axis_label("speed") == "speed: mean forward speed [m/s]"
     assert axis_label("freq") == "freq [Hz]" and axis_label("step_height") == "step_height [m]"
     assert axis_label("gait") == "gait"
+
+
+def test_the_walks_circuit_choice_is_typed_validated_and_immutable():
+    from hexcpg.core.errors import HexcpgError
+    from hexcpg.sim.config import CHOICE_KEYS, CircuitChoice, resolve
+
+    c = resolve(gait="ripple", turn=0.3, turn_mode="reverse").circuit
+    assert isinstance(c, CircuitChoice) and set(c) <= set(CHOICE_KEYS)
+    assert c.kind == "reference" and c.turn == 0.3 and c.turn_mode == "reverse" and c["phase"] == 90.0
+    with pytest.raises(AttributeError, match="immutable"):
+        c.turn = 0.5
+    with pytest.raises(TypeError):
+        c["turn"] = 0.5  # a Mapping, not a dict: no item assignment
+    assert c.with_values(turn=None).turn == 0.0 and c.turn == 0.3
+    with pytest.raises(HexcpgError, match="'hip_scale' is not a circuit option"):
+        CircuitChoice({"hip_scale": 0.3})
+    assert dict(resolve(circuit="quadrature", phase=45.0).circuit) == {"circuit": "quadrature", "phase": 45.0}

@@ -123,7 +123,7 @@ def _write_files(result: WalkResult, out: Path, progress: bool) -> tuple[dict, l
     if result.analysis.gait:
         files += write_gait_files(result.trajectory, result.analysis, out, summary, drawings)
     gait = cfg.gait or f"phase {cfg.circuit.get('phase', '?')}"
-    turning = not cfg.turn_schedule and cfg.circuit.get("turn", 0) != 0  # one circle only for a constant turn
+    turning = not cfg.turn_schedule and cfg.circuit.turn != 0  # one circle only for a constant turn
     circle = summary["gait"].get("circle") if turning else None
     speed = (f"{summary['mean_forward_speed_m_s']:.3f} m/s" if not circle else
              f"{result.analysis.gait['path_speed_m_s']:.3f} m/s along the path, radius {circle['radius']:.2f} m")

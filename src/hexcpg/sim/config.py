@@ -9,8 +9,10 @@ refused with one line.
 """
 from __future__ import annotations
 
+from collections.abc import Iterator, Mapping
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -104,11 +106,69 @@ def unknown_option(name: str, where: str = "") -> HexcpgError:
     return HexcpgError(f"unknown option {name!r}{' in ' + where if where else ''}{did_you_mean(name, OPTIONS)}")
 
 
+class CircuitChoice(Mapping):
+    """The circuit a walk uses: which one (``circuit``: reference,
+    quadrature or a circuit file) and the circuit options given for it, the
+    gait preset applied, each validated by its declaration.  An option not
+    given is absent and takes the circuit's own default.  Immutable; reads
+    as a mapping of option name to value (what ``make_circuit`` takes)."""
+
+    __slots__ = ("_values",)
+
+    def __init__(self, values: Mapping[str, Any]):
+        unknown = sorted(set(values) - set(CHOICE_KEYS))
+        if unknown:
+            raise HexcpgError(f"circuit choice: {unknown[0]!r} is not a circuit option "
+                              f"(options: {', '.join(CHOICE_KEYS)})")
+        object.__setattr__(self, "_values", {k: v for k, v in values.items() if v is not None})
+
+    def __setattr__(self, name, value):
+        raise AttributeError("a CircuitChoice is immutable: make a new one with with_values()")
+
+    def __getitem__(self, key: str) -> Any:
+        return self._values[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._values)
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+    def __repr__(self) -> str:
+        return f"CircuitChoice({self._values!r})"
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Mapping) and dict(self) == dict(other)
+
+    __hash__ = None  # a mapping: compared by value, not hashed
+
+    @property
+    def kind(self) -> str:
+        """reference, quadrature or the circuit file's path."""
+        return self._values.get("circuit", "reference")
+
+    @property
+    def turn(self) -> float:
+        return float(self._values.get("turn", 0.0))
+
+    @property
+    def turn_mode(self) -> str:
+        return self._values.get("turn_mode", "amplitude")
+
+    def with_values(self, **values) -> "CircuitChoice":
+        """A copy with ``values`` set (None removes an option)."""
+        return CircuitChoice({**self._values, **values})
+
+
+#: What a circuit choice may hold: the circuit and the gait, then every circuit option.
+CHOICE_KEYS: tuple[str, ...] = ("circuit", "gait", *(k for k in CIRCUIT_OPTIONS if k != "circuit"))
+
+
 @dataclass(frozen=True)
 class WalkConfig:
     """Everything a walk depends on, validated once."""
 
-    circuit: dict           # keyword arguments of make_circuit, preset applied
+    circuit: CircuitChoice  # which circuit, and its options (preset applied)
     gait: str | None        # the preset in use (None: common set or a file circuit)
     mapping: MappingConfig
     controller: ControllerConfig
@@ -130,15 +190,15 @@ class WalkConfig:
     def turn_at(self, t):
         """The turn command at time(s) t: linear between schedule points, held outside."""
         if not self.turn_schedule:
-            return np.full_like(np.asarray(t, dtype=float), float(self.circuit.get("turn", 0.0)))
+            return np.full_like(np.asarray(t, dtype=float), self.circuit.turn)
         ts, vs = zip(*self.turn_schedule)
         return np.interp(t, ts, vs)
 
     def tables(self) -> dict[str, dict]:
         """The resolved configuration, table by table (what config.toml holds):
         every option's value, so that it reproduces the walk exactly."""
-        circ = {"circuit": self.circuit.get("circuit", "reference")}
-        if self.gait is not None and self.circuit.get("circuit", "reference") in BUILT_IN:
+        circ = {"circuit": self.circuit.kind}
+        if self.gait is not None and self.circuit.kind in BUILT_IN:
             circ["gait"] = self.gait
         circ.update({k: v for k, v in self.circuit.items() if k in CIRCUIT_OPTIONS and k not in ("circuit", "omega")
                      and v is not None and not (k == "turn" and self.turn_schedule)})
@@ -262,6 +322,7 @@ def resolve(**options) -> WalkConfig:
     for dim in ("width", "height"):
         if getattr(video, dim) % 2:
             raise HexcpgError(f"{dim} must be an even number of pixels, got {getattr(video, dim)}")
+    circuit = CircuitChoice(circuit)
     make_circuit(**circuit)  # circuit options are validated by building the circuit once
     return WalkConfig(circuit=circuit, gait=gait, mapping=mapping, controller=controller, robot=robot, terrain=terrain, physics=physics,
                       run=run, video=video, schedule=frames)

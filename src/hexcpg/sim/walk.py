@@ -31,9 +31,9 @@ class SimResult:
 def make_schedule(cfg: WalkConfig):
     """What changes the circuit (and mapping) during the walk, if anything."""
     if cfg.schedule:
-        return ScheduleUpdater(cfg.schedule, cfg.circuit.get("circuit", "reference"), cfg.circuit, cfg.retune)
+        return ScheduleUpdater(cfg.schedule, cfg.circuit.kind, cfg.circuit, cfg.retune)
     if cfg.turn_schedule:
-        return TurnUpdater(cfg.turn_at, cfg.circuit.get("turn_mode", "amplitude"))
+        return TurnUpdater(cfg.turn_at, cfg.circuit.turn_mode)
     return None
 
 
