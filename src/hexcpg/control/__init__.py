@@ -4,7 +4,13 @@ from .cpg import CpgController, LoopParts
 from .feedback import CONTROLLERS, ControllerConfig
 from .hybrid import HybridController
 from .mapping import Controller, JointLimits, MappingConfig
+from .registry import CONTROLLER_CLASSES, ControllerRequest, build_controller, register_controller
 from .rules import RulesController
 
-__all__ = ["CONTROLLERS", "Controller", "ControllerConfig", "CpgController", "HybridController", "JointLimits",
-           "LoopParts", "MappingConfig", "RulesController"]
+for _cls in (CpgController, HybridController, RulesController):  # the shipped controllers, by name
+    register_controller(_cls)
+assert tuple(CONTROLLER_CLASSES) == CONTROLLERS, "every declared controller has its class"
+
+__all__ = ["CONTROLLERS", "CONTROLLER_CLASSES", "Controller", "ControllerConfig", "ControllerRequest",
+           "CpgController", "HybridController", "JointLimits", "LoopParts", "MappingConfig", "RulesController",
+           "build_controller", "register_controller"]

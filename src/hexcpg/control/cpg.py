@@ -84,6 +84,11 @@ class CpgController:
     def sensor_inputs(self) -> tuple[str, ...]:
         return self.circuit.spec.sensors
 
+    @classmethod
+    def build(cls, request) -> "CpgController":
+        """For one walk (a `control.registry.ControllerRequest`)."""
+        return cls(request.circuit, request.mapping, request.limits, rtol=request.rtol, atol=request.atol)
+
     def __init__(self, circuit: Circuit, mapping: MappingConfig, limits: JointLimits, *, rtol: float = 1e-6,
                  atol: float = 1e-9):
         self.circuit, self.mapping, self.limits = circuit, mapping, limits

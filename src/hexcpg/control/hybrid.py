@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import ctypes as C
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -81,6 +82,13 @@ class HybridController(CpgController):
 
     name = "hybrid"
     reads_sensors = True
+
+    @classmethod
+    def build(cls, request) -> "HybridController":
+        """For one walk; the heading hold keeps the start heading, so it is
+        off while the walk is told to steer (it would undo the turn)."""
+        feedback = replace(request.options, heading_gain=0.0) if request.steering else request.options
+        return cls(request.circuit, request.mapping, request.limits, feedback, rtol=request.rtol, atol=request.atol)
 
     def __init__(self, circuit: Circuit, mapping: MappingConfig, limits: JointLimits, feedback: ControllerConfig,
                  *, rtol: float = 1e-6, atol: float = 1e-9):

@@ -101,6 +101,11 @@ class RulesController:
     reads_sensors = True
     target_phases: dict = {}
 
+    @classmethod
+    def build(cls, request) -> "RulesController":
+        """For one walk (the circuit gives the leg neurons' stroke to copy)."""
+        return cls(request.circuit, request.mapping, request.limits, request.options)
+
     def __init__(self, circuit: Circuit, mapping: MappingConfig, limits: JointLimits, feedback: ControllerConfig):
         self.circuit, self.mapping, self.limits, self.feedback = circuit, mapping, limits, feedback
         self.par = rules_par(circuit, feedback)

@@ -3,11 +3,11 @@ arena built, run, timed.  (Analysis and files are above this layer.)"""
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 
 from ..circuit import Circuit, make_circuit
-from ..control import CpgController, HybridController, JointLimits, RulesController
+from ..control import ControllerRequest, JointLimits, build_controller
 from ..core.trajectory import Trajectory
 from .config import WalkConfig, resolve
 from .schedule import ScheduleUpdater, TurnUpdater
@@ -51,17 +51,10 @@ def steers(cfg: WalkConfig) -> bool:
 
 
 def make_simulation(cfg: WalkConfig) -> tuple[Simulation, Circuit]:
-    circuit = make_circuit(**cfg.circuit)
-    kind, limits, tol = cfg.controller.controller, limits_of(cfg), dict(rtol=cfg.run.rtol, atol=cfg.run.atol)
-    if kind == "hybrid":
-        # the heading hold keeps the start heading: it would undo a commanded turn
-        feedback = replace(cfg.controller, heading_gain=0.0) if steers(cfg) else cfg.controller
-        controller = HybridController(circuit, cfg.mapping, limits, feedback, **tol)
-        circuit = controller.circuit   # with its load feedback
-    elif kind == "rules":
-        controller = RulesController(circuit, cfg.mapping, limits, cfg.controller)
-    else:
-        controller = CpgController(circuit, cfg.mapping, limits, **tol)
+    request = ControllerRequest(make_circuit(**cfg.circuit), cfg.mapping, limits_of(cfg), cfg.controller,
+                                rtol=cfg.run.rtol, atol=cfg.run.atol, steering=steers(cfg))
+    controller = build_controller(cfg.controller.controller, request)
+    circuit = controller.circuit  # the hybrid's carries its load feedback
     sim = Simulation(cfg.robot, cfg.terrain, controller, cfg.physics, sample_rate=cfg.run.sample_rate,
                      warmup=cfg.run.warmup, seed=cfg.run.seed)
     return sim, circuit

@@ -1,0 +1,86 @@
+"""Controllers are registered parts: `--controller NAME` builds the class
+registered under NAME from one request, the rules that belong to a
+controller live in it, and a controller written from scratch in Python
+(here: one that trots its hips with a sine, no circuit) is built by name
+and walks the robot in MuJoCo through the same Simulation."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import hexcpg
+from hexcpg.control import (CONTROLLER_CLASSES, CONTROLLERS, ControllerRequest, HybridController,
+                            build_controller, register_controller)
+from hexcpg.control.registry import CONTROLLER_CLASSES as REGISTRY
+from hexcpg.core.errors import HexcpgError
+from hexcpg.core.layout import BODY, N_CONTROLS, N_LEGS
+from hexcpg.sim.config import resolve
+from hexcpg.sim.simulation import Simulation
+from hexcpg.sim.walk import limits_of, make_simulation
+
+
+def _request(cfg, **kw):
+    return ControllerRequest(hexcpg.make_circuit(**cfg.circuit), cfg.mapping, limits_of(cfg), cfg.controller, **kw)
+
+
+def test_every_declared_controller_is_registered_and_built_by_name():
+    assert tuple(CONTROLLER_CLASSES) == CONTROLLERS
+    for name in CONTROLLERS:
+        cfg = resolve(controller=name, duration=1.0)
+        sim, _circuit = make_simulation(cfg)
+        assert sim.controller.name == name and isinstance(sim.controller, CONTROLLER_CLASSES[name])
+    with pytest.raises(HexcpgError, match="did you mean 'hybrid'"):
+        build_controller("hybird", _request(resolve()))
+
+
+def test_the_heading_hold_rule_lives_in_the_hybrid_controller():
+    cfg = resolve(controller="hybrid")
+    assert cfg.controller.heading_gain > 0
+    held = HybridController.build(_request(cfg, steering=False))
+    steered = HybridController.build(_request(cfg, steering=True))
+    assert held.feedback.heading_gain == cfg.controller.heading_gain and steered.feedback.heading_gain == 0.0
+    assert make_simulation(resolve(controller="hybrid", turn=0.3))[0].controller.feedback.heading_gain == 0.0
+
+
+class SineTrot:
+    """From scratch: alternate tripods swinging their hips with a sine, feet lifted in each half-cycle's swing."""
+
+    name = "sine-trot"
+    n_controls = N_CONTROLS
+    reads_sensors = False
+    sensor_inputs: tuple = ()
+    target_phases: dict = {}
+
+    def __init__(self, circuit, freq: float = 1.5, amplitude: float = 0.3, lift: float = 0.015):
+        self.circuit, self.freq, self.amplitude, self.lift = circuit, freq, amplitude, lift
+
+    @classmethod
+    def build(cls, request):
+        return cls(request.circuit)
+
+    def warm_start(self, warmup: float, seed: int = 0) -> np.ndarray:
+        return np.zeros(1)
+
+    def open_loop_controls(self, y0, n_steps: int, dt: float, every: int, schedule=None) -> np.ndarray:
+        t = np.arange(n_steps + 1)[:, None] * dt
+        group = np.array([0.0 if (leg.position + (leg.side < 0)) % 2 == 0 else np.pi for leg in BODY.legs])
+        phase = 2 * np.pi * self.freq * t + group
+        hips = self.amplitude * np.sin(phase)
+        feet = np.where(np.cos(phase) > 0, self.lift, -self.lift)  # lifted while the hip swings forward
+        return np.hstack([hips, feet])
+
+
+def test_a_controller_written_from_scratch_registers_and_walks():
+    register_controller(SineTrot)
+    try:
+        cfg = resolve(duration=4.0)
+        controller = build_controller("sine-trot", _request(cfg))
+        sim = Simulation(cfg.robot, cfg.terrain, controller, cfg.physics, sample_rate=cfg.run.sample_rate,
+                         warmup=cfg.run.warmup)
+        traj = sim.run(4.0, None, mode="open")
+        assert traj.hip_target.shape[1] == N_LEGS and np.abs(traj.hip_target).max() == pytest.approx(0.3, abs=1e-3)
+        assert np.all(np.isfinite(traj.pos)) and abs(traj.pos[-1, 0] - traj.pos[0, 0]) > 0.05  # the robot moved
+    finally:
+        REGISTRY.pop("sine-trot", None)
+    with pytest.raises(TypeError, match="needs a name and a build"):
+        register_controller(type("Nameless", (), {}))
