@@ -111,6 +111,9 @@ def on_files(files, config):
 
     for path in sorted(EXAMPLES.glob("*.ipynb")):
         markdown, images = notebook_page(path)
+        stand_in = files.get_file_from_path(f"notebooks/{path.stem}.md")  # the repository's pointer page
+        if stand_in is not None:
+            files.remove(stand_in)
         files.append(File.generated(config, f"notebooks/{path.stem}.md", content=markdown))
         for name, data in images.items():
             files.append(File.generated(config, f"notebooks/{name}", content=data))

@@ -22,6 +22,9 @@ from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
 ROOT = Path(__file__).resolve().parents[1]
 SOURCES = ROOT / "examples" / "source"
+#: Each notebook's page on the docs site is generated from the executed notebook when the site is built
+#: (docs/hooks.py); the file kept here stands in for it in the repository, so links to it resolve there too.
+PAGES = ROOT / "docs" / "notebooks"
 FENCE = re.compile(r"^```python\n(.*?)^```\s*$", re.S | re.M)
 KERNEL = {"kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}}
 
@@ -69,7 +72,14 @@ def main(argv: list[str]) -> int:
             continue
         target = ROOT / "examples" / f"{source.stem}.ipynb"
         nb = build(source)
+        stub = PAGES / f"{source.stem}.md"
+        stub_text = (f"# {nb.cells[0].source.splitlines()[0].lstrip('# ')}\n\nThis page is the notebook "
+                     f"`examples/{target.name}` as executed; the documentation site shows it here in full (its text, "
+                     f"code, printed output and plots) when it is built (`mkdocs build`).\n")
         if check:
+            if not stub.exists() or stub.read_text(encoding="utf-8") != stub_text:
+                print(f"docs/notebooks/{stub.name} is missing or stale: rerun scripts/make_notebooks.py")
+                bad = 1
             old = nbformat.read(target, as_version=4) if target.exists() else None
             same = old is not None and [(c.cell_type, c.source) for c in old.cells] == \
                 [(c.cell_type, c.source) for c in nb.cells]
@@ -84,6 +94,8 @@ def main(argv: list[str]) -> int:
             bad = 1
             continue
         nbformat.write(nb, target)
+        PAGES.mkdir(exist_ok=True)
+        stub.write_text(stub_text, encoding="utf-8")
         print(f"wrote examples/{target.name} (executed in {wall:.1f} s)")
     return bad
 
