@@ -38,7 +38,6 @@ WORKERS = 1
 
 def _worker_start() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
-
     try:  # die with the parent, whatever ends it (Linux; elsewhere the pool's own shutdown does it)
         ctypes.CDLL(None).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
     except (OSError, AttributeError):
