@@ -95,13 +95,24 @@ class Body:
         me = self.leg(name)
         return next(leg.name for leg in self.legs if leg.side == -me.side and leg.position == me.position)
 
+    def _along(self, name: str, step: int) -> str | None:
+        me = self.leg(name)
+        return next((leg.name for leg in self.legs if leg.side == me.side and leg.position == me.position + step),
+                    None)
+
+    def anterior(self, name: str) -> str | None:
+        """The leg in front of ``name`` on its side (None at the front)."""
+        return self._along(name, -1)
+
+    def posterior(self, name: str) -> str | None:
+        """The leg behind ``name`` on its side (None at the rear)."""
+        return self._along(name, +1)
+
     def neighbours(self, name: str) -> tuple[str, ...]:
         """The legs next to ``name``: in front of and behind it on its side,
         and its partner across, in the body's leg order."""
-        me = self.leg(name)
-        return tuple(leg.name for leg in self.legs if leg.name != name and (
-            (leg.side == me.side and abs(leg.position - me.position) == 1)
-            or (leg.side != me.side and leg.position == me.position)))
+        near = {self.anterior(name), self.posterior(name), self.partner(name)}
+        return tuple(leg for leg in self.leg_names if leg in near)
 
     def neighbour_pairs(self) -> tuple[tuple[str, str], ...]:
         """Every pair of neighbours once: down the left side, down the right

@@ -96,14 +96,10 @@ def body_layout(body) -> tuple[BodyLayout, list]:
     points into (keep them alive as long as the layout is used)."""
     names = body.leg_names
     index = {leg: i for i, leg in enumerate(names)}
-
-    def neighbour(leg, step):
-        me = body.leg(leg)
-        other = [o.name for o in body.legs if o.side == me.side and o.position == me.position + step]
-        return index[other[0]] if other else -1
+    at = lambda leg: -1 if leg is None else index[leg]  # noqa: E731 - C's "no such leg"
     arrays = [np.array(v, dtype=np.intc) for v in (
-        [body.leg(leg).side for leg in names], [neighbour(leg, -1) for leg in names],
-        [neighbour(leg, +1) for leg in names], [index[body.partner(leg)] for leg in names])]
+        [body.leg(leg).side for leg in names], [at(body.anterior(leg)) for leg in names],
+        [at(body.posterior(leg)) for leg in names], [index[body.partner(leg)] for leg in names])]
     return BodyLayout(len(names), *(a.ctypes.data_as(IP) for a in arrays)), arrays
 
 

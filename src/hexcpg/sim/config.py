@@ -137,11 +137,6 @@ class CircuitChoice(Mapping):
     def __repr__(self) -> str:
         return f"CircuitChoice({self._values!r})"
 
-    def __eq__(self, other) -> bool:
-        return isinstance(other, Mapping) and dict(self) == dict(other)
-
-    __hash__ = None  # a mapping: compared by value, not hashed
-
     @property
     def kind(self) -> str:
         """reference, quadrature or the circuit file's path."""

@@ -70,6 +70,11 @@ def _proportion(vals: np.ndarray) -> tuple[float, float, float, int]:
     return (k / vals.size, lo, hi, vals.size)
 
 
+def _outcome_label(y: str, interval: str) -> str:
+    """The axis label of a pass/fail metric drawn as a share."""
+    return f"share of walks: {METRICS[y].label if y in METRICS else y}\n({interval})"
+
+
 def _hue_label(hue: str, h) -> str:
     return f"{hue} = {h}"
 
@@ -141,7 +146,7 @@ def line_figure(rows: list[dict], x: str, y: str, hue: str | None = None, title:
             ax.plot(xp, av, "--", color=line.get_color(), label=f"{label or also}: {also}")
     ylabel = axis_label(y)
     if outcome:
-        ylabel = f"share of walks: {METRICS[y].label if y in METRICS else y}\n(95 % Wilson interval)"
+        ylabel = _outcome_label(y, "95 % Wilson interval")
         ax.set_ylim(-0.05, 1.05)
     ax.set(xlabel=axis_label(x), ylabel=ylabel,
            title=(title or f"{y} against {x}" + (f" by {hue}" if hue else ""))
@@ -178,7 +183,7 @@ def bar_figure(rows, x, y, hue, hues, title="", logy=False):
         ax.bar(pos, [m for m, _, _ in stats], width * 0.9, yerr=[[lo for _, lo, _ in stats], [hi for _, _, hi in stats]],
                capsize=3, label=None if hue is None else _hue_label(hue, h))
     ax.set_xticks(np.arange(len(cats)), [str(c) for c in cats])
-    ylabel = (f"share of walks: {METRICS[y].label if y in METRICS else y}\n(bar: 95 % Wilson interval)" if outcome
+    ylabel = (_outcome_label(y, "bar: 95 % Wilson interval") if outcome
               else axis_label(y) + " (mean, bar: +- 1 sd)")
     if outcome:
         ax.set_ylim(0, 1.05)
