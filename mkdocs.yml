@@ -22,6 +22,7 @@ nav:
       - 6. Rough ground: tutorial/rough-ground.md
       - 7. The viewer: tutorial/viewer.md
   - Notebooks:
+      - Overview: notebooks/index.md
       - 1. Reproduce the gaits: notebooks/01-reproduce-the-gaits.md
       - 2. Gait speeds: notebooks/02-gait-speeds.md
       - 3. The oscillator's parameters: notebooks/03-oscillator-parameters.md

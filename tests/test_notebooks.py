@@ -28,6 +28,11 @@ def test_there_is_a_notebook_per_investigation_and_each_has_its_source():
     assert sorted(p.stem for p in (ROOT / "examples" / "source").glob("*.md")) == [p.stem for p in EXAMPLES]
 
 
+def test_the_notebooks_overview_page_links_every_notebook():
+    overview = (ROOT / "docs" / "notebooks" / "index.md").read_text(encoding="utf-8")
+    assert [p.stem for p in EXAMPLES] == [s for s in re.findall(r"\]\(([\w-]+)\.md\)", overview)]
+
+
 def test_the_committed_notebooks_are_their_sources():
     pytest.importorskip("nbformat", reason="the test extra installs nbformat")
     p = subprocess.run([sys.executable, str(ROOT / "scripts" / "make_notebooks.py"), "--check"],
