@@ -12,10 +12,17 @@ traceback (the work's own clean-up has already run in its finally blocks).
 """
 from __future__ import annotations
 
+import contextlib
 import importlib
 import os
 import signal
 import sys
+
+#: The commands whose figures are drawn by forked drawers
+#: (hexcpg.app.figures.pool), whose server is forked here, before anything
+#: heavy loads, so that it imports matplotlib while the command imports the
+#: simulator and walks.
+DRAWS_FIGURES = ("walk", "analyze")
 
 _interrupted = False
 _working = False  # False while the command's modules load: nothing to clean up yet
@@ -41,14 +48,22 @@ def _leave_interrupted(said: bool = False) -> None:
     os._exit(130)
 
 
+def _figure_server(wanted: bool) -> contextlib.AbstractContextManager:
+    if not wanted:
+        return contextlib.nullcontext()
+    return importlib.import_module("hexcpg.app.figures.pool").figures_in_parallel()  # light: stdlib until it draws
+
+
 def run() -> None:
     if signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # not when the caller ignores Ctrl-C
         signal.signal(signal.SIGINT, _on_interrupt)
     global _working
+    command = next((w for w in sys.argv[1:] if not w.startswith("-")), None)
     try:
-        main = importlib.import_module("hexcpg.cli").main  # deferred on purpose: the handler is in place first
-        _working = True
-        code = main(figure_worker=True)
+        with _figure_server(command in DRAWS_FIGURES):
+            main = importlib.import_module("hexcpg.cli").main  # deferred on purpose: the handler is in place first
+            _working = True
+            code = main()
     except KeyboardInterrupt:
         _leave_interrupted()
     except ImportError:

@@ -18,8 +18,7 @@ from ..app.versions import hexcpg_version
 from ..core.files import set_figure_format
 from ..core.lazy import when_loaded
 from ..core.progress import set_quiet
-from ..app.figures.pool import figures_in_parallel
-from .commands import COMMANDS, DRAWS_FIGURES, HELP
+from .commands import COMMANDS, HELP, requested_command
 
 
 class Parser(argparse.ArgumentParser):
@@ -56,12 +55,6 @@ class _Version(argparse.Action):
     def __call__(self, parser, namespace, values, option_string=None):
         print(f"hexcpg {hexcpg_version()}")  # on stdout, as argparse's own version action
         parser.exit()
-
-
-def requested_command(argv: list[str]) -> str | None:
-    """The command named in ``argv`` (its first word that is not a flag), if any."""
-    word = next((w for w in argv if not w.startswith("-")), None)
-    return word if word in COMMANDS else None
 
 
 def build_parser(command: str | None = None, *, everything: bool = True) -> argparse.ArgumentParser:
@@ -127,21 +120,11 @@ def use_file_backend() -> None:
         when_loaded("matplotlib.pyplot", lambda pyplot: sys.modules["matplotlib"].use("Agg"))
 
 
-def main(argv: list[str] | None = None, *, figure_worker: bool = False) -> int:
-    """Run one command; its exit code.  ``figure_worker`` (the `hexcpg`
-    program, not a caller in-process) lets a walk's figures be drawn by a
-    worker process forked now, before anything heavy loads."""
+def main(argv: list[str] | None = None) -> int:
+    """Run one command; its exit code."""
     use_file_backend()
     argv = sys.argv[1:] if argv is None else list(argv)
-    command = requested_command(argv)
-    if figure_worker and command in DRAWS_FIGURES:
-        with figures_in_parallel():
-            return _run(argv, command)
-    return _run(argv, command)
-
-
-def _run(argv: list[str], command: str | None) -> int:
-    parser = build_parser(command, everything=False)
+    parser = build_parser(requested_command(argv), everything=False)
     a = parser.parse_args(argv)
     if not getattr(a, "func", None):
         parser.print_help()

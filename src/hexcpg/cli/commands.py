@@ -21,6 +21,9 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "limit": ("limit", 'the steepest ramp (slope) or highest steps (step_height) a walk climbs, by bisection'),
 }
 HELP: dict[str, str] = {name: help_ for name, (_module, help_) in COMMANDS.items()}
-#: The commands whose figures are drawn by a worker process started before
-#: anything else loads (hexcpg.app.figures.pool), when run as the `hexcpg` program.
-DRAWS_FIGURES = ("walk", "analyze")
+
+
+def requested_command(argv: list[str]) -> str | None:
+    """The command named in ``argv`` (its first word that is not a flag), if any."""
+    word = next((w for w in argv if not w.startswith("-")), None)
+    return word if word in COMMANDS else None

@@ -11,9 +11,10 @@ import tomllib
 from pathlib import Path
 from typing import Callable
 
-import numpy as np
-
 from .errors import HexcpgError, os_cause
+from .lazy import lazy_import
+
+np = lazy_import("numpy")  # loaded by the first table written or read: the figure server imports this module early
 
 
 def atomic_write(path: Path, write: Callable, mode: str = "w") -> None:

@@ -10,13 +10,12 @@ from ...circuit.network import CircuitSolution
 from ...circuit.neurons import chain_plan, phase_shift_constants
 from ...core.files import save_figure
 from ...core.layout import LEGS
+from .style import LEG_COLOURS
 from ...sim.presets import reference_circuit
 from ...solver import rkf45
 from ...core.lazy import lazy_import
 
 plt = lazy_import("matplotlib.pyplot")
-
-LEG_COLOURS = dict(zip(LEGS, ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")))
 
 
 def oscillator_figure(mu: float, omega: float, alphas=(5.0, 1.0), duration: float = 6.0):

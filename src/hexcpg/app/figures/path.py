@@ -5,7 +5,7 @@ import numpy as np
 
 from ...core.layout import LEGS
 from ...core.trajectory import Trajectory
-from .cpg import LEG_COLOURS
+from .style import LEG_COLOURS
 from ...core.lazy import lazy_import
 
 plt = lazy_import("matplotlib.pyplot")

@@ -1,0 +1,10 @@
+"""What every figure shares, kept free of heavy imports (the figure server
+preloads the figure modules while the walk runs)."""
+from __future__ import annotations
+
+from ...core.layout import LEGS
+
+#: matplotlib's default colour cycle ("tab10"), one colour per leg in the body's order
+_CYCLE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22",
+          "#17becf")
+LEG_COLOURS: dict[str, str] = {leg: _CYCLE[i % len(_CYCLE)] for i, leg in enumerate(LEGS)}
