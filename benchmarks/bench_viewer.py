@@ -22,11 +22,16 @@ import hexcpg
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLE = "src/hexcpg/app/viewer/bundle.js"
+NEW_STYLE = "#panels{will-change:transform}"  # a rule of the page's style the baseline did not have
 
 
-def page_with_bundle(page: Path, bundle: str, out: Path) -> Path:
-    """``page`` with its inlined viewer script replaced by ``bundle``."""
+def page_with_bundle(page: Path, bundle: str, out: Path, baseline: bool = False) -> Path:
+    """``page`` with its inlined viewer script replaced by ``bundle``; for
+    the ``baseline``, also without the style rules added since (the panels'
+    own layer), so that it is the page as it was."""
     text = page.read_text(encoding="utf-8")
+    if baseline:
+        text = text.replace(NEW_STYLE, "")
     start = text.rindex("<script>") + len("<script>")
     end = text.rindex("</script>")
     out.write_text(text[:start] + bundle + text[end:], encoding="utf-8")
@@ -68,7 +73,7 @@ def main() -> None:
                 run = Path(tmp) / f"run{duration:g}"
                 hexcpg.walk(run, gait="tripod", duration=duration, video=False)
                 page = run / "viewer.html"
-                base = page_with_bundle(page, old, run / "baseline.html")
+                base = page_with_bundle(page, old, run / "baseline.html", baseline=True)
                 print(f"{duration:g} s tripod walk: viewer.html {page.stat().st_size / 1e6:.2f} MB (target <= 5 MB)")
                 loads = []
                 for _ in range(3):

@@ -89,7 +89,7 @@ def test_the_page_loads_clean_draws_and_replays_the_recorded_pose(browser, walk_
     assert np.abs(later - first).mean() > 1e-3  # the picture changed with time
     assert browser.execute_script(f"return {v}.footfallCursor()") > cursor_1  # the cursor moved with it
     # clicking in a time panel moves the replay there
-    panel = browser.find_element("css selector", "canvas[data-kind=footfall]")
+    panel = browser.find_element("css selector", "img.panel-picture[data-kind=footfall]")  # the picture shown
     from selenium.webdriver.common.action_chains import ActionChains
     ActionChains(browser).move_to_element_with_offset(panel, 0, 0).click().perform()  # the panel's middle
     assert abs(browser.execute_script(f"return {v}.time()") - 0.5 * traj.t[-1]) < 0.5
@@ -190,7 +190,10 @@ HOSTILE = ('<img src=x onerror="window.__pwned=1">', "<!--<script>", "</script><
 def _assert_whole_and_harmless(browser, page: Path) -> None:
     open_page(browser, page)
     assert browser.execute_script("return window.__pwned === undefined"), "a hostile value ran script"
-    assert browser.execute_script("return document.querySelectorAll('img, b').length") == 0
+    # the page's only pictures are its own panels, drawn by its script
+    assert browser.execute_script("return document.querySelectorAll('img:not(.panel-picture), b').length") == 0
+    assert browser.execute_script("return [...document.querySelectorAll('img')].every(i => "
+                                  "i.src.startsWith('data:image/png;base64,'))")
     assert browser.execute_script("return document.scripts.length") <= 2  # the data and the bundle at most
     errors = [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
     assert errors == [], errors

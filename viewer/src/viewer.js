@@ -30,31 +30,58 @@ function quat(a, i) {
   return new THREE.Quaternion(a[i + 1], a[i + 2], a[i + 3], a[i]);
 }
 
-// One metre of ground: 10 cm lines, the metre's own edge darker; repeated over the plane.
-function gridTexture(sx, sy) {
-  const n = 256, canvas = document.createElement("canvas");
-  canvas.width = canvas.height = n;
-  const ctx = canvas.getContext("2d");
-  ctx.fillStyle = "#ffffff";
-  ctx.fillRect(0, 0, n, n);
-  ctx.fillStyle = "#b8c0c8";
-  for (let k = 1; k < 10; k++) {
-    ctx.fillRect(Math.round((k * n) / 10), 0, 1, n);
-    ctx.fillRect(0, Math.round((k * n) / 10), n, 1);
+// The ground's grid on a plain plane, in the plane's own frame: a dark band 1.2 cm wide (and a line, so that
+// it stays whole far away) on every metre of the world over the whole plane, and a thin line every 10 cm
+// around the walk (where the camera looks).  Where WebGL runs in software a textured ground costs more per
+// pixel than the rest of the picture; these cost only their own pixels.  Lines come in 0.5 m pieces:
+// software rasterisers drop a whole line that crosses the camera's plane, not only the part behind it.
+function gridMeshes(sx, sy, centre, extent) {
+  const [px0, px1, py0, py1] = [centre[0] - sx / 2, centre[0] + sx / 2, centre[1] - sy / 2, centre[1] + sy / 2];
+  const band = [], w = 0.006, major = [], minor = [];
+  const quad = (x0, y0, x1, y1) => {
+    const [a, b, c, d] = [[x0, y0], [x1, y0], [x1, y1], [x0, y1]].map(([x, y]) => [x - centre[0], y - centre[1], 0]);
+    band.push(...a, ...b, ...c, ...a, ...c, ...d);
+  };
+  // near the walk (the camera's neighbourhood) 0.5 m pieces, beyond it one piece each side: few lines to set up
+  const [nx0, nx1, ny0, ny1] = [extent[0] - 3, extent[1] + 3, extent[2] - 3, extent[3] + 3];
+  const cuts = (a0, a1, n0, n1) => {
+    const c = [a0];
+    for (let a = Math.max(a0, n0); a < Math.min(a1, n1); a += 0.5) if (a > c[c.length - 1]) c.push(a);
+    if (Math.min(a1, n1) > c[c.length - 1]) c.push(Math.min(a1, n1));
+    if (a1 > c[c.length - 1]) c.push(a1);
+    return c;
+  };
+  const line = (out, x0, y0, x1, y1) => { // axis-aligned: x0 == x1 or y0 == y1
+    const along = x0 === x1 ? cuts(y0, y1, ny0, ny1) : cuts(x0, x1, nx0, nx1);
+    for (let k = 0; k + 1 < along.length; k++) {
+      const [a, b] = [along[k], along[k + 1]];
+      if (x0 === x1) out.push(x0 - centre[0], a - centre[1], 0, x0 - centre[0], b - centre[1], 0);
+      else out.push(a - centre[0], y0 - centre[1], 0, b - centre[0], y0 - centre[1], 0);
+    }
+  };
+  for (let m = Math.ceil(px0); m <= px1; m++) { quad(m - w, py0, m + w, py1); line(major, m, py0, m, py1); }
+  for (let m = Math.ceil(py0); m <= py1; m++) { quad(px0, m - w, px1, m + w); line(major, px0, m, px1, m); }
+  const [ex0, ex1, ey0, ey1] = [Math.max(px0, Math.floor(extent[0] - 1.5)), Math.min(px1, Math.ceil(extent[1] + 1.5)),
+    Math.max(py0, Math.floor(extent[2] - 1.5)), Math.min(py1, Math.ceil(extent[3] + 1.5))];
+  for (let k = Math.ceil(ex0 * 10); k <= ex1 * 10; k++) if (k % 10) line(minor, k / 10, ey0, k / 10, ey1);
+  for (let k = Math.ceil(ey0 * 10); k <= ey1 * 10; k++) if (k % 10) line(minor, ex0, k / 10, ex1, k / 10);
+  const geometry = (pts) => {
+    const geo = new THREE.BufferGeometry();
+    geo.setAttribute("position", new THREE.Float32BufferAttribute(pts, 3));
+    return geo;
+  };
+  const dark = 0x59626d;
+  const group = new THREE.Group();
+  for (const o of [new THREE.LineSegments(geometry(minor), new THREE.LineBasicMaterial({ color: 0xaab1b9 })),
+    new THREE.LineSegments(geometry(major), new THREE.LineBasicMaterial({ color: dark })),
+    new THREE.Mesh(geometry(band), new THREE.MeshBasicMaterial({ color: dark, side: THREE.DoubleSide }))]) {
+    o.userData.ground = true;
+    group.add(o);
   }
-  ctx.fillStyle = "#5d6874";
-  ctx.fillRect(0, 0, 3, n);
-  ctx.fillRect(0, 0, n, 3);
-  const tex = new THREE.CanvasTexture(canvas);
-  tex.wrapS = tex.wrapT = THREE.RepeatWrapping;
-  tex.repeat.set(sx, sy);
-  tex.offset.set((sx / 2) % 1, (sy / 2) % 1); // lines on whole metres of the world, not of the plane's corner
-  tex.minFilter = THREE.LinearMipmapNearestFilter; // one mip level per pixel: half the cost in software
-  tex.colorSpace = THREE.SRGBColorSpace;
-  return tex;
+  return group;
 }
 
-function geomMesh(g) {
+function geomMesh(g, extent) {
   const colour = new THREE.Color(g.rgba[0], g.rgba[1], g.rgba[2]);
   // Lambert shading: per pixel a fraction of the physically based material's cost, which decides the frame
   // rate where WebGL runs in software (SwiftShader, llvmpipe)
@@ -63,12 +90,15 @@ function geomMesh(g) {
   if (g.type === "plane") {
     const sx = g.size[0] > 0 ? 2 * g.size[0] : 40, sy = g.size[1] > 0 ? 2 * g.size[1] : 40;
     geo = new THREE.PlaneGeometry(sx, sy);
-    // unlit: the ground is most of the picture, and where WebGL runs in software its lighting would
-    // cost more than everything else drawn; the grid is painted on it (no line to lose a depth test)
-    const ground = new THREE.MeshBasicMaterial({ color: new THREE.Color(0.86, 0.88, 0.9), map: gridTexture(sx, sy) });
+    // unlit and untextured: the ground is most of the picture, and where WebGL runs in software its
+    // lighting or a texture would cost more than everything else drawn.  Pushed back in depth, so that
+    // the grid's lines on it always win the depth test
+    const ground = new THREE.MeshBasicMaterial({ color: new THREE.Color(0.86, 0.88, 0.9), polygonOffset: true,
+      polygonOffsetFactor: 1, polygonOffsetUnits: 4 });
     const mesh = new THREE.Mesh(geo, ground);
     mesh.position.set(g.pos[0], g.pos[1], g.pos[2]);
     mesh.quaternion.copy(quat(g.quat, 0));
+    mesh.add(gridMeshes(sx, sy, [g.pos[0], g.pos[1]], extent));
     mesh.receiveShadow = true;
     mesh.userData.ground = true;
     return mesh;
@@ -177,17 +207,25 @@ class Replay {
     this.scene.add(world);
     this.footMeshes = {};
     this.obstacles = 0;
+    const extent = [Infinity, -Infinity, Infinity, -Infinity]; // the walk's x and y range
+    for (let i = 0; i < this.n; i++) {
+      const o = i * this.nb * 7;
+      extent[0] = Math.min(extent[0], this.poses[o]); extent[1] = Math.max(extent[1], this.poses[o]);
+      extent[2] = Math.min(extent[2], this.poses[o + 1]); extent[3] = Math.max(extent[3], this.poses[o + 1]);
+    }
     for (const g of this.d.geoms) {
-      const mesh = geomMesh(g);
+      const mesh = geomMesh(g, extent);
       if (!mesh) continue;
       if (g.body === 0) {
         world.add(mesh);
         if (g.type !== "plane") this.obstacles++;
+        else if (!this.groundPlane && Math.abs(Math.abs(g.quat[0]) - 1) < 1e-9) this.groundPlane = mesh; // level
       } else {
         this.bodyGroups[this.d.bodies.indexOf(g.body)].add(mesh);
       }
       if (g.foot !== undefined && g.foot !== null) this.footMeshes[g.foot] = mesh;
     }
+    if (this.groundPlane) this.groundAsBackground(world, extent);
     this.addGroundMarks(world);
     if (!this.obstacles) this.addBodyShadow();
     // pens: the body's path and the six feet's
@@ -204,6 +242,25 @@ class Replay {
     };
     this.bodyPen = pen(0x111111, this.poses, this.nb * 7, 0);
     this.footPens = this.legs.map((_, l) => pen(GAIT_COLOURS[l % GAIT_COLOURS.length], this.feet, 3 * this.nl, 3 * l));
+  }
+
+  groundAsBackground(world, extent) {
+    // Where WebGL runs in software, filling the level ground costs more than everything else drawn (it
+    // covers most of the picture).  The picture is cleared to the ground's colour instead, and a sky (a
+    // cylinder far around the walk) is drawn above the horizon; the plane stays to receive the shadows of
+    // setShadows(true), drawing only them.
+    const ground = this.groundPlane, r = 120;
+    const geo = new THREE.CylinderGeometry(r, r, r, 48, 1, true);
+    geo.rotateX(Math.PI / 2); // three's cylinder runs along y
+    this.sky = new THREE.Mesh(geo, new THREE.MeshBasicMaterial({ color: this.scene.background, side: THREE.BackSide }));
+    this.sky.position.set((extent[0] + extent[1]) / 2, (extent[2] + extent[3]) / 2, ground.position.z + r / 2);
+    world.add(this.sky);
+    ground.updateMatrixWorld();
+    for (const grid of [...ground.children]) world.attach(grid); // the grid stays, drawn on the cleared picture
+    this.scene.background = ground.material.color.clone();
+    ground.material = new THREE.ShadowMaterial({ opacity: 0.3, polygonOffset: true, polygonOffsetFactor: 1,
+      polygonOffsetUnits: 4 });
+    ground.visible = this.renderer.shadowMap.enabled;
   }
 
   addBodyShadow() {
@@ -226,9 +283,8 @@ class Replay {
   }
 
   addGroundMarks(world) {
-    // the distance along the initial heading every metre, beside the path (the ground's grid, 10 cm
-    // lines and every metre darker, is its texture): a walk seen with "follow" on shows that it
-    // moves, and how far
+    // the distance along the initial heading every metre, beside the path (the ground's grid has 10 cm
+    // lines and every metre darker): a walk seen with "follow" on shows that it moves, and how far
     let x0 = Infinity, x1 = -Infinity, y0 = Infinity;
     for (let i = 0; i < this.n; i++) {
       const o = i * this.nb * 7;
@@ -257,20 +313,31 @@ class Replay {
   buildPanels(root) {
     this.panels = [...root.querySelectorAll("canvas.panel")];
     for (const c of this.panels) {
-      c.addEventListener("click", (e) => {
-        const r = c.getBoundingClientRect();
-        this.seek(this.timeAt(c, e.clientX - r.left));
-      });
-      // the time cursor is an element over the canvas: moving it redraws no pixels of the panel
+      // Each panel is drawn on its canvas (kept, hidden: it holds the panel's data attributes) and shown
+      // as a picture of it: where the browser composites in software, a still picture costs a fraction
+      // of a canvas in every frame of the 3D view.  The time cursor is an element over the picture:
+      // moving it redraws no pixels of the panel.
       const holder = document.createElement("div");
-      holder.style.cssText = `position:relative;width:${c.width}px`;
+      holder.className = "panel-holder";
+      holder.style.cssText = `position:relative;width:${c.width + 2}px`;
       c.replaceWith(holder);
-      holder.appendChild(c);
+      const picture = document.createElement("img");
+      picture.className = "panel-picture";
+      picture.dataset.kind = c.dataset.kind;
+      picture.alt = c.dataset.title || "footfall diagram";
+      picture.width = c.width;
+      picture.height = c.height;
+      c.style.display = "none";
       const cursor = document.createElement("div");
       cursor.style.cssText = "position:absolute;top:1px;width:2px;background:#d62728;pointer-events:none;" +
         `height:${c.height}px;left:0`;
-      holder.appendChild(cursor);
+      holder.append(picture, c, cursor);
+      picture.addEventListener("click", (e) => {
+        const r = picture.getBoundingClientRect();
+        this.seek(this.timeAt(c, e.clientX - r.left - 1)); // inside its 1 px border
+      });
       c._cursor = cursor;
+      c._picture = picture;
     }
     this.span = [this.t[0], this.t[this.n - 1]];
   }
@@ -288,7 +355,11 @@ class Replay {
 
   drawPanels() {
     for (const c of this.panels) {
-      if (!c._drawn) { this.drawStatic(c); c._drawn = true; }
+      if (!c._drawn) {
+        this.drawStatic(c);
+        c._picture.src = c.toDataURL("image/png");
+        c._drawn = true;
+      }
       const x = this.xOf(c, this.t[this.frame]);
       c._cursor.style.transform = `translateX(${(x - 1).toFixed(1)}px)`;
       c.dataset.cursor = x.toFixed(2);
@@ -612,6 +683,7 @@ function start() {
     setShadows: (on) => {
       if (!replay.has3d) return;
       replay.renderer.shadowMap.enabled = on;
+      if (replay.groundPlane) replay.groundPlane.visible = on; // drawn where it receives the shadows
       replay.scene.traverse((o) => { if (o.material) o.material.needsUpdate = true; });
       replay.dirty = true;
     },

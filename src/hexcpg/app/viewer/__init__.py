@@ -21,7 +21,7 @@ import numpy as np
 from ...analysis.metrics import formatted
 from ...core.files import write_text
 from ...core.folders import check_writable, rewriting
-from ...core.layout import LEGS
+from ...core.layout import BODY, LEGS
 from ...core.trajectory import Trajectory
 from ...sim.config import WalkConfig, load_config_file, resolve
 from ...sim.simulation import cached_model
@@ -162,21 +162,29 @@ def _read_json(path: Path):
         return None
 
 
-PANELS = """
+def panels_html(legs: list[str]) -> str:
+    """The time panels: footfall, the circuit's first leg and its partner,
+    and the joints of the leg chosen from the body's legs."""
+    first, partner = legs[0], BODY.partner(legs[0]) if legs[0] in BODY.leg_names else legs[-1]
+    first, partner = html.escape(first), html.escape(partner)  # names go in as text, never as HTML
+    options = "".join(f"<option>{html.escape(leg)}</option>" for leg in legs)
+    return f"""
 <canvas class="panel" data-kind="footfall" width="560" height="140"></canvas>
 <canvas class="panel" data-kind="series" data-title="oscillator and leg neurons" data-unit="-"
-        data-series="osc_y0,osc_y1,leg_LF,leg_RF" width="560" height="130"></canvas>
-<div>joints of leg <select id="leg"><option>LF</option><option>LM</option><option>LR</option><option>RF</option>
-<option>RM</option><option>RR</option></select></div>
-<canvas class="panel" data-kind="series" data-joint="hip" data-title="LF hip"
-        data-unit="rad" data-series="hip_LF,hip_target_LF" width="560" height="115"></canvas>
-<canvas class="panel" data-kind="series" data-joint="foot" data-title="LF foot"
-        data-unit="m" data-series="foot_LF,foot_target_LF" width="560" height="115"></canvas>
+        data-series="osc_y0,osc_y1,leg_{first},leg_{partner}" width="560" height="130"></canvas>
+<div>joints of leg <select id="leg">{options}</select></div>
+<canvas class="panel" data-kind="series" data-joint="hip" data-title="{first} hip"
+        data-unit="rad" data-series="hip_{first},hip_target_{first}" width="560" height="115"></canvas>
+<canvas class="panel" data-kind="series" data-joint="foot" data-title="{first} foot"
+        data-unit="m" data-series="foot_{first},foot_target_{first}" width="560" height="115"></canvas>
 """
 
+# The panels' column is a layer of its own (will-change): where the browser composites in software, a frame
+# of the 3D view then costs less (benchmarks/bench_viewer.py).
 STYLE = """body{font:13px sans-serif;margin:8px;color:#222}#wrap{display:flex;gap:12px;flex-wrap:wrap}#left{width:642px}
-#view3d{width:640px;height:480px;border:1px solid #ccc}canvas.panel{display:block;border:1px solid #ddd;
-margin-bottom:4px;cursor:crosshair}#bar{margin:6px 0}#scrub{width:420px;vertical-align:middle}
+#view3d{width:640px;height:480px;border:1px solid #ccc}canvas.panel,img.panel-picture{display:block;
+border:1px solid #ddd;margin-bottom:4px;cursor:crosshair}#panels{will-change:transform}#bar{margin:6px 0}
+#scrub{width:420px;vertical-align:middle}
 table{border-collapse:collapse}th,td{padding:2px 8px;text-align:left;border-bottom:1px solid #eee}"""
 
 
@@ -193,7 +201,7 @@ def page(data: dict) -> str:
 speed <select id="speed"><option>0.25</option><option>0.5</option><option selected>1</option><option>2</option>
 <option>4</option></select> <label><input id="follow" type="checkbox" checked> follow</label>
 <span style="color:#777">space: play/pause, arrows: step</span></div>
-<div id="summary"></div></div><div>{PANELS}</div></div>"""
+<div id="summary"></div></div><div id="panels">{panels_html(list(data["legs"]))}</div></div>"""
     return (f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(data['title'])}</title>"
             f"<style>{STYLE}</style></head><body>{body}"
             f"<script id='hexcpg-data' type='application/json'>{payload}</script>"
