@@ -140,3 +140,83 @@ def test_walknets_rules_step_every_leg_of_another_body_in_the_c_core(pairs):
     bad, _keep = native.body_layout(body)
     bad.n_legs = 0
     assert not native.rules_new(C.byref(bad), C.byref(par), native.dptr(y0), None)  # refused, not a crash
+
+
+# --- bodies with other numbers of legs walk end to end (issue 25 point 2) ------------------------------
+
+@pytest.fixture(scope="module", params=["quadruped", "octopod"])
+def other_body_walk(request, tmp_path_factory):
+    import hexcpg
+
+    out = tmp_path_factory.mktemp(request.param)
+    result = hexcpg.walk(out, body=request.param, gait="tripod", duration=6, video=True, width=320, height=240)
+    return request.param, out, result
+
+
+def test_another_body_walks_and_its_run_folder_is_that_body_s(other_body_walk):
+    import json
+
+    from hexcpg.circuit.builders import target_phases
+    from hexcpg.core.body import body_named
+    from hexcpg.core.trajectory import Trajectory
+
+    name, out, result = other_body_walk
+    body = body_named(name)
+    for f in ("trajectory.csv", "gait.json", "gait.png", "phases.png", "path.png", "walk.mp4", "viewer.html"):
+        assert (out / f).stat().st_size > 0, f
+    traj = Trajectory.from_csv(out / "trajectory.csv")
+    assert traj.legs == body.leg_names and traj.contact.shape[1] == body.n_legs  # the columns are the body's
+    assert traj.foot_pos.shape[1:] == (body.n_legs, 3) and traj.hip_target.shape[1] == body.n_legs
+    gait = json.loads((out / "gait.json").read_text())
+    assert list(gait["legs"]) == list(body.leg_names)
+    # the generalised circuit's targets: right legs 180 deg from their partners, 180 deg down each side
+    expected = target_phases(180.0, body)
+    assert {leg: gait["legs"][leg]["target_phase_deg"] for leg in body.leg_names} == pytest.approx(expected)
+    assert traj.pos[-1, 0] - traj.pos[0, 0] > 0.3  # it walks forward
+    assert set(gait["class_tables_deg"]) == {"wave", "ripple", "tripod"}  # the seed's gaits by the rule
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["video"]["frames"] > 0
+
+
+def test_another_body_s_viewer_page_carries_its_legs(other_body_walk):
+    import html
+    import json
+    import re as re_
+
+    from hexcpg.core.body import body_named
+
+    name, out, _ = other_body_walk
+    page = (out / "viewer.html").read_text()
+    data = json.loads(re_.search(r"<script id='hexcpg-data' type='application/json'>(.*?)</script>", page, re_.S)
+                      .group(1))
+    assert data["legs"] == list(body_named(name).leg_names)
+    options = re_.findall(r"<option>([^<]*)</option>", page.split('<select id="leg">')[1].split("</select>")[0])
+    assert [html.unescape(o) for o in options] == data["legs"]
+    feet = {g["foot"] for g in data["geoms"] if g.get("foot") is not None}
+    assert feet == set(range(len(data["legs"])))  # a foot geom for every leg
+
+
+def test_the_octopod_keeps_each_seed_gait_s_phase_table():
+    # the circuit's rule on eight legs: the robot follows the tables it is given (measured, not assumed)
+    import hexcpg
+    from hexcpg.analysis.gait import gait_tables
+    from hexcpg.core.body import body_named
+
+    body = body_named("octopod")
+    for gait in ("ripple", "tripod"):
+        r = hexcpg.walk(body="octopod", gait=gait, duration=8, video=False)  # no folder: nothing written
+        assert r.analysis.gait["class"] == gait, (gait, r.analysis.gait["class_distances_deg"])
+        assert len(gait_tables(body.leg_names)[gait]) == 8
+
+
+@pytest.mark.parametrize("body", ["quadruped", "octopod"])
+@pytest.mark.parametrize("controller", ["hybrid", "rules"])
+def test_the_closed_loop_controllers_walk_another_body(body, controller):
+    # their reflexes and rules read the body's neighbours from the body model, in the C core too
+    import hexcpg
+
+    r = hexcpg.walk(body=body, controller=controller, duration=6, video=False)
+    assert r.trajectory.legs == hexcpg.core.body.body_named(body).leg_names
+    assert r.summary["fell"] is False and r.trajectory.pos[-1, 0] - r.trajectory.pos[0, 0] > 0.5
+    if controller == "hybrid":
+        assert set(r.trajectory.meta["reflexes"]["stumble_corrections"]) == set(r.trajectory.legs)

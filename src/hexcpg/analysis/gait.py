@@ -14,11 +14,16 @@ import numpy as np
 
 from ..circuit.phases import wrap180
 from ..core.errors import HexcpgError
+from ..circuit.builders import target_phases
+from ..core.body import HEXAPOD, body_of_legs
 from ..core.layout import LEGS
 
-#: Reference phase tables: lag of each leg behind LF [degrees], legs in LEGS
-#: order.  Waves run front to back as in the reference circuit; each is also
-#: matched mirrored (back to front, as insects do), see ``class_tables``.
+#: Reference phase tables of the seed's hexapod: lag of each leg behind LF
+#: [degrees], legs in its order.  Waves run front to back as in the reference
+#: circuit; each is also matched mirrored (back to front, as insects do), see
+#: ``class_tables``.  Another body's tables are the seed's gaits by the
+#: circuit's rule (right legs 180 deg from their partners, the gait's phase
+#: down each side): wave 60, ripple 90, tripod 180 deg.
 GAIT_TABLES: dict[str, tuple[float, ...]] = {
     "wave": (0, 60, 120, 180, 240, 300),      # ipsilateral 60, contralateral 180
     "ripple": (0, 90, 180, 180, 270, 0),      # ipsilateral 90, contralateral 180
@@ -29,7 +34,7 @@ GAIT_TABLES: dict[str, tuple[float, ...]] = {
 #: circuit's own target pattern within IRREGULAR_DEG, once per cycle; for a
 #: controller with no targets, every leg's phase steady within it),
 #: "irregular" and "standing" (see analysis.results).
-#: A pattern further than this (RMS over the five legs) from every table,
+#: A pattern further than this (RMS over the legs but the first) from every table,
 #: or whose phases spread more than this, is "irregular" [degrees].
 IRREGULAR_DEG = 25.0
 #: A leg that touches down this many times per commanded cycle or more
@@ -41,9 +46,21 @@ STANDING_SPEED, STANDING_YAW_DEG_S = 0.005, 1.0
 G = 9.81
 
 
-def class_tables() -> dict[str, list[np.ndarray]]:
+#: The seed's gaits as the phase down each side [deg], for bodies other than the hexapod.
+RULE_GAITS = {"wave": 60.0, "ripple": 90.0, "tripod": 180.0}
+
+
+def gait_tables(legs: tuple[str, ...] = LEGS) -> dict[str, tuple[float, ...]]:
+    """The phase tables a body's gaits are classified against (legs in its order)."""
+    if tuple(legs) == HEXAPOD.leg_names:
+        return GAIT_TABLES
+    body = body_of_legs(legs)
+    return {name: tuple(target_phases(phi, body)[leg] for leg in body.leg_names) for name, phi in RULE_GAITS.items()}
+
+
+def class_tables(legs: tuple[str, ...] = LEGS) -> dict[str, list[np.ndarray]]:
     out = {}
-    for name, tb in GAIT_TABLES.items():
+    for name, tb in gait_tables(legs).items():
         a = np.array(tb, dtype=float)
         out[name] = [a, (-a) % 360.0]  # mirrored: the wave runs the other way
     return out
@@ -131,12 +148,13 @@ def duty_factor(contact: np.ndarray, t: np.ndarray, touchdowns: np.ndarray) -> f
     return float(np.mean(contact[m] > 0.5))
 
 
-def classify(phases: np.ndarray, spreads: np.ndarray | None = None) -> tuple[str, float, dict]:
-    """Nearest gait table: (class, RMS distance over the five non-LF legs
+def classify(phases: np.ndarray, spreads: np.ndarray | None = None,
+             legs: tuple[str, ...] = LEGS) -> tuple[str, float, dict]:
+    """Nearest gait table: (class, RMS distance over the legs but the first
     [deg], distance to every table).  'irregular' when nothing is near or
     the phases do not settle."""
     dist = {}
-    for name, variants in class_tables().items():
+    for name, variants in class_tables(legs).items():
         dist[name] = min(float(np.sqrt(np.mean(wrap180(phases[1:] - v[1:]) ** 2))) for v in variants)
     best = min(dist, key=dist.get)
     unsettled = spreads is not None and np.nanmax(spreads[1:]) > IRREGULAR_DEG
@@ -154,7 +172,7 @@ def irregular_reason(res: dict) -> str | None:
         return None
     dists = res["class_distances_deg"]
     best = min(dists, key=dists.get)
-    spread = max((res["legs"][leg]["phase_spread_deg"] for leg in LEGS[1:]), default=float("nan"))
+    spread = max((res["legs"][leg]["phase_spread_deg"] for leg in list(res["legs"])[1:]), default=float("nan"))
     why = []
     if dists[best] > IRREGULAR_DEG:
         why.append(f"the nearest table ({best}) is {dists[best]:.1f} deg away")
@@ -201,32 +219,32 @@ class GaitAnalysis:
                 "legs": self.per_leg, **self.body, "class": self.gait_class,
                 "class_distance_deg": self.class_distance,
                 "class_distances_deg": {k: v for k, v in self.class_distances.items()},
-                "class_tables_deg": {k: list(v) for k, v in GAIT_TABLES.items()}}
+                "class_tables_deg": {k: list(v) for k, v in gait_tables(tuple(self.per_leg)).items()}}
 
 
 def analyze(traj, *, settle: float, mass: float, body_length: float,
             target_phases: dict | None = None) -> GaitAnalysis:
     """All gait metrics over the steady part (t >= settle)."""
-    t = traj.t
+    t, legs = traj.t, traj.legs
     m = t >= settle - 1e-9
     if m.sum() < 3:
         raise HexcpgError(f"the run is too short to analyse: nothing after its settle time ({settle:g} s)")
     tt, contact = t[m], traj.contact[m]
     tds, los = events(contact, tt)
-    for leg, td in zip(LEGS, tds):
+    for leg, td in zip(legs, tds):
         if len(td) == 0:
             raise HexcpgError(f"leg {leg} never touches down after t = {settle:g} s: no gait to analyse")
         if len(td) < 3:
             raise HexcpgError(f"the run is too short for two strides of leg {leg} after t = {settle:g} s "
                               f"({len(td)} touchdowns); raise duration")
-    period = float(np.median(np.diff(tds[0])))  # LF's stride period
+    period = float(np.median(np.diff(tds[0])))  # the first leg's stride period
     phases = leg_phases(tds, period)
     ph = np.array([p[0] for p in phases])
     spread = np.array([p[1] for p in phases])
     speed_span = tt[-1] - tt[0]
     speed = float((traj.pos[m][-1, 0] - traj.pos[m][0, 0]) / speed_span)
     per_leg, vkin, multi = {}, [], []
-    for i, leg in enumerate(LEGS):
+    for i, leg in enumerate(legs):
         td = tds[i]
         cycles = command_cycles(traj.hip_target[m][:, i], tt) if traj.hip_target is not None else 0
         per_cycle = len(td) / cycles if cycles else None
@@ -256,10 +274,10 @@ def analyze(traj, *, settle: float, mass: float, body_length: float,
     work = float(traj.work[m][-1] - traj.work[m][0])
     dist = float(traj.pos[m][-1, 0] - traj.pos[m][0, 0])
     cot = work / (mass * G * dist) if dist > 1e-6 else float("inf")
-    cls, d, dists = classify(ph, spread)
+    cls, d, dists = classify(ph, spread, legs)
     if cls == "irregular" and target_phases and not multi:
         # no named gait, but the legs keep the circuit's own pattern: a regular, unnamed gait
-        own = np.array([target_phases.get(leg, np.nan) for leg in LEGS], dtype=float)
+        own = np.array([target_phases.get(leg, np.nan) for leg in legs], dtype=float)
         own_d = float(np.sqrt(np.mean(wrap180(ph[1:] - own[1:]) ** 2)))
         if own_d <= IRREGULAR_DEG and np.nanmax(spread[1:]) <= IRREGULAR_DEG:
             cls, d = "regular", own_d
@@ -278,7 +296,7 @@ def analyze(traj, *, settle: float, mass: float, body_length: float,
             "mechanical_work_J": work, "distance_m": dist,
             "lateral_drift_m": float(traj.pos[m][-1, 1] - traj.pos[m][0, 1]),
             "stride_period_s": period, "duty_factor_mean": float(np.mean(
-                [per_leg[l]["duty_factor"] for l in LEGS]))}
+                [per_leg[l]["duty_factor"] for l in legs]))}
     return GaitAnalysis(per_leg, body, cls, d, dists, (float(tt[0]), float(tt[-1])))
 
 
@@ -311,7 +329,7 @@ def class_over_time(traj, *, window: float = 3.0, step: float = 0.5, settle: flo
             ph = leg_phases(tds, period)
             phases = np.array([p[0] for p in ph])
             spreads = np.array([p[1] for p in ph])
-            cls, d, _ = classify(phases, spreads)
+            cls, d, _ = classify(phases, spreads, traj.legs)
             rec.update({"class": cls, "distance_deg": d,
                         "phases_deg": [float(x) for x in phases]})
         out.append(rec)

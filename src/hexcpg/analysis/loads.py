@@ -10,14 +10,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.layout import LEGS
 
 #: A foot carries load above this normal force [N] (as the contact flag's).
 LOAD_N = 0.05
 
 
 def swing_mask(hip_target: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """(T, 6) True where each hip's commanded angle is rising (forward swing)."""
+    """(T, legs) True where each hip's commanded angle is rising (forward swing)."""
     rate = np.gradient(hip_target, t, axis=0)
     return rate > 1e-3
 
@@ -29,10 +28,11 @@ def leg_loads(traj, mask: np.ndarray) -> dict:
     t = traj.t[mask]
     out = {}
     if t.size < 3 or traj.hip_target is None:
-        return {leg: {"swing_contact_fraction": None, "swing_load_N": None, "stance_load_N": None} for leg in LEGS}
+        return {leg: {"swing_contact_fraction": None, "swing_load_N": None, "stance_load_N": None}
+                for leg in traj.legs}
     swing = swing_mask(traj.hip_target[mask], t)
     grf = traj.grf[mask]
-    for i, leg in enumerate(LEGS):
+    for i, leg in enumerate(traj.legs):
         sw, load = swing[:, i], grf[:, i]
         dragging = sw & (load > LOAD_N)
         out[leg] = {

@@ -206,7 +206,7 @@ def gait_document(a: WalkAnalysis) -> dict:
         "metrics": metric_values(a),
         "units": {m.name: m.unit for m in METRICS},
         "definitions": {m.name: m.definition for m in METRICS if m.definition},
-        "legs": {leg: {lm.key: g["legs"][leg][lm.key] for lm in LEG_METRICS} for leg in LEGS},
+        "legs": {leg: {lm.key: g["legs"][leg][lm.key] for lm in LEG_METRICS} for leg in g["legs"]},
         "leg_units": {lm.key: lm.unit for lm in LEG_METRICS},
         "leg_definitions": {lm.key: lm.definition for lm in LEG_METRICS},
         "steady_window_s": g["steady_window_s"], "steady_window_rule": g["steady_window_rule"],
@@ -233,8 +233,8 @@ def leg_table(a: WalkAnalysis) -> list[str]:
     head = "leg " + "".join(f"{lm.header + (f' [{lm.unit}]' if lm.unit != '-' else ''):>{w}}"
                             for lm, w in zip(LEG_METRICS, widths))
     rows = [f"{leg:<4}" + "".join(f"{cell(leg, lm, a.gait['legs'][leg][lm.key]):>{w}}"
-                                  for lm, w in zip(LEG_METRICS, widths)) for leg in LEGS]
+                                  for lm, w in zip(LEG_METRICS, widths)) for leg in a.gait["legs"]]
     if multi:
-        rows.append(f"legs {' '.join(l for l in LEGS if l in multi)} touch down more than once per cycle "
+        rows.append(f"legs {' '.join(l for l in a.gait['legs'] if l in multi)} touch down more than once per cycle "
                     "(double steps): no phase is shown for them")
     return [head, *rows]

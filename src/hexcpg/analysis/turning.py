@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from ..core.errors import HexcpgError
-from ..core.layout import BODY
+from ..core.body import body_of_legs
 from .motion import fall_state
 from .smoothing import savgol
 
@@ -135,8 +135,9 @@ def turning_metrics(traj, settle: float, stride_period: float, per_leg: dict | N
            "laps": abs(float(yaw[-1] - yaw[0])) / (2 * math.pi),
            "fit_window_s": [float(t[0]), float(t[-1])]}
     if per_leg:
-        left = np.mean([per_leg[leg]["stance_stroke_m"] for leg in BODY.side_legs(+1)])
-        right = np.mean([per_leg[leg]["stance_stroke_m"] for leg in BODY.side_legs(-1)])
+        body = body_of_legs(traj.legs)
+        left = np.mean([per_leg[leg]["stance_stroke_m"] for leg in body.side_legs(+1)])
+        right = np.mean([per_leg[leg]["stance_stroke_m"] for leg in body.side_legs(-1)])
         outer, inner = (right, left) if yaw_rate > 0 else (left, right)
         pred = None if abs(outer - inner) < 1e-6 else track_width / 2 * (outer + inner) / (outer - inner)
         out["stroke_left_m"], out["stroke_right_m"] = float(left), float(right)
@@ -149,7 +150,8 @@ def turning_metrics(traj, settle: float, stride_period: float, per_leg: dict | N
             continue
         a = angles[m]
         stroke = np.percentile(a, 99, axis=0) - np.percentile(a, 1, axis=0)
-        left, right = float(stroke[:3].mean()), float(stroke[3:].mean())
+        sides = np.array([body_of_legs(traj.legs).leg(leg).side for leg in traj.legs])
+        left, right = float(stroke[sides > 0].mean()), float(stroke[sides < 0].mean())
         outer, inner = (right, left) if yaw_rate > 0 else (left, right)
         out[f"{key}_stroke_left_rad"], out[f"{key}_stroke_right_rad"] = left, right
         out[f"{key}_stroke_ratio"] = inner / outer if outer > 0 else None

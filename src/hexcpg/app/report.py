@@ -9,7 +9,6 @@ from ..analysis.results import WalkAnalysis, analyze_walk
 from ..core.errors import HexcpgError
 from ..core.files import write_json
 from ..core.folders import check_writable, rewriting
-from ..core.layout import LEGS
 from ..core.trajectory import Trajectory
 from .figures.gait import gait_figure, phases_figure
 from .figures.pool import Drawing, draw
@@ -33,8 +32,8 @@ def write_gait_files(traj: Trajectory, a: WalkAnalysis, out: Path, summary: dict
     pending = [draw(gait_figure, out / "gait.png", t=traj.t, contact=traj.contact, target_phases=targets,
                     target_duty=res["target_duty_factor"], period=period, measured_label=f"(class: {res['class']})",
                     schedule_marks=marks, window=traj.t[-1] - traj.t[0] if sched else 4.0,
-                    classes=a.class_over_time if sched else None),
-               draw(phases_figure, out / "phases.png", measured={leg: res["legs"][leg]["phase_deg"] for leg in LEGS},
+                    classes=a.class_over_time if sched else None, legs=traj.legs),
+               draw(phases_figure, out / "phases.png", measured={leg: res["legs"][leg]["phase_deg"] for leg in traj.legs},
                     target=targets, title=f"Measured phase behind LF [deg] (target); class {res['class']}")]
     if drawings is None:
         for d in pending:

@@ -28,7 +28,6 @@ import numpy as np
 from ..circuit.network import Circuit
 from ..core import native
 from ..core.errors import DivergenceError
-from ..core.layout import N_CONTROLS
 from .mapping import Controller, JointLimits, MappingConfig
 
 
@@ -72,9 +71,11 @@ class CpgController:
     """The seed's controller: circuit -> mapping -> joint targets; open loop
     unless the circuit reads sensors (``sensor.*`` inputs)."""
 
-    n_controls = N_CONTROLS
-
     name = "cpg"
+
+    @property
+    def n_controls(self) -> int:
+        return self.targets.n_controls
 
     @property
     def reads_sensors(self) -> bool:

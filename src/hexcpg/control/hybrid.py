@@ -23,16 +23,27 @@ import numpy as np
 from ..circuit.network import Circuit
 from ..circuit.spec import with_leg_sensors, with_neighbour_loads
 from ..core import native
-from ..core.layout import BODY, LEGS, SENSOR_PREFIX
+from ..core.body import Body
+from ..core.layout import BODY, SENSOR_PREFIX
 from .cpg import CpgController, LoopParts
 from .feedback import ControllerConfig
 from .mapping import JointLimits, MappingConfig
 
-LOAD_INPUTS = tuple(f"{SENSOR_PREFIX}load_{leg}" for leg in LEGS)
-SHIN_INPUTS = tuple(f"{SENSOR_PREFIX}stumble_{leg}" for leg in LEGS)
-FOOT_INPUTS = tuple(f"{SENSOR_PREFIX}foot_{leg}" for leg in LEGS)
-#: Each leg's front, rear and opposite neighbours.
-NEIGHBOURS: dict[str, tuple[str, ...]] = {leg: BODY.neighbours(leg) for leg in LEGS}
+
+
+def leg_inputs(kind: str, body: Body = BODY) -> tuple[str, ...]:
+    """The sensor input of one kind for every leg of ``body``, in its order."""
+    return tuple(f"{SENSOR_PREFIX}{kind}_{leg}" for leg in body.leg_names)
+
+
+def neighbours(body: Body = BODY) -> dict[str, tuple[str, ...]]:
+    """Each leg's front, rear and opposite neighbours."""
+    return {leg: body.neighbours(leg) for leg in body.leg_names}
+
+
+#: The reference body's (the hexapod's) inputs and neighbours.
+LOAD_INPUTS, SHIN_INPUTS, FOOT_INPUTS = (leg_inputs(k) for k in ("load", "stumble", "foot"))
+NEIGHBOURS: dict[str, tuple[str, ...]] = neighbours()
 #: The body's orientation quaternion (not a circuit input: the reflexes read it).
 BODY_QUAT = "body.quat"
 
@@ -45,19 +56,21 @@ def reflex_par(cfg: ControllerConfig) -> native.ReflexPar:
 
 
 class Reflexes:
-    """The C reflex layer (an opaque handle) reading the feet's loads and the
-    shins' forces through ``pointers``."""
+    """The C reflex layer (an opaque handle) for ``body``, reading the feet's
+    loads and the shins' forces through ``pointers``."""
 
-    def __init__(self, leg_index: np.ndarray, cfg: ControllerConfig, pointers):
-        self._load = (native.DP * len(LEGS))(*pointers(LOAD_INPUTS))
-        self._shin = (native.DP * len(LEGS))(*pointers(SHIN_INPUTS))
-        self._foot = (native.DP * len(LEGS))(*pointers(FOOT_INPUTS))
+    def __init__(self, leg_index: np.ndarray, cfg: ControllerConfig, pointers, body: Body = BODY):
+        self.legs = body.leg_names
+        n = len(self.legs)
+        self._load = (native.DP * n)(*pointers(leg_inputs("load", body)))
+        self._shin = (native.DP * n)(*pointers(leg_inputs("stumble", body)))
+        self._foot = (native.DP * n)(*pointers(leg_inputs("foot", body)))
         self._quat = pointers((BODY_QUAT,))[0]
         self._sensors = native.LegSensors(*(C.cast(a, C.POINTER(native.DP)) for a in (self._load, self._shin,
                                                                                    self._foot)), self._quat)
         self._idx = np.ascontiguousarray(leg_index, dtype=np.intc)
         self._par = reflex_par(cfg)
-        self._body, self._body_arrays = native.body_layout(BODY)  # the neighbours and sides, from the body model
+        self._body, self._body_arrays = native.body_layout(body)  # the neighbours and sides, from the body model
         self.ptr = native.reflex_new(C.byref(self._body), native.iptr(self._idx), C.byref(self._par),
                                      C.byref(self._sensors))
         if not self.ptr:
@@ -65,10 +78,10 @@ class Reflexes:
 
     def counts(self) -> dict[str, dict[str, int]]:
         """How often each reflex triggered, per leg."""
-        st, se = (C.c_long * len(LEGS))(), (C.c_long * len(LEGS))()
+        st, se = (C.c_long * len(self.legs))(), (C.c_long * len(self.legs))()
         native.reflex_counts(self.ptr, st, se)
-        return {"stumble_corrections": dict(zip(LEGS, map(int, st))),
-                "retractions": dict(zip(LEGS, map(int, se)))}
+        return {"stumble_corrections": dict(zip(self.legs, map(int, st))),
+                "retractions": dict(zip(self.legs, map(int, se)))}
 
     def __del__(self):
         if getattr(self, "ptr", None):
@@ -94,10 +107,11 @@ class HybridController(CpgController):
                  *, rtol: float = 1e-6, atol: float = 1e-9):
         self.feedback = feedback
         spec = circuit.spec
+        self.body = spec.body
         if feedback.load_feedback != 0.0:
             spec = with_leg_sensors(spec, "load", feedback.load_feedback)
         if feedback.support_gating != 0.0:
-            spec = with_neighbour_loads(spec, NEIGHBOURS, feedback.support_gating, feedback.support_load)
+            spec = with_neighbour_loads(spec, neighbours(self.body), feedback.support_gating, feedback.support_load)
         if spec is not circuit.spec:
             circuit = Circuit(spec, circuit.options, circuit.base_spec)
         super().__init__(circuit, mapping, limits, rtol=rtol, atol=atol)
@@ -105,12 +119,12 @@ class HybridController(CpgController):
 
     @property
     def sensor_inputs(self) -> tuple[str, ...]:
-        return tuple(dict.fromkeys((*self.circuit.spec.sensors, *LOAD_INPUTS, *SHIN_INPUTS, *FOOT_INPUTS,
-                                    BODY_QUAT)))
+        inputs = (leg_inputs(k, self.body) for k in ("load", "stumble", "foot"))
+        return tuple(dict.fromkeys((*self.circuit.spec.sensors, *(i for group in inputs for i in group), BODY_QUAT)))
 
     def closed_loop(self, y0: np.ndarray, pointers) -> LoopParts:
         loop = super().closed_loop(y0, pointers)
-        self.reflexes = Reflexes(self.circuit.leg_index, self.feedback, pointers)
+        self.reflexes = Reflexes(self.circuit.leg_index, self.feedback, pointers, self.body)
         loop.parts.reflex = self.reflexes.ptr
         loop.keep.append(self.reflexes)
         return loop

@@ -18,7 +18,6 @@ import numpy as np
 
 from ..circuit.network import Circuit
 from ..core import native
-from ..core.layout import LEGS, N_LEGS
 from ..core.options import Option, option, options_of, validate_fields
 
 _PRESET = "the gait's preset, else {:g}"
@@ -70,8 +69,8 @@ class Controller:
         out_w = np.ascontiguousarray(circuit.output_matrix, dtype=float)
         lim = native.JointLimits(-limits.hip_range, limits.hip_range, -limits.foot_range, limits.foot_range,
                                  limits.hip_rate)
-        self.n_legs, self.n_states = N_LEGS, circuit.n_states
-        self.ptr = native.controller_new(N_LEGS, circuit.n_states, native.iptr(leg_idx), native.dptr(out_w),
+        self.n_legs, self.n_states = len(leg_idx), circuit.n_states  # the circuit's body's legs
+        self.ptr = native.controller_new(self.n_legs, circuit.n_states, native.iptr(leg_idx), native.dptr(out_w),
                                          C.byref(lim))
         if not self.ptr:
             raise MemoryError("could not create the controller")
@@ -82,7 +81,7 @@ class Controller:
         return 2 * self.n_legs
 
     def map(self, states: np.ndarray, dt: float) -> np.ndarray:
-        """(n_steps, 12) controls for circuit states (n_steps, n_states) at ticks dt apart."""
+        """(n_steps, 2 legs) controls for circuit states (n_steps, n_states) at ticks dt apart."""
         y = np.ascontiguousarray(states, dtype=float)
         ctrl = np.zeros((y.shape[0], self.n_controls))
         native.controller_map(self.ptr, y.shape[0], native.dptr(y), dt, native.dptr(ctrl))
@@ -94,7 +93,7 @@ class Controller:
     def set_mapping(self, mapping: dict, new_outputs: np.ndarray | None = None) -> None:
         """Change the mapping of every leg (and, optionally, the output weights)."""
         m = native.LegMapping(*(float(mapping[k]) for k in KEYS))
-        for leg in range(len(LEGS)):
+        for leg in range(self.n_legs):
             native.controller_set_mapping(self.ptr, leg, C.byref(m))
         if new_outputs is not None:
             native.controller_set_outputs(self.ptr, native.dptr(np.ascontiguousarray(new_outputs, dtype=float)))

@@ -29,13 +29,14 @@ from ..circuit.network import Circuit
 from ..circuit.spec import ThresholdNeuron
 from ..core import native
 from ..core.errors import HexcpgError
-from ..core.layout import BODY, LEGS, N_CONTROLS, N_LEGS
+from ..core.body import Body
+from ..core.layout import BODY, N_LEGS
 from .cpg import LoopParts
 from .feedback import ControllerConfig
-from .hybrid import LOAD_INPUTS
+from .hybrid import leg_inputs
 from .mapping import Controller, JointLimits, MappingConfig
 
-#: The rules' state: a virtual leg neuron and a foot signal per leg.
+#: The rules' state for the reference body: a virtual leg neuron and a foot signal per leg.
 N_STATES = 2 * N_LEGS
 #: Step of the warm-up that lets the rules settle before the physics starts [s].
 WARMUP_STEP = 1e-3
@@ -55,7 +56,8 @@ def leg_neuron_range(circuit: Circuit, settle: float = 5.0) -> tuple[float, floa
 
 
 def rules_par(circuit: Circuit, cfg: ControllerConfig) -> native.RulesPar:
-    neuron = next(n for n in circuit.spec.neurons if n.name == circuit.spec.legs[LEGS[0]])  # the reference leg
+    first = circuit.spec.body.leg_names[0]  # the reference leg
+    neuron = next(n for n in circuit.spec.neurons if n.name == circuit.spec.legs[first])
     if not isinstance(neuron, ThresholdNeuron):  # pragma: no cover - the spec validates this
         raise HexcpgError("the rules need the circuit's leg neurons to be threshold neurons")
     y_pep, y_aep, amp = leg_neuron_range(circuit)
@@ -68,13 +70,14 @@ def rules_par(circuit: Circuit, cfg: ControllerConfig) -> native.RulesPar:
 
 
 class Rules:
-    """The C state machines (an opaque handle)."""
+    """The C state machines (an opaque handle) for the legs of ``body``."""
 
-    def __init__(self, par: native.RulesPar, y0: np.ndarray, load=None):
+    def __init__(self, par: native.RulesPar, y0: np.ndarray, load=None, body: Body = BODY):
         self._par, self._load = par, load
         self._y0 = np.ascontiguousarray(y0, dtype=float)
+        self.n_states = 2 * body.n_legs
         ptr = C.cast(load, C.POINTER(native.DP)) if load is not None else None
-        self._body, self._body_arrays = native.body_layout(BODY)  # the neighbours, from the body model
+        self._body, self._body_arrays = native.body_layout(body)  # the neighbours, from the body model
         self.ptr = native.rules_new(C.byref(self._body), C.byref(par), native.dptr(self._y0), ptr)
         if not self.ptr:
             raise HexcpgError("bad parameters for the rule-based legs")
@@ -85,7 +88,7 @@ class Rules:
         return self.state()
 
     def state(self) -> np.ndarray:
-        return np.ctypeslib.as_array(native.rules_state(self.ptr), (N_STATES,)).copy()
+        return np.ctypeslib.as_array(native.rules_state(self.ptr), (self.n_states,)).copy()
 
     def __del__(self):
         if getattr(self, "ptr", None):
@@ -97,7 +100,6 @@ class RulesController:
     """Walknet's rules -> the circuit's mapping -> joint targets (closed loop)."""
 
     name = "rules"
-    n_controls = N_CONTROLS
     reads_sensors = True
     target_phases: dict = {}
 
@@ -109,21 +111,28 @@ class RulesController:
     def __init__(self, circuit: Circuit, mapping: MappingConfig, limits: JointLimits, feedback: ControllerConfig):
         self.circuit, self.mapping, self.limits, self.feedback = circuit, mapping, limits, feedback
         self.par = rules_par(circuit, feedback)
-        out_w = np.hstack([np.zeros((N_LEGS, N_LEGS)), np.eye(N_LEGS)])  # a foot reads its foot signal
-        layout = SimpleNamespace(leg_index=np.arange(N_LEGS), output_matrix=out_w, n_states=N_STATES)
+        self.body = circuit.spec.body
+        n = self.body.n_legs
+        out_w = np.hstack([np.zeros((n, n)), np.eye(n)])  # a foot reads its foot signal
+        layout = SimpleNamespace(leg_index=np.arange(n), output_matrix=out_w, n_states=2 * n)
         self.targets = Controller(layout, mapping, limits)
 
     @property
+    def n_controls(self) -> int:
+        return self.targets.n_controls
+
+    @property
     def sensor_inputs(self) -> tuple[str, ...]:
-        return LOAD_INPUTS
+        return leg_inputs("load", self.body)
 
     def warm_start(self, warmup: float, seed: int = 0) -> np.ndarray:
         """Every leg in stance at a random point of its stroke (from ``seed``),
         then ``warmup`` seconds of the rules alone."""
         rng = np.random.default_rng(seed)
         p = self.par
-        y0 = np.concatenate([rng.uniform(p.y_pep, p.y_aep, N_LEGS), np.full(N_LEGS, -p.foot_amp)])
-        return Rules(p, y0).run(warmup, WARMUP_STEP) if warmup > 0 else y0
+        n = self.body.n_legs
+        y0 = np.concatenate([rng.uniform(p.y_pep, p.y_aep, n), np.full(n, -p.foot_amp)])
+        return Rules(p, y0, body=self.body).run(warmup, WARMUP_STEP) if warmup > 0 else y0
 
     def first_targets(self, y0: np.ndarray, dt: float) -> np.ndarray:
         self.targets.reset()
@@ -132,8 +141,8 @@ class RulesController:
         return ctrl
 
     def closed_loop(self, y0: np.ndarray, pointers) -> LoopParts:
-        load = (native.DP * N_LEGS)(*pointers(LOAD_INPUTS))
-        rules = Rules(self.par, y0, load)
+        load = (native.DP * self.body.n_legs)(*pointers(leg_inputs("load", self.body)))
+        rules = Rules(self.par, y0, load, self.body)
         self.targets.reset()
         lim = self.limits
         parts = native.LoopParts(None, rules.ptr, self.targets.ptr, None, None, (-lim.hip_range, -lim.foot_range),

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .errors import HexcpgError, did_you_mean
+
 
 @dataclass(frozen=True)
 class JointSpec:
@@ -164,3 +166,29 @@ def legged_body(pairs: int, name: str | None = None, joints: tuple[JointSpec, ..
 
 #: The seed's six-legged robot: LF LM LR RF RM RR, a hip and a foot per leg.
 HEXAPOD = legged_body(3, "hexapod (the seed's robot: a hip and a foot slide per leg)")
+#: The built-in bodies by name (the robot's ``body`` option): the seed's hexapod and the same robot with two
+#: or four leg pairs, the reference circuit's rule generalised to them (hexcpg.circuit.builders).
+BODIES: dict[str, Body] = {
+    "hexapod": HEXAPOD,
+    "quadruped": legged_body(2, "quadruped (the seed's robot with two leg pairs)"),
+    "octopod": legged_body(4, "octopod (the seed's robot with four leg pairs)"),
+}
+
+
+def body_named(name: str) -> Body:
+    """A built-in body by name; a one-line error lists them."""
+    if name not in BODIES:
+        raise HexcpgError(f"unknown body {name!r}: choose from {', '.join(BODIES)}{did_you_mean(name, list(BODIES))}")
+    return BODIES[name]
+
+
+def body_of_legs(legs) -> Body:
+    """The built-in body whose legs are ``legs`` (in order), else a body
+    built from them (as read from a model or a trajectory.csv)."""
+    legs = tuple(legs)
+    for body in BODIES.values():
+        if body.leg_names == legs:
+            return body
+    if len(legs) % 2 == 0 and legs and legs == legged_body(len(legs) // 2).leg_names:
+        return legged_body(len(legs) // 2)
+    raise ValueError(f"no body has the legs {', '.join(legs)}")

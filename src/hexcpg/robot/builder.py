@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 
 
-from ..core.layout import LEGS, position_index, side_sign
 from .arenas import Arena
 from .config import PhysicsConfig, RobotConfig
 from ..core.lazy import lazy_import
@@ -57,9 +56,10 @@ def add_robot(spec: mujoco.MjSpec, robot: RobotConfig, spawn_z: float, contact: 
     body.add_site(name="pen", pos=[0, 0, 0], size=[0.005, 0.005, 0.005], rgba=[1, 0, 0, 1])
     body.add_camera(name="track", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM, pos=[-0.9, -1.1, 0.7],
                     xyaxes=[0.77, -0.63, 0, 0.3, 0.37, 0.88])
-    for leg in LEGS:
-        side = side_sign(leg)
-        x = r.hip_x[position_index(leg)]
+    legs = r.body_spec.leg_names
+    for spec_leg in r.body_spec.legs:
+        leg, side = spec_leg.name, float(spec_leg.side)
+        x = r.hip_x[spec_leg.position]
         hip = body.add_body(name=f"leg_{leg}", pos=[x, side * r.hip_y, 0])
         # Mirrored axes: positive hip angle swings the foot forward on both sides.
         hip.add_joint(name=f"hip_{leg}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, -side],
@@ -82,24 +82,24 @@ def add_robot(spec: mujoco.MjSpec, robot: RobotConfig, spawn_z: float, contact: 
         foot.add_site(name=f"shin_{leg}", type=G.mjGEOM_BOX,
                       size=[1.5 * r.tibia_radius, 1.5 * r.tibia_radius, 0.5 * (top - bottom)],
                       pos=[0, 0, 0.5 * (top + bottom)], rgba=[0, 0, 0, 0])
-    for leg in LEGS:
+    for leg in legs:
         _position_servo(spec, f"hip_{leg}", r.hip_kp, r.hip_kv, r.hip_range, r.hip_torque)
-    for leg in LEGS:
+    for leg in legs:
         _position_servo(spec, f"foot_{leg}", r.foot_kp, r.foot_kv, r.foot_range, r.foot_force)
     S, O = mujoco.mjtSensor, mujoco.mjtObj
-    for leg in LEGS:
+    for leg in legs:
         spec.add_sensor(name=f"touch_{leg}", type=S.mjSENS_TOUCH, objtype=O.mjOBJ_SITE, objname=f"tip_{leg}")
-    for leg in LEGS:
+    for leg in legs:
         spec.add_sensor(name=f"tippos_{leg}", type=S.mjSENS_FRAMEPOS, objtype=O.mjOBJ_SITE, objname=f"tip_{leg}")
     spec.add_sensor(name="torso_touch", type=S.mjSENS_TOUCH, objtype=O.mjOBJ_SITE, objname="torso_touch")
-    for leg in LEGS:
+    for leg in legs:
         spec.add_sensor(name=f"shin_{leg}", type=S.mjSENS_TOUCH, objtype=O.mjOBJ_SITE, objname=f"shin_{leg}")
     for kind in ("hip", "foot"):
-        for leg in LEGS:
+        for leg in legs:
             spec.add_sensor(name=f"frc_{kind}_{leg}", type=S.mjSENS_ACTUATORFRC, objtype=O.mjOBJ_ACTUATOR,
                             objname=f"{kind}_{leg}")
     for kind in ("hip", "foot"):
-        for leg in LEGS:
+        for leg in legs:
             spec.add_sensor(name=f"vel_{kind}_{leg}", type=S.mjSENS_ACTUATORVEL, objtype=O.mjOBJ_ACTUATOR,
                             objname=f"{kind}_{leg}")
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..core.body import BODIES, Body, body_named
 from ..core.errors import HexcpgError
 from ..core.options import Option, option, options_of, validate_fields
 
@@ -20,6 +21,8 @@ class RobotConfig:
     (vertical-axis hinges carrying a sideways femur) and six feet (vertical
     slides carrying a capsule tibia)."""
 
+    body: str = option("hexapod", help="the body: its legs (side, position along it) and joints; the "
+                       "seed's robot with two, three or four leg pairs", choices=tuple(BODIES))
     body_length: float = _length(0.48, "body box length")
     body_width: float = _length(0.10, "body box width")
     body_height: float = _length(0.05, "body box height")
@@ -55,9 +58,17 @@ class RobotConfig:
         return self
 
     @property
-    def hip_x(self) -> tuple[float, float, float]:
-        """x of the front, middle and rear hips [m]."""
-        return (self.hip_spacing, 0.0, -self.hip_spacing)
+    def body_spec(self) -> Body:
+        """The body model named by ``body``."""
+        return body_named(self.body)
+
+    @property
+    def hip_x(self) -> tuple[float, ...]:
+        """x of the hips from the front to the rear of a side [m], evenly
+        spaced from +hip_spacing to -hip_spacing (the seed's robot: front,
+        middle 0, rear)."""
+        n = self.body_spec.positions(+1)
+        return tuple(self.hip_spacing * (1 - 2 * i / (n - 1)) if n > 1 else 0.0 for i in range(n))
 
     @property
     def stand_height(self) -> float:

@@ -12,7 +12,7 @@ import re
 
 import numpy as np
 
-from ..core.layout import LEGS, SENSOR_PREFIX
+from ..core.layout import SENSOR_PREFIX
 from ..core.lazy import lazy_import, when_loaded
 
 mujoco = lazy_import("mujoco")
@@ -81,7 +81,16 @@ def mj_step_pointer() -> int:
     return C.cast(_mj_lib.mj_step, C.c_void_p).value
 
 
+def model_legs(model: mujoco.MjModel) -> tuple[str, ...]:
+    """The legs of a built robot, in the body's order: its hip joints' names
+    (hip_LF ...) in the order they were built."""
+    names = (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or "" for j in range(model.njnt))
+    return tuple(n[len("hip_"):] for n in names if n.startswith("hip_"))
+
+
 def sensor_slices(model: mujoco.MjModel) -> dict[str, np.ndarray]:
+    legs = model_legs(model)
+
     def cols(names):
         idx = []
         for nm in names:
@@ -90,15 +99,16 @@ def sensor_slices(model: mujoco.MjModel) -> dict[str, np.ndarray]:
             idx.extend(range(adr, adr + dim))
         return np.array(idx)
 
-    return {"touch": cols([f"touch_{l}" for l in LEGS]), "tippos": cols([f"tippos_{l}" for l in LEGS]),
-            "torso_touch": cols(["torso_touch"]), "shin": cols([f"shin_{l}" for l in LEGS]),
-            "frc": cols([f"frc_{k}_{l}" for k in ("hip", "foot") for l in LEGS]),
-            "vel": cols([f"vel_{k}_{l}" for k in ("hip", "foot") for l in LEGS])}
+    return {"touch": cols([f"touch_{l}" for l in legs]), "tippos": cols([f"tippos_{l}" for l in legs]),
+            "torso_touch": cols(["torso_touch"]), "shin": cols([f"shin_{l}" for l in legs]),
+            "frc": cols([f"frc_{k}_{l}" for k in ("hip", "foot") for l in legs]),
+            "vel": cols([f"vel_{k}_{l}" for k in ("hip", "foot") for l in legs])}
 
 
 def joint_qpos_index(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:
-    hip = [model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"hip_{l}")] for l in LEGS]
-    foot = [model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"foot_{l}")] for l in LEGS]
+    legs = model_legs(model)
+    hip = [model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"hip_{l}")] for l in legs]
+    foot = [model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"foot_{l}")] for l in legs]
     return np.array(hip), np.array(foot)
 
 
@@ -106,8 +116,8 @@ def initial_data(model: mujoco.MjModel, ctrl0: np.ndarray) -> mujoco.MjData:
     """Data at t = 0 with the joints at the first targets (no jump at the start)."""
     d = mujoco.MjData(model)
     hip, foot = joint_qpos_index(model)
-    d.qpos[hip] = ctrl0[:6]
-    d.qpos[foot] = ctrl0[6:]
+    d.qpos[hip] = ctrl0[:len(hip)]
+    d.qpos[foot] = ctrl0[len(hip):]
     d.ctrl[:] = ctrl0
     mujoco.mj_forward(model, d)
     return d

@@ -42,21 +42,24 @@ def debounce(flags: np.ndarray, min_samples: int) -> np.ndarray:
 
 
 def make_trajectory(t, qpos, qvel, sensordata, work, ctrl, sensor_slices: dict, sample_rate: float,
-                    ground_height=None, tip_radius: float = 0.0) -> Trajectory:
-    """Raw arrays sampled at ``t`` -> Trajectory.  ``sensor_slices`` maps a
-    sensor group name to its columns in sensordata."""
-    s = sensor_slices
+                    ground_height=None, tip_radius: float = 0.0, *, legs: tuple[str, ...],
+                    qpos_index: tuple[np.ndarray, np.ndarray]) -> Trajectory:
+    """Raw arrays sampled at ``t`` -> Trajectory of the body with ``legs``.
+    ``sensor_slices`` maps a sensor group name to its columns in sensordata;
+    ``qpos_index`` the hips' and the feet's columns in qpos."""
+    s, n = sensor_slices, len(legs)
+    hip, foot = qpos_index
     touch = sensordata[:, s["touch"]]
-    tips = sensordata[:, s["tippos"]].reshape(len(t), 6, 3)
+    tips = sensordata[:, s["tippos"]].reshape(len(t), n, 3)
     ground = ground_height(tips[:, :, 0], tips[:, :, 1]) if ground_height is not None else 0.0
     clearance = tips[:, :, 2] - tip_radius - ground
     contact_raw = ((touch > CONTACT_FORCE) | (clearance < CONTACT_CLEARANCE)).astype(float)
     contact = debounce(contact_raw, max(1, int(round(CONTACT_DEBOUNCE * sample_rate))))
     body_touch = (sensordata[:, s["torso_touch"]][:, 0] > CONTACT_FORCE).astype(float)
     return Trajectory(t=np.asarray(t), pos=qpos[:, 0:3].copy(), euler=quat_to_euler(qpos[:, 3:7]),
-                      vel=qvel[:, 0:3].copy(), hip=qpos[:, 7:19:2].copy(), foot=qpos[:, 8:19:2].copy(),
+                      vel=qvel[:, 0:3].copy(), hip=qpos[:, hip], foot=qpos[:, foot],
                       contact=contact, foot_pos=tips, grf=touch.copy(), body_contact=body_touch,
-                      work=np.asarray(work, dtype=float), hip_target=ctrl[:, :6].copy(),
-                      foot_target=ctrl[:, 6:].copy(), qpos=qpos.copy(),
-                      stumble=sensordata[:, s["shin"]].copy(), hip_vel=sensordata[:, s["vel"]][:, :6].copy(),
-                      foot_vel=sensordata[:, s["vel"]][:, 6:].copy())
+                      work=np.asarray(work, dtype=float), hip_target=ctrl[:, :n].copy(),
+                      foot_target=ctrl[:, n:].copy(), qpos=qpos.copy(),
+                      stumble=sensordata[:, s["shin"]].copy(), hip_vel=sensordata[:, s["vel"]][:, :n].copy(),
+                      foot_vel=sensordata[:, s["vel"]][:, n:].copy(), legs=tuple(legs))

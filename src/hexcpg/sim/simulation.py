@@ -28,8 +28,8 @@ from ..robot.arenas import Arena
 from ..robot.builder import build_model
 from ..robot.config import PhysicsConfig, RobotConfig
 from ..control.cpg import circuit_failed
-from .physics import (initial_data, mj_step_pointer, report_warnings, sensor_pointers, sensor_slices,
-                      take_instability_time)
+from .physics import (initial_data, joint_qpos_index, mj_step_pointer, model_legs, report_warnings,
+                      sensor_pointers, sensor_slices, take_instability_time)
 from .record import make_trajectory
 from ..core.lazy import lazy_import
 
@@ -100,7 +100,8 @@ class Simulation:
 
     def record(self, t, qpos, qvel, sens, work, ctrl) -> Trajectory:
         return make_trajectory(t, qpos, qvel, sens, work, ctrl, sensor_slices(self.model), self.sample_rate,
-                               self.arena.height_at, self.robot.tibia_radius)
+                               self.arena.height_at, self.robot.tibia_radius, legs=model_legs(self.model),
+                               qpos_index=joint_qpos_index(self.model))
 
     def samples(self, duration: float) -> tuple[int, int]:
         """(physics steps, steps per sample)."""

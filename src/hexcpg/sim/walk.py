@@ -51,7 +51,7 @@ def steers(cfg: WalkConfig) -> bool:
 
 
 def make_simulation(cfg: WalkConfig) -> tuple[Simulation, Circuit]:
-    request = ControllerRequest(make_circuit(**cfg.circuit), cfg.mapping, limits_of(cfg), cfg.controller,
+    request = ControllerRequest(make_circuit(**cfg.circuit, body=cfg.robot.body_spec), cfg.mapping, limits_of(cfg), cfg.controller,
                                 rtol=cfg.run.rtol, atol=cfg.run.atol, steering=steers(cfg))
     controller = build_controller(cfg.controller.controller, request)
     circuit = controller.circuit  # the hybrid's carries its load feedback

@@ -3,9 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...core.layout import LEGS
 from ...core.trajectory import Trajectory
-from .style import LEG_COLOURS
+from .style import leg_colours
 from ...core.lazy import lazy_import
 
 plt = lazy_import("matplotlib.pyplot")
@@ -21,10 +20,11 @@ def path_figure(traj: Trajectory, terrain=None, title: str = "", circle=None):
         im = ax.imshow(heights, extent=extent, origin="lower", cmap="Greys", alpha=0.55, aspect="auto",
                        interpolation="nearest")
         fig.colorbar(im, ax=ax, fraction=0.03, pad=0.01, label="ground height [m]")
-    for i, leg in enumerate(LEGS):
+    colours = leg_colours(traj.legs)
+    for i, leg in enumerate(traj.legs):
         on = traj.contact[:, i] > 0.5
         # markers of one line per foot (not a scatter): one path to draw, however long the walk
-        ax.plot(traj.foot_pos[on, i, 0], traj.foot_pos[on, i, 1], "o", ms=1.2, mew=0, color=LEG_COLOURS[leg],
+        ax.plot(traj.foot_pos[on, i, 0], traj.foot_pos[on, i, 1], "o", ms=1.2, mew=0, color=colours[leg],
                 label=f"foot {leg}", alpha=0.6)
     ax.plot(traj.pos[:, 0], traj.pos[:, 1], color="k", lw=1.5, label="body (pen)")
     ax.plot(*traj.pos[0, :2], "o", color="tab:green", ms=8, label="start")

@@ -7,4 +7,11 @@ from ...core.layout import LEGS
 #: matplotlib's default colour cycle ("tab10"), one colour per leg in the body's order
 _CYCLE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22",
           "#17becf")
-LEG_COLOURS: dict[str, str] = {leg: _CYCLE[i % len(_CYCLE)] for i, leg in enumerate(LEGS)}
+
+
+def leg_colours(legs) -> dict[str, str]:
+    """One colour per leg, in the body's order."""
+    return {leg: _CYCLE[i % len(_CYCLE)] for i, leg in enumerate(legs)}
+
+
+LEG_COLOURS: dict[str, str] = leg_colours(LEGS)  # the reference body's

@@ -71,7 +71,7 @@ _RGBA = np.array((0.85, 0.1, 0.1, 1.0), dtype=np.float32)
 _Z3, _EYE = np.zeros(3), np.eye(3).ravel()
 
 
-#: The feet's pens, one colour per leg (LF, LM, LR, RF, RM, RR).
+#: The feet's pens, one colour per leg in the body's order (the hexapod: LF, LM, LR, RF, RM, RR), cycled.
 FOOT_RGBA = np.array([(0.12, 0.47, 0.71, 1), (1.0, 0.5, 0.05, 1), (0.17, 0.63, 0.17, 1),
                       (0.58, 0.4, 0.74, 1), (0.55, 0.34, 0.29, 1), (0.89, 0.47, 0.76, 1)], dtype=np.float32)
 
@@ -219,7 +219,7 @@ def render_video(model: mujoco.MjModel, traj: Trajectory, path: Path, *, fps: fl
             add_trail(renderer.scene, pts[pts_t <= i * dt_frame + 1e-9])
             for k in range(int(np.searchsorted(mark_t, i * dt_frame + 1e-9, side="right"))):
                 _t, leg, a, b = marks[k]
-                add_segment(renderer.scene, a, b, 5.0, FOOT_RGBA[leg])
+                add_segment(renderer.scene, a, b, 5.0, FOOT_RGBA[leg % len(FOOT_RGBA)])
             frame = renderer.render()
             if overlay is not None:
                 overlay.draw(frame, label(i * dt_frame))  # render() returns a new array
@@ -272,7 +272,7 @@ def render_still(model: mujoco.MjModel, traj: Trajectory, t: float, *, settings:
         add_trail(renderer.scene, pts[pts_t <= traj.t[k] - traj.t[0] + 1e-9])
         for mark_t, leg, a, b in stance_marks(traj, ground_height):
             if mark_t <= traj.t[k] - traj.t[0] + 1e-9:
-                add_segment(renderer.scene, a, b, 5.0, FOOT_RGBA[leg])
+                add_segment(renderer.scene, a, b, 5.0, FOOT_RGBA[leg % len(FOOT_RGBA)])
         return renderer.render()
     finally:
         renderer.close()

@@ -21,9 +21,10 @@ import numpy as np
 from ...analysis.metrics import formatted
 from ...core.files import write_text
 from ...core.folders import check_writable, rewriting
-from ...core.layout import BODY, LEGS
+from ...core.body import body_of_legs
 from ...core.trajectory import Trajectory
 from ...sim.config import WalkConfig, load_config_file, resolve
+from ...sim.physics import model_legs
 from ...sim.simulation import cached_model
 from ...sim.walk import make_simulation
 from ..run_files import load_run
@@ -58,7 +59,7 @@ def body_poses(model: mujoco.MjModel, traj: Trajectory, frames: np.ndarray) -> n
     out = np.zeros((len(frames), model.nbody - 1, 7))
     for n, i in enumerate(frames):
         d.qpos[0:3], d.qpos[3:7] = traj.pos[i], quats[n]
-        for leg_i, leg in enumerate(LEGS):
+        for leg_i, leg in enumerate(traj.legs):
             d.qpos[adr[f"hip_{leg}"]] = traj.hip[i, leg_i]
             d.qpos[adr[f"foot_{leg}"]] = traj.foot[i, leg_i]
         mujoco.mj_kinematics(model, d)
@@ -69,7 +70,7 @@ def body_poses(model: mujoco.MjModel, traj: Trajectory, frames: np.ndarray) -> n
 def geoms(model: mujoco.MjModel) -> list[dict]:
     """Every visible geom: shape, size, body, pose in its body, colour."""
     geom_types = {int(getattr(mujoco.mjtGeom, f"mjGEOM_{k.upper()}")): k for k in GEOM_KINDS}
-    foot_bodies = {model.body(f"foot_{leg}").id: i for i, leg in enumerate(LEGS)}
+    foot_bodies = {model.body(f"foot_{leg}").id: i for i, leg in enumerate(model_legs(model))}
     out = []
     for g in range(model.ngeom):
         kind = geom_types.get(int(model.geom_type[g]))
@@ -88,12 +89,12 @@ def geoms(model: mujoco.MjModel) -> list[dict]:
     return out
 
 
-def commanded_leg_series(cfg: WalkConfig, hip_target: np.ndarray) -> dict[str, np.ndarray]:
+def commanded_leg_series(cfg: WalkConfig, hip_target: np.ndarray, legs: tuple[str, ...]) -> dict[str, np.ndarray]:
     """The leg neurons as the hip targets command them (the mapping inverted):
     for a controller whose state an open-loop integration cannot replay (the
     hybrid's feedback, the rules' virtual neurons)."""
     m = cfg.mapping
-    return {f"leg_{leg}": hip_target[:, i] / m.hip_scale + m.hip_offset for i, leg in enumerate(LEGS)}
+    return {f"leg_{leg}": hip_target[:, i] / m.hip_scale + m.hip_offset for i, leg in enumerate(legs)}
 
 
 def circuit_series(cfg: WalkConfig, t: np.ndarray) -> dict[str, np.ndarray]:
@@ -109,7 +110,7 @@ def circuit_series(cfg: WalkConfig, t: np.ndarray) -> dict[str, np.ndarray]:
     osc = circuit.spec.oscillator.states
     names = circuit.state_names
     out = {f"osc_{s}": sol.y[names.index(s)][idx] for s in osc}
-    out.update({f"leg_{leg}": sol.legs[i][idx] for i, leg in enumerate(LEGS)})
+    out.update({f"leg_{leg}": sol.legs[i][idx] for i, leg in enumerate(circuit.spec.body.leg_names)})
     return out
 
 
@@ -139,17 +140,18 @@ def viewer_data(folder: Path, summary: dict | None = None) -> dict:
     rate = 1.0 / float(np.median(np.diff(traj.t)))
     frames = np.arange(0, traj.t.size, max(1, int(round(rate / MAX_FRAME_RATE))))
     t = traj.t[frames]
-    series = {f"hip_{leg}": traj.hip[frames, i] for i, leg in enumerate(LEGS)}
-    series.update({f"hip_target_{leg}": traj.hip_target[frames, i] for i, leg in enumerate(LEGS)})
-    series.update({f"foot_{leg}": traj.foot[frames, i] for i, leg in enumerate(LEGS)})
-    series.update({f"foot_target_{leg}": traj.foot_target[frames, i] for i, leg in enumerate(LEGS)})
+    legs = traj.legs
+    series = {f"hip_{leg}": traj.hip[frames, i] for i, leg in enumerate(legs)}
+    series.update({f"hip_target_{leg}": traj.hip_target[frames, i] for i, leg in enumerate(legs)})
+    series.update({f"foot_{leg}": traj.foot[frames, i] for i, leg in enumerate(legs)})
+    series.update({f"foot_target_{leg}": traj.foot_target[frames, i] for i, leg in enumerate(legs)})
     if cfg.controller.controller == "cpg":
         series.update(circuit_series(cfg, t))
     else:
-        series.update(commanded_leg_series(cfg, traj.hip_target[frames]))
+        series.update(commanded_leg_series(cfg, traj.hip_target[frames], legs))
     gait = _read_json(folder / "gait.json")
     title = f"hexcpg walk: {cfg.gait or 'phase ' + str(cfg.circuit.get('phase'))}, {cfg.terrain.name} terrain"
-    return {"kind": "walk", "title": title, "legs": list(LEGS), "t": _b64(t), "bodies": list(range(1, model.nbody)),
+    return {"kind": "walk", "title": title, "legs": list(legs), "t": _b64(t), "bodies": list(range(1, model.nbody)),
             "body_poses": _b64(body_poses(model, traj, frames)), "geoms": geoms(model),
             "contact": _b64(traj.contact[frames] > 0.5, np.uint8), "foot_pos": _b64(traj.foot_pos[frames]),
             "series": {k: _b64(v) for k, v in series.items()}, "summary": _summary_rows(summary, gait)}
@@ -165,7 +167,7 @@ def _read_json(path: Path):
 def panels_html(legs: list[str]) -> str:
     """The time panels: footfall, the circuit's first leg and its partner,
     and the joints of the leg chosen from the body's legs."""
-    first, partner = legs[0], BODY.partner(legs[0]) if legs[0] in BODY.leg_names else legs[-1]
+    first, partner = legs[0], body_of_legs(legs).partner(legs[0])
     first, partner = html.escape(first), html.escape(partner)  # names go in as text, never as HTML
     options = "".join(f"<option>{html.escape(leg)}</option>" for leg in legs)
     return f"""
