@@ -60,6 +60,12 @@ static const hx_abi_field FIELDS[] = {
     STRUCT(hx_loop_parts), FIELD(hx_loop_parts, stepper), FIELD(hx_loop_parts, rules),
     FIELD(hx_loop_parts, controller), FIELD(hx_loop_parts, sense), FIELD(hx_loop_parts, reflex),
     FIELD(hx_loop_parts, lo), FIELD(hx_loop_parts, hi),
+
+    STRUCT(hx_step_ctx), FIELD(hx_step_ctx, t), FIELD(hx_step_ctx, dt), FIELD(hx_step_ctx, y),
+    FIELD(hx_step_ctx, ctrl), FIELD(hx_step_ctx, t_fail),
+    STRUCT(hx_stage), FIELD(hx_stage, run), FIELD(hx_stage, self),
+    STRUCT(hx_circuit_stage), FIELD(hx_circuit_stage, stepper), FIELD(hx_circuit_stage, sense),
+    STRUCT(hx_reflex_stage), FIELD(hx_reflex_stage, reflex), FIELD(hx_reflex_stage, lo), FIELD(hx_reflex_stage, hi),
 };
 
 const hx_abi_field *hx_abi_fields(int *count) {

@@ -38,7 +38,54 @@ int hx_closed_loop_sensed(hx_network_stepper *st, hx_controller *c, hx_physics_s
                           double t0, double dt, int n_steps, double *work, double *t_fail,
                           const hx_sensing *sense);
 
-/* What one closed loop steps: the circuit (stepper) or the rule-based legs
+/* A closed loop is a list of stages run in order before every physics step.
+ * Each reads and writes the step's context: the first (a circuit or the
+ * rule-based legs) sets the state y at the step's time t, the mapping turns
+ * y into the joint targets ctrl, later stages (the reflexes, or whatever a
+ * new controller adds) change ctrl.  A stage returns HX_OK, or an error
+ * code with ctx->t_fail set; the loop stops there. */
+typedef struct {
+    double t, dt;
+    const double *y;   /* the circuit's (or the rules') state at t */
+    double *ctrl;      /* the physics' control buffer */
+    double t_fail;
+} hx_step_ctx;
+
+typedef int (*hx_stage_fn)(void *self, hx_step_ctx *ctx);
+
+typedef struct {
+    hx_stage_fn run;
+    void *self;
+} hx_stage;
+
+/* The built-in stages (self in brackets): the circuit with its sensor
+ * inputs [hx_circuit_stage], the rule-based legs [hx_rules], the mapping
+ * [hx_controller], the reflexes [hx_reflex_stage: the reflex layer and the
+ * joint limits it clamps to, lo/hi = {hip, foot}]. */
+typedef struct {
+    hx_network_stepper *stepper;
+    const hx_sensing *sense;  /* may be NULL */
+} hx_circuit_stage;
+
+typedef struct {
+    hx_reflex *reflex;
+    double lo[2], hi[2];
+} hx_reflex_stage;
+
+int hx_stage_circuit(void *self, hx_step_ctx *ctx);
+int hx_stage_rules(void *self, hx_step_ctx *ctx);
+int hx_stage_mapping(void *self, hx_step_ctx *ctx);
+int hx_stage_reflex(void *self, hx_step_ctx *ctx);
+
+/* The closed loop over n_stages stages (arguments after them as
+ * hx_closed_loop's). */
+int hx_closed_loop_stages(const hx_stage *stages, int n_stages, hx_physics_step_fn step, const void *model,
+                          void *data, double *ctrl, const double *act_force, const double *act_vel, int n_act,
+                          const double *qpos, int nq, double t0, double dt, int n_steps, double *work,
+                          double *t_fail);
+
+/* What one closed loop steps, as fixed parts (a list of stages built from
+ * them: kept for C callers): the circuit (stepper) or the rule-based legs
  * (rules), exactly one of them; the mapping (controller); optionally the
  * circuit's sensor inputs (sense) and the reflexes (reflex, with the joint
  * limits it clamps to: lo/hi = {hip, foot}). */

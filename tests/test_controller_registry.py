@@ -12,6 +12,8 @@ import hexcpg
 from hexcpg.control import (CONTROLLER_CLASSES, CONTROLLERS, ControllerRequest, HybridController,
                             build_controller, register_controller)
 from hexcpg.control.registry import CONTROLLER_CLASSES as REGISTRY
+from hexcpg.control.cpg import CpgController
+from hexcpg.core import native
 from hexcpg.core.errors import HexcpgError
 from hexcpg.core.layout import BODY, N_CONTROLS, N_LEGS
 from hexcpg.sim.config import resolve
@@ -84,3 +86,48 @@ def test_a_controller_written_from_scratch_registers_and_walks():
         REGISTRY.pop("sine-trot", None)
     with pytest.raises(TypeError, match="needs a name and a build"):
         register_controller(type("Nameless", (), {}))
+
+
+class HalfStrideCpg(CpgController):
+    """From scratch, in the closed loop: the circuit and mapping as the cpg's, and one stage of its own,
+    written in Python, that halves every hip target after the mapping (no C, no ABI change)."""
+
+    name = "half-stride"
+    reads_sensors = True  # closed loop
+
+    @classmethod
+    def build(cls, request):
+        return cls(request.circuit, request.mapping, request.limits)
+
+    def closed_loop(self, y0, pointers):
+        loop = super().closed_loop(y0, pointers)
+        n_legs = self.targets.n_legs
+        self.calls = 0
+
+        def halve(_self, ctx):
+            self.calls += 1
+            for i in range(n_legs):
+                ctx.contents.ctrl[i] *= 0.5
+            return native.OK
+
+        loop.add(native.STAGE_FN(halve), None)
+        return loop
+
+
+def test_a_python_stage_runs_in_the_c_closed_loop_after_the_mapping():
+    register_controller(HalfStrideCpg)
+    try:
+        cfg = resolve(duration=2.0)
+        runs = {}
+        for name in ("cpg", "half-stride"):
+            controller = build_controller(name, _request(cfg))
+            sim = Simulation(cfg.robot, cfg.terrain, controller, cfg.physics, sample_rate=cfg.run.sample_rate,
+                             warmup=cfg.run.warmup)
+            runs[name] = (controller, sim.run(2.0, None, mode="closed"))
+        (half, traj), (_, full) = runs["half-stride"], runs["cpg"]
+        n_steps = int(round(2.0 / cfg.physics.timestep))
+        assert half.calls == n_steps  # once per physics step
+        np.testing.assert_allclose(traj.hip_target[1:], 0.5 * full.hip_target[1:], atol=1e-12)  # after the mapping
+        np.testing.assert_array_equal(traj.foot_target[1:], full.foot_target[1:])  # the feet untouched
+    finally:
+        REGISTRY.pop("half-stride", None)

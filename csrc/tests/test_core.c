@@ -7,6 +7,7 @@
 #include <stdlib.h>
 
 #include "../hx_abi.h"
+#include "../hx_cosim.h"
 #include "../hx_feedback.h"
 #include "../hx_network.h"
 #include "../hx_solver.h"
@@ -192,7 +193,55 @@ static void test_abi(void) {
             found++;
         }
     }
-    CHECK(structs == 14 && found == 2, "layout table: %d structs, %d rows found", structs, found);
+    CHECK(structs == 18 && found == 2, "layout table: %d structs, %d rows found", structs, found);
+}
+
+/* A closed loop is a list of stages: each runs in order before every physics step, the first sets the
+ * state, the later ones see it and the targets the earlier ones wrote; a failing stage stops the loop. */
+static double STATE[2] = {1.0, 2.0};
+static int steps_taken = 0;
+static int source_stage(void *self, hx_step_ctx *ctx) {
+    (void)self;
+    STATE[0] = ctx->t;
+    ctx->y = STATE;
+    return HX_OK;
+}
+static int write_stage(void *self, hx_step_ctx *ctx) {
+    ctx->ctrl[0] = ctx->y[0] + ctx->y[1];
+    ctx->ctrl[1] = *(double *)self;
+    return HX_OK;
+}
+static int after_stage(void *self, hx_step_ctx *ctx) {
+    (void)self;
+    ctx->ctrl[1] += ctx->ctrl[0];  /* sees what the stage before it wrote */
+    if (ctx->t > 0.0405) {
+        ctx->t_fail = ctx->t;
+        return HX_ERR_BAD_ARGUMENT;
+    }
+    return HX_OK;
+}
+static void count_step(const void *model, void *data) {
+    (void)model;
+    (void)data;
+    steps_taken++;
+}
+
+static void test_stage_list(void) {
+    double ctrl[2] = {0, 0}, offset = 10.0, work = 0.0, t_fail = -1.0, f = 0.0, v = 0.0;
+    hx_stage stages[3] = {{source_stage, NULL}, {write_stage, &offset}, {after_stage, NULL}};
+    int rc = hx_closed_loop_stages(stages, 2, count_step, NULL, NULL, ctrl, &f, &v, 1, NULL, 0, 0.0, 0.01, 4, &work,
+                                   &t_fail);
+    CHECK(rc == HX_OK && steps_taken == 4, "stages: rc %d, %d steps", rc, steps_taken);
+    CHECK(fabs(ctrl[0] - (0.03 + 2.0)) < 1e-12 && ctrl[1] == 10.0, "stages wrote %g %g", ctrl[0], ctrl[1]);
+    steps_taken = 0;
+    rc = hx_closed_loop_stages(stages, 3, count_step, NULL, NULL, ctrl, &f, &v, 1, NULL, 0, 0.0, 0.01, 10, &work,
+                               &t_fail);
+    CHECK(rc == HX_ERR_BAD_ARGUMENT && steps_taken == 5 && fabs(t_fail - 0.05) < 1e-12,
+          "a failing stage stops the loop: rc %d after %d steps, t_fail %g", rc, steps_taken, t_fail);
+    CHECK(fabs(ctrl[1] - (10.0 + 0.05 + 2.0)) < 1e-12, "a stage sees the targets before it: %g", ctrl[1]);
+    hx_stage empty[1] = {{NULL, NULL}};
+    CHECK(hx_closed_loop_stages(empty, 1, count_step, NULL, NULL, ctrl, &f, &v, 1, NULL, 0, 0.0, 0.01, 1, &work,
+                                &t_fail) == HX_ERR_BAD_ARGUMENT, "a stage without a function is refused");
 }
 
 /* The seed's hexapod (LF LM LR RF RM RR) as hexcpg's body model passes it in, and a one-legged body. */
@@ -356,6 +405,7 @@ int main(void) {
     test_rules();
     test_degenerate_fails_fast();
     test_abi();
+    test_stage_list();
     test_tableaux();
     test_watts_shampine();
     test_harmonic();

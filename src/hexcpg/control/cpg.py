@@ -37,14 +37,28 @@ def circuit_failed(rc: int, when: float) -> DivergenceError:
 
 @dataclass
 class LoopParts:
-    """What one closed loop steps (native.LoopParts) and the objects its
+    """What one closed loop steps: its stages in order (native.Stage: a C
+    function and what it acts on; the built-in ones are native.STAGE_*, a
+    controller may add its own, a native.STAGE_FN), and the objects their
     pointers point into, kept alive with it; ``stepper``/``net``: the
     circuit's (None for a controller without one)."""
 
-    parts: native.LoopParts
+    stages: list
     stepper: native.Stepper | None = None
     net: object = None
     keep: list = field(default_factory=list)
+
+    def add(self, run, self_ptr, keep=()) -> None:
+        """Append a stage: ``run`` a native.STAGE_* address or a STAGE_FN, ``self_ptr`` what it acts on."""
+        if isinstance(run, native.STAGE_FN):
+            self.keep.append(run)  # a Python stage: its C callback must outlive the loop
+            run = C.cast(run, C.c_void_p).value
+        self.stages.append(native.Stage(run, self_ptr))
+        self.keep.extend(keep)
+
+    def stage_array(self):
+        """The stages as the C loop reads them."""
+        return (native.Stage * len(self.stages))(*self.stages)
 
     def stats(self) -> dict | None:
         if self.stepper is None:
@@ -155,10 +169,11 @@ class CpgController:
         st = net.stepper(y0, self.rtol, self.atol)
         self.targets.reset()
         sense, keep = sensing(self.circuit.spec, pointers)
-        lim = self.limits
-        parts = native.LoopParts(st.ptr, None, self.targets.ptr, sense, None, (-lim.hip_range, -lim.foot_range),
-                                 (lim.hip_range, lim.foot_range))
-        return LoopParts(parts, st, net, keep)
+        loop = LoopParts([], st, net, keep)
+        circuit = native.CircuitStage(st.ptr, sense)
+        loop.add(native.STAGE_CIRCUIT, C.cast(C.pointer(circuit), C.c_void_p), keep=[circuit])
+        loop.add(native.STAGE_MAPPING, self.targets.ptr)
+        return loop
 
     def apply(self, schedule, t: float, stepper: native.Stepper, net) -> None:
         """Let a schedule change the running circuit and mapping at time t."""

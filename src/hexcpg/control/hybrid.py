@@ -125,6 +125,7 @@ class HybridController(CpgController):
     def closed_loop(self, y0: np.ndarray, pointers) -> LoopParts:
         loop = super().closed_loop(y0, pointers)
         self.reflexes = Reflexes(self.circuit.leg_index, self.feedback, pointers, self.body)
-        loop.parts.reflex = self.reflexes.ptr
-        loop.keep.append(self.reflexes)
+        lim = self.limits
+        stage = native.ReflexStage(self.reflexes.ptr, (-lim.hip_range, -lim.foot_range), (lim.hip_range, lim.foot_range))
+        loop.add(native.STAGE_REFLEX, C.cast(C.pointer(stage), C.c_void_p), keep=[stage, self.reflexes])
         return loop

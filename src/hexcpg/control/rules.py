@@ -144,10 +144,10 @@ class RulesController:
         load = (native.DP * self.body.n_legs)(*pointers(leg_inputs("load", self.body)))
         rules = Rules(self.par, y0, load, self.body)
         self.targets.reset()
-        lim = self.limits
-        parts = native.LoopParts(None, rules.ptr, self.targets.ptr, None, None, (-lim.hip_range, -lim.foot_range),
-                                 (lim.hip_range, lim.foot_range))
-        return LoopParts(parts, keep=[rules, load])
+        loop = LoopParts([], keep=[rules, load])
+        loop.add(native.STAGE_RULES, rules.ptr)
+        loop.add(native.STAGE_MAPPING, self.targets.ptr)
+        return loop
 
     def apply(self, schedule, t: float, stepper, net) -> None:
         if schedule is not None:

@@ -19,7 +19,7 @@ _here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 #: The one place the ABI version is written: setup.py and csrc/Makefile read
 #: this line and compile it into the library as HX_ABI_VERSION.
-ABI_VERSION = 9
+ABI_VERSION = 10
 
 
 def _load() -> C.CDLL:
@@ -136,6 +136,30 @@ class LoopParts(C.Structure):
                 ("hi", C.c_double * 2)]
 
 
+class StepCtx(C.Structure):
+    """hx_step_ctx: one physics step's context, passed along a closed loop's stages (hx_cosim.h)."""
+    _fields_ = [("t", C.c_double), ("dt", C.c_double), ("y", DP), ("ctrl", DP), ("t_fail", C.c_double)]
+
+
+#: A stage's function: int run(void *self, hx_step_ctx *ctx) (HX_OK, or an error code with ctx.t_fail set).
+STAGE_FN = C.CFUNCTYPE(C.c_int, C.c_void_p, C.POINTER(StepCtx))
+
+
+class Stage(C.Structure):
+    """hx_stage: one stage of a closed loop, its function and what it acts on."""
+    _fields_ = [("run", C.c_void_p), ("self", C.c_void_p)]
+
+
+class CircuitStage(C.Structure):
+    """hx_circuit_stage: the circuit's stepper and its sensor inputs (NULL: none)."""
+    _fields_ = [("stepper", C.c_void_p), ("sense", C.POINTER(Sensing))]
+
+
+class ReflexStage(C.Structure):
+    """hx_reflex_stage: the reflex layer and the joint limits it clamps to ({hip, foot})."""
+    _fields_ = [("reflex", C.c_void_p), ("lo", C.c_double * 2), ("hi", C.c_double * 2)]
+
+
 def _sig_of(library: C.CDLL, name, restype, *argtypes):
     fn = getattr(library, name)
     fn.restype = restype
@@ -159,7 +183,8 @@ class AbiField(C.Structure):
 MIRRORS = {"hx_tableau": Tableau, "hx_stats": Stats, "hx_network": Network, "hx_hopf_par": HOPF_PAR,
            "hx_shift_par": SHIFT_PAR, "hx_thresh_par": THRESH_PAR, "hx_leg_mapping": LegMapping,
            "hx_joint_limits": JointLimits, "hx_reflex_par": ReflexPar, "hx_rules_par": RulesPar,
-           "hx_leg_sensors": LegSensors, "hx_body_layout": BodyLayout, "hx_sensing": Sensing, "hx_loop_parts": LoopParts}
+           "hx_leg_sensors": LegSensors, "hx_body_layout": BodyLayout, "hx_sensing": Sensing, "hx_loop_parts": LoopParts,
+           "hx_step_ctx": StepCtx, "hx_stage": Stage, "hx_circuit_stage": CircuitStage, "hx_reflex_stage": ReflexStage}
 
 
 def mirror_layout(mirror) -> dict[str, tuple[int, int]]:
@@ -246,6 +271,11 @@ controller_targets = _sig("hx_controller_targets", None, C.c_void_p, DP, C.c_dou
 controller_map = _sig("hx_controller_map", None, C.c_void_p, C.c_int, DP, C.c_double, DP)
 closed_loop_parts = _sig("hx_closed_loop_parts", C.c_int, C.POINTER(LoopParts), C.c_void_p, C.c_void_p, C.c_void_p,
                          DP, DP, DP, C.c_int, DP, C.c_int, C.c_double, C.c_double, C.c_int, DP, DP)
+closed_loop_stages = _sig("hx_closed_loop_stages", C.c_int, C.POINTER(Stage), C.c_int, C.c_void_p, C.c_void_p,
+                          C.c_void_p, DP, DP, DP, C.c_int, DP, C.c_int, C.c_double, C.c_double, C.c_int, DP, DP)
+#: The built-in stages' functions (hx_cosim.h), for Stage.run.
+STAGE_CIRCUIT, STAGE_RULES, STAGE_MAPPING, STAGE_REFLEX = (
+    C.cast(getattr(lib, f"hx_stage_{k}"), C.c_void_p).value for k in ("circuit", "rules", "mapping", "reflex"))
 reflex_new = _sig("hx_reflex_new", C.c_void_p, C.POINTER(BodyLayout), IP, C.POINTER(ReflexPar), C.POINTER(LegSensors))
 reflex_free = _sig("hx_reflex_free", None, C.c_void_p)
 reflex_counts = _sig("hx_reflex_counts", None, C.c_void_p, C.POINTER(C.c_long), C.POINTER(C.c_long))

@@ -215,7 +215,8 @@ class ClosedLoop:
         work_s = np.zeros(n_samples)
         qpos[0], qvel[0], sens[0], ctrl[0] = d.qpos, d.qvel, d.sensordata, ctrl0
         work, t_fail = C.c_double(0.0), C.c_double(0.0)
-        args = (C.byref(loop.parts), C.c_void_p(mj_step_pointer()), C.c_void_p(model._address),
+        stages = loop.stage_array()
+        args = (stages, len(stages), C.c_void_p(mj_step_pointer()), C.c_void_p(model._address),
                 C.c_void_p(d._address), native.dptr(d.ctrl), native.dptr(d.actuator_force),
                 native.dptr(d.actuator_velocity), model.nu, native.dptr(d.qpos), model.nq)
         bar = _bar(n_steps * dt, progress)
@@ -226,7 +227,7 @@ class ClosedLoop:
         # made once: this loop runs per sample, and its Python (about 5 us a sample) is part of the loop's cost
         out = (C.byref(work), C.byref(t_fail))
         views = (d.qpos, d.qvel, d.sensordata, d.ctrl)   # views of MjData's buffers: they follow every step
-        step = native.closed_loop_parts
+        step = native.closed_loop_stages
         for j in range(1, n_samples):
             k0 = (j - 1) * every
             ctl.apply(schedule, k0 * dt, loop.stepper, loop.net)
