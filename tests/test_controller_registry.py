@@ -131,3 +131,23 @@ def test_a_python_stage_runs_in_the_c_closed_loop_after_the_mapping():
         np.testing.assert_array_equal(traj.foot_target[1:], full.foot_target[1:])  # the feet untouched
     finally:
         REGISTRY.pop("half-stride", None)
+
+
+def test_each_controller_gets_its_own_options_class_and_a_foreign_gain_is_refused(hexcpg_run, tmp_path):
+    from dataclasses import fields
+
+    from hexcpg.control import OPTIONS_CLASSES, HybridOptions, RulesOptions
+    from hexcpg.control.feedback import GAIN_OWNER, OPTIONS
+
+    owned = [f.name for cls in OPTIONS_CLASSES.values() for f in fields(cls)]
+    assert len(owned) == len(set(owned)) and set(owned) == set(OPTIONS) - {"controller"}  # each gain declared once
+    assert all(GAIN_OWNER[f.name] == name for name, cls in OPTIONS_CLASSES.items() for f in fields(cls))
+    hybrid = make_simulation(resolve(controller="hybrid", stumble_lift=0.02))[0].controller
+    assert type(hybrid.feedback) is HybridOptions and hybrid.feedback.stumble_lift == 0.02
+    assert not hasattr(hybrid.feedback, "rule2")  # the rules' gains are not the hybrid's
+    rules = make_simulation(resolve(controller="rules", rule2=0.4))[0].controller
+    assert type(rules.feedback) is RulesOptions and rules.feedback.rule2 == 0.4
+    rc, so, se = hexcpg_run("walk", "--controller", "hybrid", "--rule2", "0.4", "--duration", "1", "--no-video",
+                            "--out", tmp_path / "w")
+    assert rc == 2 and "rule2 is a gain of controller 'rules', not of 'hybrid'" in se
+    assert len(se.strip().splitlines()) == 1, se

@@ -26,7 +26,7 @@ a 4-step staircase over 20 start phases and seeds 100-199's fields).
 """
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field, fields, make_dataclass
 
 from ..core.errors import HexcpgError
 from ..core.options import Option, option, options_of, validate_fields
@@ -44,12 +44,15 @@ def _rules(default, unit, text, low=0.0, high=5.0):
 
 
 @dataclass(frozen=True, kw_only=True)
-class ControllerConfig:
-    """The controller and its gains (a gain applies only to its controller)."""
+class CpgOptions:
+    """The cpg controller's options: none (the circuit and the mapping have their own tables)."""
 
-    controller: str = option("cpg", help="what drives the joints: cpg (the circuit, open loop), hybrid (the "
-                             "circuit with reflexes) or rules (Walknet's coordination rules, no oscillator)",
-                             choices=CONTROLLERS, affects="controller")
+
+@dataclass(frozen=True, kw_only=True)
+class HybridOptions:
+    """The hybrid's gains: its load feedback and support gating (on the
+    circuit's state) and its reflexes (on the joint targets)."""
+
     load_feedback: float = _hybrid(-0.0889, "1/N", "weight of each foot's load on its own leg neuron's input "
                                    "(< 0: a loaded leg lifts off later)", low=-1.0)
     support_gating: float = _hybrid(0.087, "1/N", "weight of the neighbours' foot loads on a leg neuron's input "
@@ -88,6 +91,12 @@ class ControllerConfig:
                                   "a walk that drifts turns back (off while the walk is told to turn: turn, a turn "
                                   "schedule or osc_shift)", high=10.0)
     reflex_tau: float = _hybrid(0.0315, "s", "time constant the reflexes' offsets follow their goals with")
+
+
+@dataclass(frozen=True, kw_only=True)
+class RulesOptions:
+    """The rule-based legs' gains (Walknet's coordination rules)."""
+
     rule2: float = _rules(0.3, "-", "excitation of lift-off by the rear neighbour's early stance")
     rule2_contra: float = _rules(0.1, "-", "the same from the opposite leg")
     rule3: float = _rules(0.4, "-", "excitation of lift-off by the front neighbour's late stance")
@@ -100,6 +109,23 @@ class ControllerConfig:
     touch_load: float = _rules(1.0, "N", "foot load that ends a swing past half its stroke (0: only the "
                                "stroke's end does)", high=100.0)
 
+
+
+#: Each controller's options class: one per controller, declared beside the others so that the
+#: [controller] table (flags, TOML, sweeps, the saved config) comes from their declarations.
+OPTIONS_CLASSES: dict[str, type] = {"cpg": CpgOptions, "hybrid": HybridOptions, "rules": RulesOptions}
+
+
+@dataclass(frozen=True, kw_only=True)
+class _ControllerChoice:
+    controller: str = option("cpg", help="what drives the joints: cpg (the circuit, open loop), hybrid (the "
+                             "circuit with reflexes) or rules (Walknet's coordination rules, no oscillator)",
+                             choices=CONTROLLERS, affects="controller")
+
+
+class _ControllerTable:
+    """What the [controller] table does beyond holding its fields."""
+
     def validated(self) -> "ControllerConfig":
         validate_fields(self, "controller")
         for name, owner in GAIN_OWNER.items():  # a gain set for a controller that is not driving is a mistake
@@ -108,12 +134,26 @@ class ControllerConfig:
                                   f"(give --controller {owner}, or leave {name} at its default)")
         return self
 
+    def options(self, controller: str | None = None):
+        """The options of ``controller`` (the driving one unless given), as its own options class."""
+        cls = OPTIONS_CLASSES[controller or self.controller]
+        return cls(**{f.name: getattr(self, f.name) for f in fields(cls)})
+
     def as_dict(self) -> dict:
         """The controller and its own gains (what config.toml records)."""
         return {k: v for k, v in asdict(self).items() if GAIN_OWNER.get(k, self.controller) == self.controller}
 
 
+def _table_fields(*classes) -> list[tuple]:
+    return [(f.name, f.type, field(default=f.default, metadata=f.metadata)) for cls in classes for f in fields(cls)]
+
+
+#: The [controller] table: which controller drives, and every controller's options (each owned by one).
+ControllerConfig = make_dataclass("ControllerConfig", _table_fields(_ControllerChoice, *OPTIONS_CLASSES.values()),
+                                  bases=(_ControllerTable,), frozen=True, kw_only=True)
+ControllerConfig.__module__ = __name__  # importable (and picklable) by name, as a class written here
+ControllerConfig.__doc__ = "The controller and its gains (a gain applies only to its controller)."
+
 OPTIONS: dict[str, Option] = {o.name: o for o in options_of(ControllerConfig, "controller")}
-#: The controller each gain belongs to (declared by _hybrid and _rules in its help's first word).
-GAIN_OWNER: dict[str, str] = {n: o.help.split(":", 1)[0] for n, o in OPTIONS.items()
-                              if o.help.split(":", 1)[0] in CONTROLLERS}
+#: The controller each gain belongs to: the one whose options class declares it.
+GAIN_OWNER: dict[str, str] = {f.name: name for name, cls in OPTIONS_CLASSES.items() for f in fields(cls)}

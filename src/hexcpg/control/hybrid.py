@@ -10,7 +10,7 @@
 - Stumbling correction (a shin, or with ``tip_stumble`` a foot's tip, that
   strikes something in swing), leg retraction, support by the neighbours,
   the climbing posture and the heading hold (on the joint targets after the
-  mapping): see csrc/hx_feedback.h and `ControllerConfig`.
+  mapping): see csrc/hx_feedback.h and `HybridOptions`.
 """
 from __future__ import annotations
 
@@ -26,7 +26,7 @@ from ..core import native
 from ..core.body import Body
 from ..core.layout import BODY, SENSOR_PREFIX
 from .cpg import CpgController, LoopParts
-from .feedback import ControllerConfig
+from .feedback import HybridOptions
 from .mapping import JointLimits, MappingConfig
 
 
@@ -48,7 +48,7 @@ NEIGHBOURS: dict[str, tuple[str, ...]] = neighbours()
 BODY_QUAT = "body.quat"
 
 
-def reflex_par(cfg: ControllerConfig) -> native.ReflexPar:
+def reflex_par(cfg: HybridOptions) -> native.ReflexPar:
     return native.ReflexPar(cfg.stumble_force, cfg.stumble_lift, cfg.stumble_retract, cfg.stumble_hold,
                             cfg.ground_load, cfg.search_delay, cfg.search_lift, cfg.search_retract,
                             cfg.search_hold, cfg.extend_tol, cfg.support_drop, math.radians(cfg.support_tilt),
@@ -59,7 +59,7 @@ class Reflexes:
     """The C reflex layer (an opaque handle) for ``body``, reading the feet's
     loads and the shins' forces through ``pointers``."""
 
-    def __init__(self, leg_index: np.ndarray, cfg: ControllerConfig, pointers, body: Body = BODY):
+    def __init__(self, leg_index: np.ndarray, cfg: HybridOptions, pointers, body: Body = BODY):
         self.legs = body.leg_names
         n = len(self.legs)
         self._load = (native.DP * n)(*pointers(leg_inputs("load", body)))
@@ -100,10 +100,11 @@ class HybridController(CpgController):
     def build(cls, request) -> "HybridController":
         """For one walk; the heading hold keeps the start heading, so it is
         off while the walk is told to steer (it would undo the turn)."""
-        feedback = replace(request.options, heading_gain=0.0) if request.steering else request.options
+        own = request.options.options(cls.name)  # its own options class: the hybrid's gains only
+        feedback = replace(own, heading_gain=0.0) if request.steering else own
         return cls(request.circuit, request.mapping, request.limits, feedback, rtol=request.rtol, atol=request.atol)
 
-    def __init__(self, circuit: Circuit, mapping: MappingConfig, limits: JointLimits, feedback: ControllerConfig,
+    def __init__(self, circuit: Circuit, mapping: MappingConfig, limits: JointLimits, feedback: HybridOptions,
                  *, rtol: float = 1e-6, atol: float = 1e-9):
         self.feedback = feedback
         spec = circuit.spec

@@ -32,7 +32,7 @@ from ..core.errors import HexcpgError
 from ..core.body import Body
 from ..core.layout import BODY, N_LEGS
 from .cpg import LoopParts
-from .feedback import ControllerConfig
+from .feedback import RulesOptions
 from .hybrid import leg_inputs
 from .mapping import Controller, JointLimits, MappingConfig
 
@@ -55,7 +55,7 @@ def leg_neuron_range(circuit: Circuit, settle: float = 5.0) -> tuple[float, floa
     return float(legs.min(axis=1).max()), float(legs.max(axis=1).min()), float(np.abs(feet).max())
 
 
-def rules_par(circuit: Circuit, cfg: ControllerConfig) -> native.RulesPar:
+def rules_par(circuit: Circuit, cfg: RulesOptions) -> native.RulesPar:
     first = circuit.spec.body.leg_names[0]  # the reference leg
     neuron = next(n for n in circuit.spec.neurons if n.name == circuit.spec.legs[first])
     if not isinstance(neuron, ThresholdNeuron):  # pragma: no cover - the spec validates this
@@ -106,9 +106,9 @@ class RulesController:
     @classmethod
     def build(cls, request) -> "RulesController":
         """For one walk (the circuit gives the leg neurons' stroke to copy)."""
-        return cls(request.circuit, request.mapping, request.limits, request.options)
+        return cls(request.circuit, request.mapping, request.limits, request.options.options(cls.name))
 
-    def __init__(self, circuit: Circuit, mapping: MappingConfig, limits: JointLimits, feedback: ControllerConfig):
+    def __init__(self, circuit: Circuit, mapping: MappingConfig, limits: JointLimits, feedback: RulesOptions):
         self.circuit, self.mapping, self.limits, self.feedback = circuit, mapping, limits, feedback
         self.par = rules_par(circuit, feedback)
         self.body = circuit.spec.body
