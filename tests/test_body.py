@@ -54,18 +54,46 @@ def test_a_malformed_body_is_refused_by_name():
         HEXAPOD.neighbours("XX")
 
 
-def test_no_module_lists_the_legs_outside_the_body_model():
-    literal = re.compile(r"""["'](LF|LM|LR|RF|RM|RR)["']""")
+ROOT = PKG.parents[1]
+#: A six-legged body written into code: a leg count, a half or a leg's three coordinates of six legs, the
+#: twelve controls, a hexapod leg's name.  (Rounding to 6 digits is not a leg count.)
+SIX_LEGS = re.compile(r"range\(6\)|:\s*6\s*\]|\[\s*6\s*:|\(\s*\w+\s*,\s*6\s*[,)]|[=!]=\s*6\b(?!\.)|reshape\([^)]*\b18\)|"
+                      r"\[:3\]\.mean|\[3:\]\.mean|\[:12\]|\bLEGS\s*=\s*\(")
+ROUNDING = re.compile(r"round\([^()]*\)")
+LEG_NAME = re.compile(r"""["'](LF|LM|LR|RF|RM|RR)["']""")
+
+
+def _code_lines(path: Path):
+    """(line number, code) of a source file, comments and docstring lines left out."""
+    comment = "//" if path.suffix in (".js", ".c", ".h") else "#"
+    for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+        code = line.split(comment, 1)[0]
+        if code.strip() and not code.strip().startswith(('"', "'", "*", "/*")):
+            yield n, code
+
+
+def test_no_module_lists_the_legs_or_counts_six_outside_the_body_model():
+    # the Python layers, the viewer's script and the C core: a body is described in core/body.py only
+    sources = [*PKG.rglob("*.py"), *(ROOT / "viewer" / "src").glob("*.js"), *(ROOT / "csrc").glob("*.[ch]")]
     found = []
-    for path in PKG.rglob("*.py"):
-        rel = path.relative_to(PKG).as_posix()
-        if rel == "core/body.py":
+    for path in sources:
+        rel = path.relative_to(ROOT).as_posix()
+        if rel in ("src/hexcpg/core/body.py", "src/hexcpg/core/layout.py"):
             continue
-        for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
-            code = line.split("#", 1)[0]
-            if literal.search(code) and not code.strip().startswith(('"', "'")):
-                found.append(f"{rel}:{n}: {line.strip()}")
+        for n, code in _code_lines(path):
+            if LEG_NAME.search(code) or SIX_LEGS.search(ROUNDING.sub("", code)):
+                found.append(f"{rel}:{n}: {code.strip()}")
     assert not found, "\n".join(found)
+
+
+def test_the_leg_checks_see_a_six_legged_body_written_into_code():
+    for bad in ("hip = qpos[:, 7:19:2][:, :6]", "tips.reshape(n, 6, 3)", "ctrl[6:]", "for i in range(6):",
+                "LEGS = ('LF', 'LM')", "x = foot_pos.reshape(n, 18)", "left = stroke[:3].mean()", "if (L == 6)",
+                "np.zeros((n, 6))"):
+        assert LEG_NAME.search(bad) or SIX_LEGS.search(ROUNDING.sub("", bad)), bad
+    for fine in ("round(t, 6)", "fontsize=6", "n_legs * 3", "x[:n]", "duration: float = 6.0", "2.6 * size",
+                 "combine_m(6, out)"):
+        assert not (LEG_NAME.search(fine) or SIX_LEGS.search(ROUNDING.sub("", fine))), fine
 
 
 @pytest.mark.parametrize("pairs", [2, 4])

@@ -7,8 +7,7 @@ import * as THREE from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 import { sweepPage } from "./sweep.js";
 
-// the body's legs come with the page's data (hexcpg's body model); a page without them is the seed's hexapod
-const SEED_LEGS = ["LF", "LM", "LR", "RF", "RM", "RR"];
+// the body's legs come with the page's data (hexcpg's body model), in its order; colours cycle over them
 const GAIT_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"];
 
 function floats(b64) {
@@ -141,7 +140,8 @@ class Replay {
     this.n = this.t.length;
     this.poses = floats(data.body_poses); // frame x body x (x y z qw qx qy qz)
     this.nb = data.bodies.length;
-    this.legs = Array.isArray(data.legs) && data.legs.length ? data.legs.map(String) : SEED_LEGS;
+    if (!Array.isArray(data.legs) || !data.legs.length) throw new Error("the page's data names no legs");
+    this.legs = data.legs.map(String);
     this.nl = this.legs.length;
     this.contact = bytesOf(data.contact); // frame x leg
     this.feet = floats(data.foot_pos); // frame x leg x 3
