@@ -248,3 +248,25 @@ def test_the_closed_loop_controllers_walk_another_body(body, controller):
     assert r.summary["fell"] is False and r.trajectory.pos[-1, 0] - r.trajectory.pos[0, 0] > 0.5
     if controller == "hybrid":
         assert set(r.trajectory.meta["reflexes"]["stumble_corrections"]) == set(r.trajectory.legs)
+
+
+def test_a_sweep_over_bodies_stores_each_body_s_legs(tmp_path):
+    # the store's per-leg columns come from the body model: every built-in body's legs have theirs
+    import sqlite3
+
+    from hexcpg.app.experiments.runner import run_sweep
+    from hexcpg.app.experiments.spec import load_experiment
+
+    exp_file = tmp_path / "bodies.toml"
+    exp_file.write_text('[experiment]\nname = "bodies"\n[base]\nduration = 4.0\nsettle = 1.5\ngait = "tripod"\n'
+                        '[grid]\nbody = ["quadruped", "octopod"]\n')
+    run_sweep(load_experiment(exp_file), tmp_path / "s", workers=1, progress=False)
+    db = sqlite3.connect(tmp_path / "s" / "results.sqlite")
+    rows = db.execute("SELECT p.params, r.status, r.phase_LR, r.phase_LM, r.phase_L2, r.duty_R4 FROM points p "
+                      "JOIN results r USING (point_id) ORDER BY p.idx").fetchall()
+    db.close()
+    by_body = {("octopod" if "octopod" in params else "quadruped"): rest for params, *rest in rows}
+    status, lr, lm, l2, r4 = by_body["quadruped"]
+    assert status == "ok" and lr is not None and lm is None and l2 is None and r4 is None
+    status, lr, lm, l2, r4 = by_body["octopod"]
+    assert status == "ok" and l2 == pytest.approx(180.0, abs=30.0) and r4 is not None and lr is None

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 from ..core.errors import HexcpgError
-from ..core.layout import LEGS
+from ..core.body import BODIES
 from .results import WalkAnalysis
 
 
@@ -31,6 +31,11 @@ class Metric:
 
     def axis_label(self) -> str:
         return f"{self.label} [{self.unit}]" if self.unit and self.unit != "-" else self.label
+
+
+#: Every leg of every built-in body, the reference body's first: each has its per-leg metric columns (a body's
+#: other legs' are empty in its rows).
+ALL_LEGS: tuple[str, ...] = tuple(dict.fromkeys(leg for body in BODIES.values() for leg in body.leg_names))
 
 
 def _g(*keys):
@@ -89,8 +94,9 @@ METRICS: list[Metric] = [
     Metric("cot", "-", "REAL", "cost of transport", _g("cost_of_transport"), ".3f",
            definition="mechanical work / (mass g forward distance), from the settle time to the end; when the "
                       "walk turns, the distance along the path; none when it turns on the spot"),
-    *[Metric(f"phase_{leg}", "deg", "REAL", f"phase of {leg} behind LF", _g("legs", leg, "phase_deg")) for leg in LEGS],
-    *[Metric(f"duty_{leg}", "-", "REAL", f"duty factor of {leg}", _g("legs", leg, "duty_factor")) for leg in LEGS],
+    *[Metric(f"phase_{leg}", "deg", "REAL", f"phase of {leg} behind the body's first leg",
+             _g("legs", leg, "phase_deg")) for leg in ALL_LEGS],
+    *[Metric(f"duty_{leg}", "-", "REAL", f"duty factor of {leg}", _g("legs", leg, "duty_factor")) for leg in ALL_LEGS],
     Metric("radius", "m", "REAL", "turning radius", _g("turning", "radius_m")),
     Metric("predicted_radius", "m", "REAL", "differential-drive radius", _g("turning", "predicted_radius_m")),
     Metric("predicted_radius_hip", "m", "REAL", "differential-drive radius from the hip strokes",
