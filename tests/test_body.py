@@ -270,3 +270,16 @@ def test_a_sweep_over_bodies_stores_each_body_s_legs(tmp_path):
     assert status == "ok" and lr is not None and lm is None and l2 is None and r4 is None
     status, lr, lm, l2, r4 = by_body["octopod"]
     assert status == "ok" and l2 == pytest.approx(180.0, abs=30.0) and r4 is not None and lr is None
+
+
+def test_a_schedule_and_a_turn_drive_another_body(tmp_path):
+    # a schedule rebuilds the circuit for the walk's body (not the hexapod's) at every change
+    import hexcpg
+
+    r = hexcpg.walk(body="octopod", schedule="0:gait=ripple;3:gait=tripod", transition=1.0, duration=10,
+                    video=False)
+    assert r.trajectory.legs == hexcpg.core.body.body_named("octopod").leg_names
+    classes = {c["class"] for c in r.analysis.class_over_time}
+    assert {"ripple", "tripod"} <= classes, classes
+    turned = hexcpg.walk(body="quadruped", turn=0.3, duration=6, video=False)
+    assert turned.analysis.gait["turning"]["radius_m"] is not None

@@ -24,7 +24,9 @@ from ..circuit import BUILT_IN, make_circuit
 from ..circuit.options import CircuitOptions
 from ..control.mapping import KEYS as MAPPING_KEYS
 from ..control.mapping import MappingConfig
+from ..core.body import Body
 from ..core.errors import HexcpgError, finite_number
+from ..core.layout import BODY
 from .presets import GAITS
 
 #: What a keyframe may set (each declared with schedule=True).
@@ -155,8 +157,8 @@ def values_at(frames: tuple[Keyframe, ...], t: float) -> dict:
 class ScheduleUpdater:
     """Applies a schedule to a running network and controller every update."""
 
-    def __init__(self, frames, circuit_kind: str, base_circuit: dict, retune: bool = True):
-        self.frames, self.kind, self.retune = frames, circuit_kind, retune
+    def __init__(self, frames, circuit_kind: str, base_circuit: dict, retune: bool = True, body: Body = BODY):
+        self.frames, self.kind, self.retune, self.body = frames, circuit_kind, retune, body
         self.base = {k: v for k, v in base_circuit.items() if k in ("alpha", "mu", "tau1", "turn_mode")}
         self.tuning_freq = frames[0].values["freq"]
         self.last = None
@@ -165,7 +167,7 @@ class ScheduleUpdater:
         kw = dict(self.base, phase=vals["phase"], freq=vals["freq"], thresh=vals["thresh"], turn=vals["turn"])
         if not self.retune:
             kw["tuning_freq"] = self.tuning_freq
-        return make_circuit(self.kind, **kw)
+        return make_circuit(self.kind, body=self.body, **kw)
 
     def __call__(self, t: float, net, controller) -> bool:
         vals = values_at(self.frames, t)

@@ -31,7 +31,7 @@ class SimResult:
 def make_schedule(cfg: WalkConfig):
     """What changes the circuit (and mapping) during the walk, if anything."""
     if cfg.schedule:
-        return ScheduleUpdater(cfg.schedule, cfg.circuit.kind, cfg.circuit, cfg.retune)
+        return ScheduleUpdater(cfg.schedule, cfg.circuit.kind, cfg.circuit, cfg.retune, cfg.robot.body_spec)
     if cfg.turn_schedule:
         return TurnUpdater(cfg.turn_at, cfg.circuit.turn_mode)
     return None
@@ -51,7 +51,8 @@ def steers(cfg: WalkConfig) -> bool:
 
 
 def make_simulation(cfg: WalkConfig) -> tuple[Simulation, Circuit]:
-    request = ControllerRequest(make_circuit(**cfg.circuit, body=cfg.robot.body_spec), cfg.mapping, limits_of(cfg), cfg.controller,
+    circuit = make_circuit(**cfg.circuit, body=cfg.robot.body_spec)  # built for the robot's body
+    request = ControllerRequest(circuit, cfg.mapping, limits_of(cfg), cfg.controller,
                                 rtol=cfg.run.rtol, atol=cfg.run.atol, steering=steers(cfg))
     controller = build_controller(cfg.controller.controller, request)
     circuit = controller.circuit  # the hybrid's carries its load feedback
