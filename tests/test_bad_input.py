@@ -691,7 +691,7 @@ def test_ctrl_c_at_any_moment_of_start_up_exits_quietly_with_130(tmp_path):
         time.sleep(delay)
         p.send_signal(signal.SIGINT)
         out, err = p.communicate(timeout=60)
-        assert p.returncode == 130 and err.strip() == "hexcpg: interrupted", (delay, p.returncode, err)
+        assert p.returncode == 130 and err.strip() == "hexcpg: interrupted", (delay, p.returncode, err, out)
 
 
 # --- class 7: values held to their documented ranges -------------------------------------------

@@ -159,13 +159,19 @@ class _FigureServer:
         from multiprocessing import Pipe
 
         self._conn, theirs = Pipe()
+        # Ctrl-C held back across the fork: the server must never run the parent's handler (a terminal's
+        # Ctrl-C reaches the whole process group), and the parent's own is handled once the fork is done
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
         self._pid = os.fork()
         if self._pid == 0:
             try:
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
+                signal.pthread_sigmask(signal.SIG_SETMASK, held)
                 self._conn.close()
                 _serve(theirs, max_drawers)
             finally:
                 os._exit(0)
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
         theirs.close()
         self._replies: dict[int, tuple] = {}
         self._next = 0
