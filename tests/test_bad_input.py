@@ -682,12 +682,23 @@ def test_a_killed_dask_scheduler_is_one_line_and_the_rerun_resumes(tmp_path):
     assert p.returncode == 0 and "16/16 recorded" in p.stdout, (p.stdout, p.stderr)
 
 
+def _with_ctrl_c(popen):
+    """Start a process with Ctrl-C at its default, as a terminal's shell does, whatever this process
+    inherited: a suite run as a background job has SIGINT ignored, and hexcpg keeps an ignore it is given."""
+    inherited = signal.getsignal(signal.SIGINT)
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # a handler: the child's exec resets it to default
+    try:
+        return popen()
+    finally:
+        signal.signal(signal.SIGINT, inherited)
+
+
 def test_ctrl_c_at_any_moment_of_start_up_exits_quietly_with_130(tmp_path):
     for delay in (0.1, 0.3, 0.6, 1.0, 1.5, 2.5):
         # a walk long enough to be still running at the last delay (start-up is now well under a second)
-        p = subprocess.Popen([sys.executable, "-m", "hexcpg", "walk", "--duration", "400", "--no-video",
-                              "--overwrite", "--out", str(tmp_path / "w")], stdout=subprocess.PIPE,
-                             stderr=subprocess.PIPE, text=True)
+        p = _with_ctrl_c(lambda: subprocess.Popen(
+            [sys.executable, "-m", "hexcpg", "walk", "--duration", "400", "--no-video", "--overwrite", "--out",
+             str(tmp_path / "w")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))
         time.sleep(delay)
         p.send_signal(signal.SIGINT)
         out, err = p.communicate(timeout=60)
