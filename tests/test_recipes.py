@@ -144,8 +144,6 @@ def test_add_a_controller_three_files_no_c(package_copy, tmp_path):
                 loop.add(native.STAGE_FN(scale), None)
                 return loop
         ''')
-    run.edit("control/feedback.py", 'CONTROLLERS = ("cpg", "hybrid", "rules")',
-             'CONTROLLERS = ("cpg", "hybrid", "rules", "half")')
     run.edit("control/feedback.py", "#: Each controller's options class:",
              '@dataclass(frozen=True, kw_only=True)\nclass HalfOptions:\n'
              '    hip_gain: float = option(0.5, unit="-", help="half: scale of every hip target", low=0.0, high=1.0,\n'

@@ -9,13 +9,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
-from ..circuit.phases import wrap180
-from ..core.errors import HexcpgError
 from ..circuit.builders import target_phases
+from ..circuit.phases import wrap180
 from ..core.body import HEXAPOD, body_of_legs
+from ..core.errors import HexcpgError
 from ..core.layout import LEGS
 
 #: Reference phase tables of the seed's hexapod: lag of each leg behind LF
@@ -50,6 +51,7 @@ G = 9.81
 RULE_GAITS = {"wave": 60.0, "ripple": 90.0, "tripod": 180.0}
 
 
+@lru_cache(maxsize=None)
 def gait_tables(legs: tuple[str, ...] = LEGS) -> dict[str, tuple[float, ...]]:
     """The phase tables a body's gaits are classified against (legs in its order)."""
     if tuple(legs) == HEXAPOD.leg_names:

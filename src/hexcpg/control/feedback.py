@@ -31,9 +31,6 @@ from dataclasses import asdict, dataclass, field, fields, make_dataclass
 from ..core.errors import HexcpgError
 from ..core.options import Option, option, options_of, validate_fields
 
-CONTROLLERS = ("cpg", "hybrid", "rules")
-
-
 def _hybrid(default, unit, text, low=0.0, high=1.0, low_open=False):
     return option(default, unit=unit, help=f"hybrid: {text}", low=low, high=high, low_open=low_open,
                   affects="controller")
@@ -114,6 +111,8 @@ class RulesOptions:
 #: Each controller's options class: one per controller, declared beside the others so that the
 #: [controller] table (flags, TOML, sweeps, the saved config) comes from their declarations.
 OPTIONS_CLASSES: dict[str, type] = {"cpg": CpgOptions, "hybrid": HybridOptions, "rules": RulesOptions}
+#: The controllers' names, the choices of --controller: those with an options class.
+CONTROLLERS: tuple[str, ...] = tuple(OPTIONS_CLASSES)
 
 
 @dataclass(frozen=True, kw_only=True)

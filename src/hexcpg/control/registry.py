@@ -57,4 +57,3 @@ def build_controller(name: str, request: ControllerRequest):
         raise HexcpgError(f"controller must be one of {', '.join(CONTROLLER_CLASSES)}, got {name!r}"
                           + did_you_mean(name, CONTROLLER_CLASSES))
     return cls.build(request)
-

@@ -30,14 +30,12 @@ from ..circuit.spec import ThresholdNeuron
 from ..core import native
 from ..core.errors import HexcpgError
 from ..core.body import Body
-from ..core.layout import BODY, N_LEGS
+from ..core.layout import BODY
 from .cpg import LoopParts
 from .feedback import RulesOptions
 from .hybrid import leg_inputs
 from .mapping import Controller, JointLimits, MappingConfig
 
-#: The rules' state for the reference body: a virtual leg neuron and a foot signal per leg.
-N_STATES = 2 * N_LEGS
 #: Step of the warm-up that lets the rules settle before the physics starts [s].
 WARMUP_STEP = 1e-3
 #: Time constant of the foot signal [s].
