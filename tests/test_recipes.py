@@ -129,7 +129,7 @@ def test_add_a_controller_three_files_no_c(package_copy, tmp_path):
             @classmethod
             def build(cls, request):
                 me = cls(request.circuit, request.mapping, request.limits)
-                me.gain = request.options.options(cls.name).hip_gain
+                me.gain = request.options.of(cls.name).hip_gain
                 return me
 
             def closed_loop(self, y0, pointers):

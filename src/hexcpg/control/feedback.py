@@ -133,7 +133,7 @@ class _ControllerTable:
                                   f"(give --controller {owner}, or leave {name} at its default)")
         return self
 
-    def options(self, controller: str | None = None):
+    def of(self, controller: str | None = None):
         """The options of ``controller`` (the driving one unless given), as its own options class."""
         cls = OPTIONS_CLASSES[controller or self.controller]
         return cls(**{f.name: getattr(self, f.name) for f in fields(cls)})

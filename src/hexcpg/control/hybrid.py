@@ -41,8 +41,7 @@ def neighbours(body: Body = BODY) -> dict[str, tuple[str, ...]]:
     return {leg: body.neighbours(leg) for leg in body.leg_names}
 
 
-#: The reference body's (the hexapod's) inputs and neighbours.
-LOAD_INPUTS, SHIN_INPUTS, FOOT_INPUTS = (leg_inputs(k) for k in ("load", "stumble", "foot"))
+#: The reference body's (the hexapod's) neighbours.
 NEIGHBOURS: dict[str, tuple[str, ...]] = neighbours()
 #: The body's orientation quaternion (not a circuit input: the reflexes read it).
 BODY_QUAT = "body.quat"
@@ -100,7 +99,7 @@ class HybridController(CpgController):
     def build(cls, request) -> "HybridController":
         """For one walk; the heading hold keeps the start heading, so it is
         off while the walk is told to steer (it would undo the turn)."""
-        own = request.options.options(cls.name)  # its own options class: the hybrid's gains only
+        own = request.options.of(cls.name)  # its own options class: the hybrid's gains only
         feedback = replace(own, heading_gain=0.0) if request.steering else own
         return cls(request.circuit, request.mapping, request.limits, feedback, rtol=request.rtol, atol=request.atol)
 

@@ -104,7 +104,7 @@ class RulesController:
     @classmethod
     def build(cls, request) -> "RulesController":
         """For one walk (the circuit gives the leg neurons' stroke to copy)."""
-        return cls(request.circuit, request.mapping, request.limits, request.options.options(cls.name))
+        return cls(request.circuit, request.mapping, request.limits, request.options.of(cls.name))
 
     def __init__(self, circuit: Circuit, mapping: MappingConfig, limits: JointLimits, feedback: RulesOptions):
         self.circuit, self.mapping, self.limits, self.feedback = circuit, mapping, limits, feedback
