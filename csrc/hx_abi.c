@@ -41,7 +41,7 @@ static const hx_abi_field FIELDS[] = {
     FIELD(hx_reflex_par, search_delay), FIELD(hx_reflex_par, search_lift), FIELD(hx_reflex_par, search_retract),
     FIELD(hx_reflex_par, search_hold), FIELD(hx_reflex_par, extend_tol), FIELD(hx_reflex_par, support_drop),
     FIELD(hx_reflex_par, support_tilt), FIELD(hx_reflex_par, smooth_tau), FIELD(hx_reflex_par, climb_drop),
-    FIELD(hx_reflex_par, tip_stumble), FIELD(hx_reflex_par, heading_gain),
+    FIELD(hx_reflex_par, tip_stumble), FIELD(hx_reflex_par, heading_gain), FIELD(hx_reflex_par, line_gain),
 
     STRUCT(hx_rules_par), FIELD(hx_rules_par, tau), FIELD(hx_rules_par, gain), FIELD(hx_rules_par, y_aep),
     FIELD(hx_rules_par, y_pep), FIELD(hx_rules_par, p_min), FIELD(hx_rules_par, w2), FIELD(hx_rules_par, w2c),
@@ -53,7 +53,7 @@ static const hx_abi_field FIELDS[] = {
     FIELD(hx_body_layout, anterior), FIELD(hx_body_layout, posterior), FIELD(hx_body_layout, contralateral),
 
     STRUCT(hx_leg_sensors), FIELD(hx_leg_sensors, load), FIELD(hx_leg_sensors, shin), FIELD(hx_leg_sensors, foot),
-    FIELD(hx_leg_sensors, body_quat),
+    FIELD(hx_leg_sensors, body_quat), FIELD(hx_leg_sensors, body_pos),
 
     STRUCT(hx_sensing), FIELD(hx_sensing, n), FIELD(hx_sensing, slot), FIELD(hx_sensing, src),
     FIELD(hx_sensing, scale), FIELD(hx_sensing, values),

@@ -31,6 +31,7 @@ struct hx_reflex {
     int n_legs, first;
     layout body;
     double yaw0;  /* the body's heading at the first call: what the heading hold keeps */
+    double x0, y0;  /* the body's position then: the line hold's line goes through it along yaw0 */
     int *leg_idx;
     hx_reflex_par par;
     hx_leg_sensors sens;
@@ -169,8 +170,16 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
     const layout *B = &r->body;
     if (p->heading_gain != 0.0) {
         double yaw = qn > 0.0 ? atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), qn - 2.0 * (q[2] * q[2] + q[3] * q[3])) : 0.0;
-        if (r->first) r->yaw0 = yaw;
+        const double *pos = r->sens.body_pos;
+        if (r->first) {
+            r->yaw0 = yaw;
+            if (pos) { r->x0 = pos[0]; r->y0 = pos[1]; }
+        }
         double turned = remainder(yaw - r->yaw0, 6.283185307179586);  /* wrapped to [-pi, pi] */
+        if (pos && p->line_gain > 0.0) {  /* left of the line: aim right of the start heading */
+            double left = -(pos[0] - r->x0) * sin(r->yaw0) + (pos[1] - r->y0) * cos(r->yaw0);
+            turned += atan(p->line_gain * left);
+        }
         for (int i = 0; i < L; ++i) ctrl[i] *= clampd(1.0 + B->side[i] * p->heading_gain * turned, 0.0, 2.0);
     }
     int tipping = cos_tilt < cos(p->support_tilt);

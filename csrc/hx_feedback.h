@@ -36,6 +36,7 @@ typedef struct {
     const double *const *shin;
     const double *const *foot;
     const double *body_quat;  /* the body's orientation (w, x, y, z) */
+    const double *body_pos;   /* the body's position (x, y, z) in the world; NULL: no line hold */
 } hx_leg_sensors;
 
 /* Gains of the reflexes.  Stumbling correction: a shin force above
@@ -63,13 +64,18 @@ typedef struct {
  * Heading hold: each hip target is scaled by 1 + s heading_gain (yaw - yaw0)
  * (s = the leg's side: +1 left, -1 right; the factor clamped to [0, 2]), yaw0 the body's heading at the first call, so a
  * walk that has turned left lengthens its left strokes, shortens its right
- * ones and turns back.  Offsets follow their goals with time constant smooth_tau
+ * ones and turns back.  Line hold: with line_gain > 0 the heading kept
+ * is turned back towards the start line, so the error is
+ * (yaw - yaw0) + atan(line_gain d), d the body's distance left of the line
+ * through its first position along yaw0 (needs body_pos): a walk pushed
+ * sideways, or one that walked off at an angle before turning back, returns
+ * to its line instead of walking parallel to it.  Offsets follow their goals with time constant smooth_tau
  * [s] (no jumps in the targets). */
 typedef struct {
     double stumble_force, stumble_lift, stumble_retract, stumble_hold;
     double ground_load, search_delay, search_lift, search_retract, search_hold, extend_tol;
     double support_drop, support_tilt, smooth_tau, climb_drop, tip_stumble;
-    double heading_gain;
+    double heading_gain, line_gain;
 } hx_reflex_par;
 
 typedef struct hx_reflex hx_reflex;  /* opaque */

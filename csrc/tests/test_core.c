@@ -260,8 +260,8 @@ static void test_reflexes(void) {
     double load = 0.0, shin = 0.0, foot = 0.0;
     const double *lp[1] = {&load}, *sp[1] = {&shin}, *fp[1] = {&foot};
     double quat[4] = {1.0, 0.0, 0.0, 0.0};
-    hx_leg_sensors sens = {lp, sp, fp, quat};
-    hx_reflex_par par = {5.0, 0.01, 0.2, 0.1, 1.0, 0.05, 0.012, 0.15, 0.2, 0.003, 0.03, 0.05, 0.0, 0.0, 0.0, 0.0};
+    hx_leg_sensors sens = {lp, sp, fp, quat, NULL};
+    hx_reflex_par par = {5.0, 0.01, 0.2, 0.1, 1.0, 0.05, 0.012, 0.15, 0.2, 0.003, 0.03, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0};
     int idx[1] = {0}, flags[1];
     long ns[1], nr[1];
     double lo[2] = {-1, -1}, hi[2] = {1, 1}, dt = 0.001, y = 1.0;
@@ -329,9 +329,9 @@ static void test_tip_strike_and_climbing_posture(void) {
     const double *lp[6], *sp[6], *fp[6];
     for (int i = 0; i < 6; ++i) { lp[i] = &load[i]; sp[i] = &shin[i]; fp[i] = &foot[i]; }
     double quat[4] = {1.0, 0.0, 0.0, 0.0};
-    hx_leg_sensors sens = {lp, sp, fp, quat};
+    hx_leg_sensors sens = {lp, sp, fp, quat, NULL};
     /* shins off (force 1e9); tip_stumble 5 N, climb_drop 0.02 m, no smoothing */
-    hx_reflex_par par = {1e9, 0.01, 0.2, 0.1, 1.0, 0.05, 0.0, 0.0, 0.2, 0.003, 0.0, 0.05, 0.0, 0.02, 5.0, 0.0};
+    hx_reflex_par par = {1e9, 0.01, 0.2, 0.1, 1.0, 0.05, 0.0, 0.0, 0.2, 0.003, 0.0, 0.05, 0.0, 0.02, 5.0, 0.0, 0.0};
     int idx[6] = {0, 1, 2, 3, 4, 5}, flags[6];
     double lo[2] = {-1, -1}, hi[2] = {1, 1}, dt = 0.001, y[6] = {1, 1, 1, 1, 1, 1};
     hx_reflex *r = hx_reflex_new(&HEXAPOD, idx, &par, &sens);
@@ -372,6 +372,42 @@ static void test_tip_strike_and_climbing_posture(void) {
     }
     CHECK(!landed_strike, "a touchdown at the stance level is no strike");
     hx_reflex_free(r);
+}
+
+/* The heading hold scales the left hips by 1 + g e and the right by 1 - g e:
+ * e the turn from the start heading, plus atan(line_gain d) with d the
+ * distance left of the start line (in the start heading's frame, so the same
+ * for a walk that starts facing +y). */
+static void test_heading_and_line_hold(void) {
+    double load[6] = {20, 20, 20, 20, 20, 20}, shin[6] = {0}, foot[6] = {0};
+    const double *lp[6], *sp[6], *fp[6];
+    for (int i = 0; i < 6; ++i) { lp[i] = &load[i]; sp[i] = &shin[i]; fp[i] = &foot[i]; }
+    double g = 0.8, k = 2.0, lo[2] = {-1, -1}, hi[2] = {1, 1}, y[6] = {0};
+    hx_reflex_par par = {1e9, 0.0, 0.0, 0.1, 1.0, 10.0, 0.0, 0.0, 0.2, 0.003, 0.0, 0.05, 0.0, 0.0, 0.0, g, k};
+    int idx[6] = {0, 1, 2, 3, 4, 5};
+    for (int facing = 0; facing < 2; ++facing) {
+        double yaw0 = facing ? M_PI / 2 : 0.0, quat[4], pos[3] = {0.3, -0.1, 0.1};
+        hx_leg_sensors sens = {lp, sp, fp, quat, pos};
+        hx_reflex *r = hx_reflex_new(&HEXAPOD, idx, &par, &sens);
+        CHECK(r != NULL, "reflex created");
+        /* (turn from the start heading, distance left of the start line) -> the expected error */
+        double cases[3][2] = {{0.0, 0.0}, {0.1, 0.0}, {-0.05, 0.2}};
+        for (int c = 0; c < 3; ++c) {
+            double yaw = yaw0 + cases[c][0], d = cases[c][1], ctrl[12];
+            quat[0] = cos(yaw / 2); quat[1] = 0.0; quat[2] = 0.0; quat[3] = sin(yaw / 2);
+            /* d to the left of the start line: along the start heading's left normal (-sin, cos) */
+            pos[0] = 0.3 - d * sin(yaw0) + 0.5 * cos(yaw0); pos[1] = -0.1 + d * cos(yaw0) + 0.5 * sin(yaw0);
+            if (c == 0) { pos[0] = 0.3; pos[1] = -0.1; }
+            for (int i = 0; i < 12; ++i) ctrl[i] = i < 6 ? 0.2 : 0.0;
+            hx_reflex_apply(r, y, 0.001, lo, hi, ctrl);
+            double e = cases[c][0] + atan(k * d);
+            for (int i = 0; i < 6; ++i)
+                CHECK(fabs(ctrl[i] - 0.2 * (1.0 + HEX_SIDE[i] * g * e)) < 1e-9,
+                      "facing %d case %d leg %d: hip %g, expected %g", facing, c, i, ctrl[i],
+                      0.2 * (1.0 + HEX_SIDE[i] * g * e));
+        }
+        hx_reflex_free(r);
+    }
 }
 
 /* The rule-based legs: rule 1 holds at every tick (no leg lifts off while
@@ -460,6 +496,7 @@ int main(void) {
     test_leg_ik();
     test_reflexes();
     test_tip_strike_and_climbing_posture();
+    test_heading_and_line_hold();
     test_rules();
     test_degenerate_fails_fast();
     test_abi();

@@ -87,6 +87,9 @@ class HybridOptions:
                                   "the body's turn from its start heading on the left and 1 - that on the right, so "
                                   "a walk that drifts turns back (off while the walk is told to turn: turn, a turn "
                                   "schedule or osc_shift)", high=10.0)
+    line_gain: float = _hybrid(0.0, "1/m", "line hold: the heading the heading hold keeps turns back towards the "
+                               "start line by atan(line_gain x the distance from it), so a walk pushed sideways "
+                               "returns to its line (0: the heading only; acts with the heading hold)", high=100.0)
     reflex_tau: float = _hybrid(0.0315, "s", "time constant the reflexes' offsets follow their goals with")
 
 

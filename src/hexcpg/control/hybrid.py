@@ -43,15 +43,16 @@ def neighbours(body: Body = BODY) -> dict[str, tuple[str, ...]]:
 
 #: The reference body's (the hexapod's) neighbours.
 NEIGHBOURS: dict[str, tuple[str, ...]] = neighbours()
-#: The body's orientation quaternion (not a circuit input: the reflexes read it).
-BODY_QUAT = "body.quat"
+#: The body's orientation quaternion and position (not circuit inputs: the reflexes read them).
+BODY_QUAT, BODY_POS = "body.quat", "body.pos"
 
 
 def reflex_par(cfg: HybridOptions) -> native.ReflexPar:
     return native.ReflexPar(cfg.stumble_force, cfg.stumble_lift, cfg.stumble_retract, cfg.stumble_hold,
                             cfg.ground_load, cfg.search_delay, cfg.search_lift, cfg.search_retract,
                             cfg.search_hold, cfg.extend_tol, cfg.support_drop, math.radians(cfg.support_tilt),
-                            cfg.reflex_tau, cfg.climb_drop, cfg.tip_stumble, cfg.heading_gain)
+                            cfg.reflex_tau, cfg.climb_drop, cfg.tip_stumble, cfg.heading_gain,
+                            cfg.line_gain)
 
 
 class Reflexes:
@@ -64,9 +65,9 @@ class Reflexes:
         self._load = (native.DP * n)(*pointers(leg_inputs("load", body)))
         self._shin = (native.DP * n)(*pointers(leg_inputs("stumble", body)))
         self._foot = (native.DP * n)(*pointers(leg_inputs("foot", body)))
-        self._quat = pointers((BODY_QUAT,))[0]
+        self._quat, self._pos = pointers((BODY_QUAT, BODY_POS))
         self._sensors = native.LegSensors(*(C.cast(a, C.POINTER(native.DP)) for a in (self._load, self._shin,
-                                                                                   self._foot)), self._quat)
+                                                                                   self._foot)), self._quat, self._pos)
         self._idx = np.ascontiguousarray(leg_index, dtype=np.intc)
         self._par = reflex_par(cfg)
         self._body, self._body_arrays = native.body_layout(body)  # the neighbours and sides, from the body model
@@ -121,7 +122,8 @@ class HybridController(CpgController):
     @property
     def sensor_inputs(self) -> tuple[str, ...]:
         inputs = (leg_inputs(k, self.body) for k in ("load", "stumble", "foot"))
-        return tuple(dict.fromkeys((*self.circuit.spec.sensors, *(i for group in inputs for i in group), BODY_QUAT)))
+        return tuple(dict.fromkeys((*self.circuit.spec.sensors, *(i for group in inputs for i in group), BODY_QUAT,
+                                     BODY_POS)))
 
     def closed_loop(self, y0: np.ndarray, pointers) -> LoopParts:
         loop = super().closed_loop(y0, pointers)

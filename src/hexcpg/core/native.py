@@ -19,7 +19,7 @@ _here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 #: The one place the ABI version is written: setup.py and csrc/Makefile read
 #: this line and compile it into the library as HX_ABI_VERSION.
-ABI_VERSION = 11
+ABI_VERSION = 12
 
 
 def _load() -> C.CDLL:
@@ -77,7 +77,8 @@ class ReflexPar(C.Structure):
     _fields_ = [(n, C.c_double) for n in ("stumble_force", "stumble_lift", "stumble_retract", "stumble_hold",
                                           "ground_load", "search_delay", "search_lift", "search_retract",
                                           "search_hold", "extend_tol", "support_drop", "support_tilt",
-                                          "smooth_tau", "climb_drop", "tip_stumble", "heading_gain")]
+                                          "smooth_tau", "climb_drop", "tip_stumble", "heading_gain",
+                                          "line_gain")]
 
 
 class RulesPar(C.Structure):
@@ -105,7 +106,8 @@ def body_layout(body) -> tuple[BodyLayout, list]:
 
 class LegSensors(C.Structure):
     """hx_leg_sensors: per leg, where its foot load and shin force are read."""
-    _fields_ = [("load", C.POINTER(DP)), ("shin", C.POINTER(DP)), ("foot", C.POINTER(DP)), ("body_quat", DP)]
+    _fields_ = [("load", C.POINTER(DP)), ("shin", C.POINTER(DP)), ("foot", C.POINTER(DP)), ("body_quat", DP),
+                ("body_pos", DP)]
 
 
 #: numpy mirrors of the neuron parameter structs (hx_network.h).

@@ -149,7 +149,8 @@ def sensor_pointers(model: mujoco.MjModel, data: mujoco.MjData, names, measured:
     """For each circuit sensor input (``sensor.KIND_LEG``), a C pointer to
     the value in ``data`` it reads: the foot's touch sensor (load), the
     shin's (stumble), the hip's or the foot slide's qpos (hip, foot) or the
-    hip's actuator velocity (hip_vel); ``body.quat``: the body's orientation.
+    hip's actuator velocity (hip_vel); ``body.pos``, ``body.quat``: the body's
+    position and orientation.
     A three-joint body's hip and foot are its measured swing and lift
     (``measured``: [swing x n, lift x n], kept up to date by the loop)."""
     base_s = C.cast(data.sensordata.ctypes.data, C.c_void_p).value
@@ -157,8 +158,8 @@ def sensor_pointers(model: mujoco.MjModel, data: mujoco.MjData, names, measured:
     legs = model_legs(model)
     out = []
     for name in names:
-        if name == "body.quat":  # the free joint's orientation, qpos[3:7]
-            out.append(C.cast(C.c_void_p(base_q + 8 * 3), C.POINTER(C.c_double)))
+        if name in ("body.pos", "body.quat"):  # the free joint's position qpos[0:3], orientation qpos[3:7]
+            out.append(C.cast(C.c_void_p(base_q + 8 * (3 if name == "body.quat" else 0)), C.POINTER(C.c_double)))
             continue
         kind, leg = name[len(SENSOR_PREFIX):].rsplit("_", 1)
         if kind in ("hip", "foot") and measured is not None:
