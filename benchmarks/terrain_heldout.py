@@ -1,7 +1,8 @@
 """The rough-ground benchmark by the stricter criterion, on held-out seeds:
 each controller (cpg, hybrid, rules; tripod preset) on the gaps, blocks,
-mixed and rough fields at their default difficulty, terrain seeds and start
-phases hexcpg.core.seeds.held_out_seeds(N) (never used for tuning: the tuning
+mixed and rough fields at their default difficulty, and the hybrid with the
+wave and ripple presets on gaps and blocks, terrain seeds and start phases
+hexcpg.core.seeds.held_out_seeds(N) (never used for tuning: the tuning
 scripts refuse them), walked for ALLOWANCE seconds.
 
 Crossed (strict): the body centre reaches the field's far end within the
@@ -10,7 +11,8 @@ corridor), without a fall before it (`crossed_to_end`).  Printed per cell:
 the strict rate with its 95 % Wilson interval, the old criterion's rate
 (2 m within 20 s) on the same walks, how many left the corridor, and the
 progress distribution (furthest forward within 20 s: quartiles).  Targets
-(the findings issue): hybrid >= 95 % on gaps, blocks and mixed.
+(the findings issue): hybrid tripod >= 95 % on gaps, blocks and mixed; hybrid
+wave and ripple >= 80 % on gaps and blocks.
 
     .venv/bin/python benchmarks/terrain_heldout.py            # writes docs/data/terrain-heldout.json
     .venv/bin/python benchmarks/terrain_heldout.py --seeds 10 --body phantomx --out /tmp/t.json
@@ -33,15 +35,18 @@ ROOT = Path(__file__).resolve().parents[1]
 ALLOWANCE = 60.0
 TERRAINS = ("gaps", "blocks", "mixed", "rough")
 CONTROLLERS = ("cpg", "hybrid", "rules")
+#: (controller, gait, terrains) of every cell: the tripod for each controller, the hybrid's other gaits.
+CELLS = tuple((c, "tripod", TERRAINS) for c in CONTROLLERS) + tuple(
+    ("hybrid", g, ("gaps", "blocks")) for g in ("wave", "ripple"))
 
 
 def one(job):
-    body, controller, terrain, seed = job
-    r = walk(body=body, controller=controller, terrain=terrain, terrain_seed=seed, seed=seed, gait="tripod",
+    body, controller, gait, terrain, seed = job
+    r = walk(body=body, controller=controller, terrain=terrain, terrain_seed=seed, seed=seed, gait=gait,
              duration=ALLOWANCE, video=False)
     c = r.analysis.crossing
     far = float(r.trajectory.pos[:, 0].max() - r.trajectory.pos[0, 0])
-    return {"body": body, "controller": controller, "terrain": terrain, "seed": seed,
+    return {"body": body, "controller": controller, "gait": gait, "terrain": terrain, "seed": seed,
             "crossed_to_end": c["crossed_to_end"], "reached_end": c["reached_end"], "left_corridor": c["left_corridor"],
             "end_time_s": c["end_time_s"], "crossed_20s_2m": c["crossed"], "progress_20s_m": c["progress_m"],
             "furthest_m": far}
@@ -54,25 +59,26 @@ def main(argv=None) -> int:
     p.add_argument("--out", type=Path, default=ROOT / "docs" / "data" / "terrain-heldout.json")
     a = p.parse_args(argv)
     seeds = held_out_seeds(a.seeds)
-    jobs = [(a.body, c, t, s) for c in CONTROLLERS for t in TERRAINS for s in seeds]
+    jobs = [(a.body, c, g, t, s) for c, g, terrains in CELLS for t in terrains for s in seeds]
     with multiprocessing.get_context("fork").Pool(2) as pool:
         rows = pool.map(one, jobs, chunksize=2)
     cells = {}
-    print(f"{a.body}, tripod, {ALLOWANCE:g} s, held-out seeds {seeds[0]}-{seeds[-1]}: crossed to the far end in a "
+    print(f"{a.body}, {ALLOWANCE:g} s, held-out seeds {seeds[0]}-{seeds[-1]}: crossed to the far end in a "
           "0.6 m corridor (Wilson 95 %) | old criterion | left the corridor | furthest forward in 20 s, quartiles")
-    for c in CONTROLLERS:
-        for t in TERRAINS:
-            here = [r for r in rows if r["controller"] == c and r["terrain"] == t]
+    for c, g, terrains in CELLS:
+        for t in terrains:
+            here = [r for r in rows if r["controller"] == c and r["gait"] == g and r["terrain"] == t]
             k, n = sum(r["crossed_to_end"] for r in here), len(here)
             lo, hi = wilson_interval(k, n)
             q = np.percentile([r["progress_20s_m"] for r in here], [25, 50, 75])
-            cells[f"{c}/{t}"] = {"crossed_to_end": k, "n": n, "wilson95": [lo, hi],
+            name = f"{c}/{t}" if g == "tripod" else f"{c}-{g}/{t}"
+            cells[name] = {"crossed_to_end": k, "n": n, "wilson95": [lo, hi],
                                  "crossed_old_criterion": sum(r["crossed_20s_2m"] for r in here),
                                  "left_corridor": sum(r["left_corridor"] for r in here),
                                  "reached_end": sum(r["reached_end"] for r in here),
                                  "progress_20s_quartiles_m": q.tolist()}
-            w = cells[f"{c}/{t}"]
-            print(f"  {c:6s} {t:6s}: {k:2d}/{n} ({100 * lo:3.0f}-{100 * hi:3.0f} %) | {w['crossed_old_criterion']:2d}/{n} | "
+            w = cells[name]
+            print(f"  {c + ('' if g == 'tripod' else ' ' + g):13s} {t:6s}: {k:2d}/{n} ({100 * lo:3.0f}-{100 * hi:3.0f} %) | {w['crossed_old_criterion']:2d}/{n} | "
                   f"{w['left_corridor']:2d} | {q[0]:.2f} / {q[1]:.2f} / {q[2]:.2f} m")
     a.out.parent.mkdir(parents=True, exist_ok=True)
     a.out.write_text(json.dumps({"command": "benchmarks/terrain_heldout.py", "body": a.body, "allowance_s": ALLOWANCE,

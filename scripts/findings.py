@@ -35,20 +35,45 @@ def rows(runs: Path, name: str) -> list[dict]:
         db.close()
 
 
+def _preset_walk(job) -> dict:
+    gait, duration, seed = job
+    logging.getLogger("hexcpg").setLevel(logging.ERROR)
+    r = hexcpg.walk(gait=gait, duration=duration, seed=seed, video=False)
+    g = r.analysis.gait
+    return {"seed": seed, "speed_m_s": r.summary["mean_forward_speed_m_s"], "slip": g["slip_ratio"],
+            "class": g["class"], "cot": g["cost_of_transport"],
+            "duty": [g["legs"][leg]["duty_factor"] for leg in LEGS],
+            "phase_deg": [g["legs"][leg]["phase_deg"] for leg in LEGS],
+            "worst_phase_error_deg": max(abs(g["legs"][leg]["phase_error_deg"]) for leg in LEGS),
+            "heading_change_deg": r.summary["heading_change_deg"],
+            "touchdowns_per_cycle": [g["legs"][leg]["touchdowns_per_cycle"] for leg in LEGS]}
+
+
 def presets() -> dict:
-    """The README's gait table: 20 s preset walks, analysis from 2 s."""
+    """The README's gait table: 14 s and 20 s preset walks (analysis from 2 s) from every start in
+    LIMIT_STARTS; per gait and duration the means over the starts (phases: circular means), the
+    speed's range, the worst phase error of any start and the class counts."""
+    jobs = [(gait, duration, seed) for gait in ("wave", "ripple", "tripod") for duration in (14.0, 20.0)
+            for seed in LIMIT_STARTS]
+    with _pool() as pool:
+        walks = pool.map(_preset_walk, jobs, chunksize=1)
     out = {}
-    for gait in ("wave", "ripple", "tripod"):
-        for duration in (14.0, 20.0):
-            r = hexcpg.walk(gait=gait, duration=duration, video=False)
-            g = r.analysis.gait
-            out[f"{gait}_{duration:g}s"] = {
-                "speed_m_s": r.summary["mean_forward_speed_m_s"], "slip": g["slip_ratio"], "class": g["class"],
-                "cot": g["cost_of_transport"], "duty": [g["legs"][leg]["duty_factor"] for leg in LEGS],
-                "phase_deg": [g["legs"][leg]["phase_deg"] for leg in LEGS],
-                "worst_phase_error_deg": max(abs(g["legs"][leg]["phase_error_deg"]) for leg in LEGS),
-                "heading_change_deg": r.summary["heading_change_deg"],
-                "touchdowns_per_cycle": [g["legs"][leg]["touchdowns_per_cycle"] for leg in LEGS]}
+    n = len(LIMIT_STARTS)
+    for i in range(0, len(jobs), n):
+        gait, duration, _ = jobs[i]
+        per = walks[i:i + n]
+        speed = np.array([w["speed_m_s"] for w in per])
+        phases = np.radians([w["phase_deg"] for w in per])
+        mean_phase = np.degrees(np.angle(np.exp(1j * phases).mean(axis=0))) % 360.0
+        classes = [w["class"] for w in per]
+        out[f"{gait}_{duration:g}s"] = {
+            "starts": list(LIMIT_STARTS), "speed_m_s": float(speed.mean()), "speed_min_m_s": float(speed.min()),
+            "speed_max_m_s": float(speed.max()), "slip": float(np.mean([w["slip"] for w in per])),
+            "classes": {c: classes.count(c) for c in sorted(set(classes))},
+            "cot": float(np.mean([w["cot"] for w in per])), "duty": np.mean([w["duty"] for w in per], axis=0).tolist(),
+            "phase_deg": mean_phase.tolist(), "worst_phase_error_deg": max(w["worst_phase_error_deg"] for w in per),
+            "heading_change_deg_max": max(abs(w["heading_change_deg"]) for w in per),
+            "touchdowns_per_cycle_max": max(max(w["touchdowns_per_cycle"]) for w in per), "per_start": per}
     return out
 
 
@@ -201,13 +226,26 @@ def mapping(runs: Path) -> dict:
     return {"classes_per_gait": cls, "points": len(rs), "own_class_per_grid_point": own}
 
 
+def _field_counts(rs: list[dict]) -> dict:
+    """The stricter criterion's counts (the far end within the walk, in the corridor), with the
+    Wilson interval of its rate; None on flat ground (no field)."""
+    if any(r.get("crossed_to_end") is None for r in rs):
+        return {"crossed_to_end": None}
+    from hexcpg.app.figures.sweep import wilson_interval
+    k = sum(r["crossed_to_end"] for r in rs)
+    return {"crossed_to_end": k, "wilson95": list(wilson_interval(k, len(rs))),
+            "reached_end": sum(r["reached_end"] for r in rs), "left_corridor": sum(r["left_corridor"] for r in rs)}
+
+
 def terrain(runs: Path) -> dict:
-    """Per controller and terrain of the rough-ground benchmark: crossings, falls, stuck runs, progress,
+    """Per controller and terrain of the rough-ground benchmark: crossings to the field's far end
+    (with their Wilson interval), by the old 2 m in 20 s criterion, falls, stuck runs, progress,
     speed, slip."""
     out: dict = {}
     for r in rows(runs, "terrain"):
         out.setdefault(r.get("controller") or "cpg", {}).setdefault(r["terrain"], []).append(r)
-    return {c: {t: {"n": len(rs), "crossed": sum(r["crossed"] or 0 for r in rs), "fell": sum(r["fell"] or 0 for r in rs),
+    return {c: {t: {"n": len(rs), **_field_counts(rs), "crossed": sum(r["crossed"] or 0 for r in rs),
+                    "fell": sum(r["fell"] or 0 for r in rs),
                     "touched": sum((r.get("body_touch") or 0) > 0 for r in rs),
                     "body_touch_s": float(np.mean([r.get("body_touch") or 0.0 for r in rs])),
                     "stuck": sum(r["stuck"] or 0 for r in rs), "progress_m": float(np.mean([r["progress"] for r in rs])),
@@ -216,36 +254,83 @@ def terrain(runs: Path) -> dict:
                 for t, rs in per.items()} for c, per in out.items()}
 
 
+#: The start phases (run seeds) every limit is found from, one bisection each.
+LIMIT_STARTS = (1, 2, 3, 4, 5)
+
+
+def _one_limit(job) -> dict:
+    param, seed, options = job
+    logging.getLogger("hexcpg").setLevel(logging.ERROR)
+    res = climb_limit(param, seed=seed, **options)
+    res.pop("evaluations")
+    return {"seed": seed, **res}
+
+
+def _pool():
+    import multiprocessing
+    return multiprocessing.get_context("fork").Pool(2)
+
+
+def limits_over_starts(jobs: list[tuple[str, dict]]) -> list[dict]:
+    """For each (parameter, walk options): the limit by bisection from every
+    start in LIMIT_STARTS, and over the starts the mean, min and max of the
+    highest value climbed (``passed``) and of the lowest that failed."""
+    flat = [(param, seed, options) for param, options in jobs for seed in LIMIT_STARTS]
+    with _pool() as pool:
+        done = pool.map(_one_limit, flat, chunksize=1)
+    out = []
+    for i, (param, _) in enumerate(jobs):
+        per = done[i * len(LIMIT_STARTS):(i + 1) * len(LIMIT_STARTS)]
+        passed, failed = np.array([r["passed"] for r in per]), np.array([r["failed"] for r in per])
+        out.append({"parameter": param, "unit": per[0]["unit"], "tolerance": per[0]["tolerance"],
+                    "starts": list(LIMIT_STARTS), "passed_mean": float(passed.mean()),
+                    "passed_min": float(passed.min()), "passed_max": float(passed.max()),
+                    "failed_mean": float(failed.mean()), "failed_min": float(failed.min()),
+                    "failed_max": float(failed.max()),
+                    "below_failures": sorted({x for r in per for x in r["below_failures"]}), "per_start": per})
+    return out
+
+
 def limits() -> dict:
-    out = {}
-    for gait in ("wave", "ripple", "tripod"):
-        for param in ("slope", "step_height"):
-            res = climb_limit(param, gait=gait)
-            res.pop("evaluations")
-            out[f"{gait}_{param}"] = res
+    """The cpg presets' steepest ramp and highest steps, each from every start."""
+    keys = [(gait, param) for gait in ("wave", "ripple", "tripod") for param in ("slope", "step_height")]
+    found = limits_over_starts([(param, {"gait": gait}) for gait, param in keys])
+    out = {f"{gait}_{param}": res for (gait, param), res in zip(keys, found)}
     flat = hexcpg.walk(gait="tripod", duration=20, video=False).analysis.gait["legs"]
     out["tripod_flat_loads"] = {leg: {k: flat[leg][k] for k in ("swing_contact_fraction", "swing_load_N",
                                                                   "stance_load_N")} for leg in LEGS}
     return out
 
 
+def _grid_climb(job) -> bool:
+    height, seed = job
+    logging.getLogger("hexcpg").setLevel(logging.ERROR)
+    return climb_succeeds("step_height", height, gait="tripod", controller="hybrid", seed=seed)[0]
+
+
 def controller_limits() -> dict:
-    """Highest step and steepest ramp of the tripod preset per controller (bisection), the
-    hybrid's highest step with the wave and ripple presets (their feet lift less), and the hybrid
-    tripod's climbs on a grid of step heights (40-60 mm every 0.5 mm)."""
-    out = {}
+    """Highest step and steepest ramp of the tripod preset per controller (bisection from every
+    start), the hybrid's highest step with the wave and ripple presets (their feet lift less), and
+    the hybrid tripod's climbs on a grid of step heights (40-60 mm every 0.5 mm) from every start."""
     runs = [(c, "tripod", p) for c in ("cpg", "hybrid", "rules") for p in ("step_height", "slope")]
     runs += [("hybrid", g, "step_height") for g in ("wave", "ripple")]
-    for controller, gait, param in runs:
-        res = climb_limit(param, gait=gait, controller=controller)
+    found = limits_over_starts([(param, {"gait": gait, "controller": controller}) for controller, gait, param in runs])
+    out = {}
+    for (controller, gait, param), res in zip(runs, found):
         key = f"{controller}_{param}" if gait == "tripod" else f"{controller}_{gait}_{param}"
-        out[key] = {k: res[k] for k in ("passed", "failed", "tolerance", "unit", "below_failures")}
+        res["per_start"] = [{k: r[k] for k in ("seed", "passed", "failed", "below_failures")} for r in res["per_start"]]
+        out[key] = res
     # success is not monotonic in the step's height: the hybrid tripod on a 0.5 mm grid as well
     heights = [round(0.040 + 0.0005 * i, 4) for i in range(41)]
-    top = [climb_succeeds("step_height", h, gait="tripod", controller="hybrid")[0] for h in heights]
-    out["hybrid_step_height_grid"] = {"heights_m": heights, "reached_top": top,
-                                      "highest_passed": max((h for h, ok in zip(heights, top) if ok), default=None),
-                                      "passed_of": [sum(top), len(top)], "unit": "m"}
+    with _pool() as pool:
+        ok = pool.map(_grid_climb, [(h, s) for h in heights for s in LIMIT_STARTS], chunksize=2)
+    n = len(LIMIT_STARTS)
+    climbed = [sum(ok[i * n:(i + 1) * n]) for i in range(len(heights))]
+    out["hybrid_step_height_grid"] = {"heights_m": heights, "starts": list(LIMIT_STARTS), "climbed_of_starts": climbed,
+                                      "highest_all_climbed": max((h for h, k in zip(heights, climbed) if k == n),
+                                                                 default=None),
+                                      "highest_any_climbed": max((h for h, k in zip(heights, climbed) if k), default=None),
+                                      "unit": "m"}
     return out
 
 

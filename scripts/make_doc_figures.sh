@@ -31,7 +31,7 @@ for e in ramp steps; do
   $H plot "$R/$e" --x $x --y reached_top --hue gait --out "$I/$e-success.png"
   $H plot "$R/$e" --x $x --y incline_speed --hue gait --out "$I/$e-speed.png"
 done
-$H plot "$R/terrain" --x terrain --y crossed --hue controller --out "$I/terrain-crossed.png"
+$H plot "$R/terrain" --x terrain --y crossed_to_end --hue controller --out "$I/terrain-crossed.png"
 $H plot "$R/gait-transition" --x speed --y cot --hue gait --out "$I/cot-speed.png"
 $H plot "$R/gait-transition" --x freq --y cot --hue gait --out "$I/cot-freq.png"
 for g in wave ripple tripod; do

@@ -1,11 +1,15 @@
 """Gains of the hybrid controller's reflexes, searched with Optuna's TPE
-sampler: the objective is how many walks cross their field (2 m in 20 s,
-no fall: the terrain benchmark's criterion) on gaps, blocks and mixed
-fields at their default difficulty, over TRAINING seeds that the benchmark
-(seeds 0-19) does not use, plus flat ground, which must still be crossed.
+sampler: the objective is how many walks cross their field on gaps, blocks
+and mixed fields at their default difficulty, over TRAINING seeds that the
+benchmark (seeds 0-19) does not use, plus flat ground, which must still be
+crossed.  ``--criterion 2m`` (the old one): 2 m in 20 s, no fall;
+``--criterion end`` (the held-out benchmark's): the field's far end within
+END_ALLOWANCE seconds without leaving the 0.6 m corridor or falling first
+(`crossed_to_end`).  Held-out seeds (hexcpg.core.seeds) are refused.
 Optuna is a dependency of this script only (the ``[tune]`` extra).
 
     .venv/bin/python scripts/tune_hybrid.py --trials 120 --seeds 10 --out docs/data/hybrid-gains.json
+    .venv/bin/python scripts/tune_hybrid.py --criterion end --trials 60 --seeds 8 --out /tmp/gains-end.json
 """
 from __future__ import annotations
 
@@ -27,11 +31,13 @@ SPACE = {"load_feedback": (-1.0, 0.0), "stumble_force": (0.2, 10.0), "stumble_li
          "search_hold": (0.05, 0.4), "extend_tol": (0.001, 0.01), "support_drop": (0.0, 0.06),
          "support_tilt": (0.0, 15.0), "reflex_tau": (0.005, 0.05),
          "support_gating": (0.0, 1.0), "support_load": (0.0, 30.0), "tip_stumble": (0.0, 20.0),
-         "climb_drop": (0.0, 0.04)}
+         "climb_drop": (0.0, 0.04), "heading_gain": (0.0, 4.0), "line_gain": (0.0, 8.0)}
+#: How long a walk has to reach the far end by --criterion end [s] (terrain_heldout.py's allowance).
+END_ALLOWANCE = 60.0
 
 
 def crossed(args) -> bool:
-    terrain, seed, gains = args
+    terrain, seed, gains, criterion = args
     from hexcpg.analysis.motion import crossing_metrics
     from hexcpg.core.errors import HexcpgError
     from hexcpg.sim import resolve
@@ -39,12 +45,14 @@ def crossed(args) -> bool:
     try:
         field = {} if terrain == "flat" else {"terrain_seed": seed}
         options = {"controller": "hybrid", **gains}   # gains may name another controller
-        cfg = resolve(gait="tripod", terrain=terrain, seed=seed, duration=20.0, video=False, viewer=False, **field,
-                      **options)
+        duration = 20.0 if criterion == "2m" or terrain == "flat" else END_ALLOWANCE
+        cfg = resolve(gait="tripod", terrain=terrain, seed=seed, duration=duration, video=False, viewer=False,
+                      **field, **options)
         traj = simulate(cfg).trajectory
     except HexcpgError:
         return False
-    return bool(crossing_metrics(traj, cfg.terrain.height_at)["crossed"])
+    c = crossing_metrics(traj, cfg.terrain.height_at, field_end=getattr(cfg.terrain, "field_end", None))
+    return bool(c["crossed"] if criterion == "2m" or terrain == "flat" else c["crossed_to_end"])
 
 
 def main() -> None:
@@ -54,6 +62,11 @@ def main() -> None:
     ap.add_argument("--sampler-seed", type=int, default=1)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--criterion", choices=("2m", "end"), default="2m",
+                    help="what crossing means: 2 m in 20 s, or the far end in a 0.6 m corridor")
+    ap.add_argument("--around", type=float, default=None, metavar="F",
+                    help="search near the start instead of the whole space: each gain within F x its range "
+                         "either side of the --start gains (or the defaults)")
     ap.add_argument("--start", type=Path, help="a JSON file of gains to try first too (e.g. an earlier --out)")
     a = ap.parse_args()
     seeds = range(FIRST_SEED, FIRST_SEED + a.seeds)
@@ -61,9 +74,20 @@ def main() -> None:
     import optuna   # the script's own dependency (pip install optuna), after the arguments are checked
     pool = mp.get_context("spawn").Pool(a.workers)
 
+    from hexcpg.control.feedback import ControllerConfig
+    start = {k: getattr(ControllerConfig(), k) for k in SPACE}
+    if a.start:
+        earlier = json.loads(a.start.read_text())
+        start.update({k: v for k, v in earlier.get("best_params", earlier).items() if k in SPACE})
+    space = dict(SPACE)
+    if a.around is not None:   # a box around the start, inside the whole space
+        space = {k: (max(lo, start[k] - a.around * (hi - lo)), min(hi, start[k] + a.around * (hi - lo)))
+                 for k, (lo, hi) in SPACE.items()}
+
     def objective(trial: optuna.Trial) -> float:
-        gains = {k: trial.suggest_float(k, lo, hi, log=(k == "stumble_force")) for k, (lo, hi) in SPACE.items()}
-        jobs = [("flat", 0, gains)] + [(t, s, gains) for t in TERRAINS for s in seeds]
+        gains = {k: trial.suggest_float(k, lo, hi, log=(k == "stumble_force" and a.around is None))
+                 for k, (lo, hi) in space.items()}
+        jobs = [("flat", 0, gains, a.criterion)] + [(t, s, gains, a.criterion) for t in TERRAINS for s in seeds]
         ok = pool.map(crossed, jobs)
         per = {t: sum(ok[1 + i * a.seeds:1 + (i + 1) * a.seeds]) for i, t in enumerate(TERRAINS)}
         trial.set_user_attr("crossed", per)
@@ -71,13 +95,7 @@ def main() -> None:
         return sum(per.values()) if ok[0] else -1.0
 
     study = optuna.create_study(direction="maximize", sampler=optuna.samplers.TPESampler(seed=a.sampler_seed))
-    # the start: the defaults (support from a 7 degree tilt, no retraction movement)
-    from hexcpg.control.feedback import ControllerConfig
-    start = ControllerConfig()
-    study.enqueue_trial({k: getattr(start, k) for k in SPACE})
-    if a.start:
-        earlier = json.loads(a.start.read_text())
-        study.enqueue_trial({k: v for k, v in earlier.get("best_params", earlier).items() if k in SPACE})
+    study.enqueue_trial(start)   # the start: the defaults, or --start's gains over them
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     for _ in range(a.trials):
         study.optimize(objective, n_trials=1)
@@ -85,7 +103,7 @@ def main() -> None:
         print(f"trial {t.number}: {t.value:g} {t.user_attrs.get('crossed')} best {study.best_value:g} "
               f"{json.dumps(t.params)}", flush=True)
         best = study.best_trial
-        a.out.write_text(json.dumps({"objective": "walks crossed on training seeds "
+        a.out.write_text(json.dumps({"objective": f"walks crossed ({a.criterion}) on training seeds "
                                      f"{FIRST_SEED}-{FIRST_SEED + a.seeds - 1} of {', '.join(TERRAINS)} (flat must cross)",
                                      "trials": len(study.trials), "best_value": best.value,
                                      "best_crossed": best.user_attrs.get("crossed"), "best_params": best.params},

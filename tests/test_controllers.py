@@ -270,10 +270,23 @@ def test_the_tuning_record_names_the_hybrids_defaults():
 def test_the_heading_hold_keeps_the_start_heading_and_leaves_a_commanded_turn_alone():
     kw = dict(gait="tripod", controller="hybrid", duration=10.0, video=False, viewer=False)
     # the tripod drifts a few degrees in 10 s on flat ground; with the hold every start phase drifts less
-    drift = {g: np.array([abs(hexcpg.walk(**kw, seed=s, heading_gain=g).trajectory.euler[-1, 2]) for s in range(6)])
-             for g in (0.0, 1.0)}
+    drift = {g: np.array([abs(hexcpg.walk(**kw, seed=s, heading_gain=g, line_gain=0.0).trajectory.euler[-1, 2])
+                          for s in range(6)]) for g in (0.0, 1.0)}
     assert np.all(drift[1.0] < drift[0.0]) and drift[1.0].mean() < 0.5 * drift[0.0].mean()
     # told to turn, the walk is the same whatever the gain: the hold is off
     turning = [hexcpg.walk(**{**kw, "duration": 4.0}, turn=0.3, heading_gain=g).trajectory for g in (0.0, 1.0)]
     np.testing.assert_array_equal(turning[0].qpos, turning[1].qpos)
     assert turning[0].euler[-1, 2] > 0.2   # and it did turn (left)
+
+
+def test_the_line_hold_brings_the_walk_back_to_its_start_line():
+    """With the heading hold alone a walk keeps its heading but not its line: the sideways drift
+    of its first steps stays.  The line hold steers back to the line, so from every start phase
+    the body stays closer to it over the walk's second half (20 s, flat ground)."""
+    kw = dict(gait="tripod", controller="hybrid", duration=20.0, video=False, viewer=False)
+
+    def off_line(seed: int, line_gain: float) -> float:
+        t = hexcpg.walk(**kw, seed=seed, line_gain=line_gain).trajectory
+        return float(np.abs(t.pos[t.t > 10.0, 1] - t.pos[0, 1]).max())
+    off = {g: np.array([off_line(s, g) for s in range(4)]) for g in (0.0, 4.0)}
+    assert np.all(off[4.0] < off[0.0]) and off[4.0].mean() < 0.6 * off[0.0].mean(), off

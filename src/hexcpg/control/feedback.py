@@ -23,6 +23,13 @@ rule that a front and a rear leg stumbling at once cancel it, 1.5 cm was
 the best of 0-3 cm on seeds 100-199, 300-399 and 400-499 (2 cm tied);
 then the heading hold (heading_gain 1 of 0.5, 1 and 3, by the climbs of
 a 4-step staircase over 20 start phases and seeds 100-199's fields).
+The line hold (line_gain 4 per m) came with the stricter benchmark (the
+field's far end within 60 s in a 0.6 m corridor): of line_gain 0, 1, 2, 4
+and heading_gain 1, 2 on training seeds 0-39's gaps, blocks, mixed and rough
+fields, line 4 / heading 1 crossed 123 of 160 (line 0: 45); a 40-trial
+Optuna search near it (tune_hybrid.py --criterion end --around 0.04, seeds
+100-107) found nothing better beyond the noise on seeds 200-229 (57-68 of
+90 for six candidates, line 4 / heading 1: 66).
 """
 from __future__ import annotations
 
@@ -87,7 +94,7 @@ class HybridOptions:
                                   "the body's turn from its start heading on the left and 1 - that on the right, so "
                                   "a walk that drifts turns back (off while the walk is told to turn: turn, a turn "
                                   "schedule or osc_shift)", high=10.0)
-    line_gain: float = _hybrid(0.0, "1/m", "line hold: the heading the heading hold keeps turns back towards the "
+    line_gain: float = _hybrid(4.0, "1/m", "line hold: the heading the heading hold keeps turns back towards the "
                                "start line by atan(line_gain x the distance from it), so a walk pushed sideways "
                                "returns to its line (0: the heading only; acts with the heading hold)", high=100.0)
     reflex_tau: float = _hybrid(0.0315, "s", "time constant the reflexes' offsets follow their goals with")
