@@ -120,3 +120,35 @@ def test_live_without_a_display_is_one_line(tmp_path):
     assert r.returncode != 0
     assert r.stderr.strip().splitlines() == ["hexcpg: error: hexcpg live needs a display (DISPLAY is not set): run it on a "
                                              "desktop, or under xvfb-run for a virtual one"], r.stderr
+
+
+def femur_pixels(image: np.ndarray) -> int:
+    """Pixels of a three-joint leg's femur orange (rgba 0.8 0.6 0.2, lit or shaded)."""
+    r, g, b = (image[..., i].astype(int) for i in range(3))
+    return int(((r > g + 20) & (g > b + 50) & (r > 90)).sum())
+
+
+def test_live_walks_the_three_joint_body_too(display, tmp_path):
+    """The same viewer with `--body phantomx`: its window shows the legs' segments, a key turns it,
+    and quitting writes the walk (the inverse kinematics runs in the live loop as in a batch walk)."""
+    out = tmp_path / "live"
+    env = {**os.environ, "DISPLAY": display}
+    env.pop("MUJOCO_GL", None)
+    proc = subprocess.Popen([*HEXCPG, "live", "--body", "phantomx", "--duration", "6", "--out", str(out),
+                             "--no-video"], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        window = xdotool(display, "search", "--sync", "--onlyvisible", "--name", "MuJoCo").split()[0]
+        focus(display, window)
+        time.sleep(1.5)
+        shot = screenshot(display, tmp_path / "live.png")
+        assert femur_pixels(shot) > 100, "the screenshot shows no three-joint legs"
+        xdotool(display, "key", "Left")
+        stdout, _ = proc.communicate(timeout=240)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, stdout
+    assert re.findall(r"left -> turn ([\d.]+)", stdout) == ["0.1"], stdout
+    traj = Trajectory.from_csv(out / "trajectory.csv")
+    assert traj.t[-1] == pytest.approx(6.0) and traj.pos[-1, 0] - traj.pos[0, 0] > 0.3   # it walked
+    assert "phantomx" in (out / "config.toml").read_text()
