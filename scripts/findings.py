@@ -3,7 +3,7 @@ from the shipped sweeps' stores and a few direct walks, and write them to
 docs/data/findings.json (the numbers the docs quote, each with how it was
 measured).  Run the sweeps first (docs/experiments.md lists the commands):
 
-    for e in gait-speeds gait-ranking oscillator-speed phase-scan mapping turning-radius oscillator-turning terrain; do
+    for e in gait-speeds gait-ranking oscillator-speed phase-scan mapping turning-radius oscillator-turning terrain gait-transition; do
         hexcpg sweep $e --out runs/$e -q; done
     .venv/bin/python scripts/findings.py --runs runs --out docs/data/findings.json
 
@@ -226,6 +226,30 @@ def mapping(runs: Path) -> dict:
     return {"classes_per_gait": cls, "points": len(rs), "own_class_per_grid_point": own}
 
 
+def gait_transition(runs: Path) -> dict:
+    """Cost of transport of each gait across frequencies (the sweep's grid, every start): per gait
+    and frequency the mean cot and speed over the starts with their ranges and the class counts,
+    and per gait the frequency of the lowest mean cot."""
+    out: dict = {}
+    for r in rows(runs, "gait-transition"):
+        if r.get("schedule") or r["gait"] is None:   # the scheduled walk is a picture, not a grid point
+            continue
+        out.setdefault(r["gait"], {}).setdefault(round(r["freq"], 4), []).append(r)
+    res = {}
+    for gait, per in out.items():
+        pts = []
+        for freq, rs in sorted(per.items()):
+            cot, speed = np.array([r["cot"] for r in rs]), np.array([r["speed"] for r in rs])
+            classes = [r["gait_class"] or "-" for r in rs]
+            pts.append({"freq": freq, "starts": len(rs), "cot": float(cot.mean()), "cot_min": float(cot.min()),
+                        "cot_max": float(cot.max()), "speed_m_s": float(speed.mean()),
+                        "speed_min_m_s": float(speed.min()), "speed_max_m_s": float(speed.max()),
+                        "class_counts": {c: classes.count(c) for c in sorted(set(classes))}})
+        best = min(pts, key=lambda q: q["cot"])
+        res[gait] = {"points": pts, "lowest_cot": best}
+    return res
+
+
 def _field_counts(rs: list[dict]) -> dict:
     """The stricter criterion's counts (the far end within the walk, in the corridor), with the
     Wilson interval of its rate; None on flat ground (no field)."""
@@ -344,7 +368,8 @@ def main() -> None:
     parts = {"presets": presets, "gait_speeds": lambda: gait_speeds(a.runs), "gait_ranking": lambda: gait_ranking(a.runs),
              "radius_law": lambda: radius_law(a.runs), "oscillator_turning": lambda: oscillator_turning(a.runs),
              "phase_scan": lambda: phase_scan(a.runs), "mapping": lambda: mapping(a.runs), "limits": limits,
-             "terrain": lambda: terrain(a.runs), "controller_limits": controller_limits}
+             "terrain": lambda: terrain(a.runs), "controller_limits": controller_limits,
+             "gait_transition": lambda: gait_transition(a.runs)}
     old = json.loads(a.out.read_text()) if a.out.exists() else {}
     res = dict(old)
     for name, fn in parts.items():
