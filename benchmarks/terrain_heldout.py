@@ -3,7 +3,10 @@ each controller (cpg, hybrid, rules; tripod preset) on the gaps, blocks,
 mixed and rough fields at their default difficulty, and the hybrid with the
 wave and ripple presets on gaps and blocks, terrain seeds and start phases
 hexcpg.core.seeds.held_out_seeds(N) (never used for tuning: the tuning
-scripts refuse them), walked for ALLOWANCE seconds.
+scripts refuse them), each walked for its gait's ALLOWANCE: 60 s for the
+tripod, 180 s for the wave and the ripple (about three times what each
+takes on flat ground from the start to the field's far end, 5 m: tripod
+17 s at 0.29 m/s, wave 53 s at 0.095, ripple 46 s at 0.108).
 
 Crossed (strict): the body centre reaches the field's far end within the
 walk, never more than 0.3 m off the start's line before then (a 0.6 m
@@ -32,7 +35,8 @@ from hexcpg.app.walk import walk
 from hexcpg.core.seeds import held_out_seeds
 
 ROOT = Path(__file__).resolve().parents[1]
-ALLOWANCE = 60.0
+#: How long each gait's walks have to reach the far end [s].
+ALLOWANCE = {"tripod": 60.0, "wave": 180.0, "ripple": 180.0}
 TERRAINS = ("gaps", "blocks", "mixed", "rough")
 CONTROLLERS = ("cpg", "hybrid", "rules")
 #: (controller, gait, terrains) of every cell: the tripod for each controller, the hybrid's other gaits.
@@ -43,7 +47,7 @@ CELLS = tuple((c, "tripod", TERRAINS) for c in CONTROLLERS) + tuple(
 def one(job):
     body, controller, gait, terrain, seed = job
     r = walk(body=body, controller=controller, terrain=terrain, terrain_seed=seed, seed=seed, gait=gait,
-             duration=ALLOWANCE, video=False)
+             duration=ALLOWANCE[gait], video=False)
     c = r.analysis.crossing
     far = float(r.trajectory.pos[:, 0].max() - r.trajectory.pos[0, 0])
     return {"body": body, "controller": controller, "gait": gait, "terrain": terrain, "seed": seed,
@@ -63,7 +67,7 @@ def main(argv=None) -> int:
     with multiprocessing.get_context("fork").Pool(2) as pool:
         rows = pool.map(one, jobs, chunksize=2)
     cells = {}
-    print(f"{a.body}, {ALLOWANCE:g} s, held-out seeds {seeds[0]}-{seeds[-1]}: crossed to the far end in a "
+    print(f"{a.body}, {ALLOWANCE['tripod']:g} s (wave, ripple {ALLOWANCE['wave']:g} s), held-out seeds {seeds[0]}-{seeds[-1]}: crossed to the far end in a "
           "0.6 m corridor (Wilson 95 %) | old criterion | left the corridor | furthest forward in 20 s, quartiles")
     for c, g, terrains in CELLS:
         for t in terrains:
