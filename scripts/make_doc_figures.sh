@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Rebuild the figures in docs/img from the shipped experiments and a few walks
 # (what docs/experiments.md and the README show), then the findings they quote:
-#   bash scripts/make_doc_figures.sh            # about 5 minutes on 2 cores
+#   bash scripts/make_doc_figures.sh            # about 8 minutes on 2 cores
 #   bash scripts/make_doc_figures.sh --figures  # the figures only (docs/data/findings.json untouched)
 set -euo pipefail
 FIGURES_ONLY=$([ "${1:-}" = "--figures" ] && echo 1 || echo 0)
