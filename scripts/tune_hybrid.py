@@ -37,7 +37,9 @@ END_ALLOWANCE = 60.0
 
 
 def crossed(args) -> bool:
-    terrain, seed, gains, criterion = args
+    """(terrain, seed, gains[, criterion]): whether that walk crosses (criterion "2m" or "end")."""
+    terrain, seed, gains, *rest = args
+    criterion = rest[0] if rest else "2m"
     from hexcpg.analysis.motion import crossing_metrics
     from hexcpg.core.errors import HexcpgError
     from hexcpg.sim import resolve

@@ -223,7 +223,8 @@ def test_the_tuning_scripts_refuse_the_held_out_seeds(hexcpg_cli):
         refuse_held_out(range(HELD_OUT - 2, HELD_OUT + 2), "tuning")
     for script, args in (("check_hybrid_gains.py", [str(HELD_OUT - 5), str(HELD_OUT + 5), '{"tip_stumble": [0.0]}']),
                          ("tune_hybrid.py", ["--seeds", str(HELD_OUT), "--trials", "1", "--out", "/dev/null"]),
-                         ("calibrate_terrain.py", ["--seeds", str(HELD_OUT + 1)])):
+                         ("calibrate_terrain.py", ["--seeds", str(HELD_OUT + 1)]),
+                         ("gap_strips.py", [str(HELD_OUT), str(HELD_OUT + 2), "--try", '[{"climb_drop": 0.03}]'])):
         p = subprocess.run([sys.executable, str(ROOT / "scripts" / script), *args], capture_output=True, text=True,
                            timeout=120)
         assert p.returncode == 1 and "is held out for evaluation" in p.stderr, (script, p.stderr)
