@@ -70,17 +70,27 @@ def body_pixels(image: np.ndarray) -> int:
     return int(((b > r + 40) & (b > g + 25) & (b > 60)).sum())
 
 
+def open_live(disp: str, args: list[str], shot: Path, settle: float) -> tuple[subprocess.Popen, np.ndarray]:
+    """Start `hexcpg live ARGS` on the display, give its window the keyboard, wait ``settle`` seconds
+    and take a screenshot: (the process, the screenshot)."""
+    env = {**os.environ, "DISPLAY": disp}
+    env.pop("MUJOCO_GL", None)   # a window needs GLFW, not the headless EGL
+    proc = subprocess.Popen([*HEXCPG, "live", *args], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+    try:
+        window = xdotool(disp, "search", "--sync", "--onlyvisible", "--name", "MuJoCo").split()[0]
+        focus(disp, window)
+        time.sleep(settle)
+        return proc, screenshot(disp, shot)
+    except BaseException:
+        proc.kill()
+        raise
+
+
 def test_live_opens_a_window_follows_the_keys_and_writes_the_walk(display, tmp_path):
     out = tmp_path / "live"
-    env = {**os.environ, "DISPLAY": display}
-    env.pop("MUJOCO_GL", None)   # a window needs GLFW, not the headless EGL
-    proc = subprocess.Popen([*HEXCPG, "live", "--duration", "12", "--out", str(out), "--no-video"], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc, shot = open_live(display, ["--duration", "12", "--out", str(out), "--no-video"], tmp_path / "live.png", 2.0)
     try:
-        window = xdotool(display, "search", "--sync", "--onlyvisible", "--name", "MuJoCo").split()[0]
-        focus(display, window)
-        time.sleep(2.0)
-        shot = screenshot(display, tmp_path / "live.png")
         assert body_pixels(shot) > 300, "the screenshot shows no robot"
         for key in ("Left", "Left", "Left"):
             xdotool(display, "key", key)
@@ -132,15 +142,9 @@ def test_live_walks_the_three_joint_body_too(display, tmp_path):
     """The same viewer with `--body phantomx`: its window shows the legs' segments, a key turns it,
     and quitting writes the walk (the inverse kinematics runs in the live loop as in a batch walk)."""
     out = tmp_path / "live"
-    env = {**os.environ, "DISPLAY": display}
-    env.pop("MUJOCO_GL", None)
-    proc = subprocess.Popen([*HEXCPG, "live", "--body", "phantomx", "--duration", "6", "--out", str(out),
-                             "--no-video"], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc, shot = open_live(display, ["--body", "phantomx", "--duration", "6", "--out", str(out), "--no-video"],
+                           tmp_path / "live.png", 1.5)
     try:
-        window = xdotool(display, "search", "--sync", "--onlyvisible", "--name", "MuJoCo").split()[0]
-        focus(display, window)
-        time.sleep(1.5)
-        shot = screenshot(display, tmp_path / "live.png")
         assert femur_pixels(shot) > 100, "the screenshot shows no three-joint legs"
         xdotool(display, "key", "Left")
         stdout, _ = proc.communicate(timeout=240)
