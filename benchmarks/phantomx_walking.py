@@ -8,7 +8,11 @@ phases and terrain seeds (HELD_OUT ..): nothing was tuned on them.
 2. Steps: the hybrid tripod's success rate against the step height over
    the same start phases, and its 50 % point by bisection on the rate (to
    1 mm), with the rate's Wilson interval at the values either side; the
-   target is 0.6 of the standing hip height.
+   target is 0.6 of the standing hip height.  Twice: with phantomx's own
+   stumbling lift (its default, 0.075 m of leg space: chosen on training
+   start phases 1-12 at a 72 mm step, 0.07 8/12, 0.075 10/12, 0.08 9/12,
+   0.085 7/12, 0.09 0/12), and with the seed robot's (SEED_LIFT, 0.0364:
+   0/6 there).
 3. Terrain: the crossing rate of cpg, hybrid and rules on gaps, blocks,
    mixed and rough fields, for phantomx and the seed's hexapod, terrain
    seeds HELD_OUT .. (start phase the same number), with Wilson intervals.
@@ -36,6 +40,8 @@ HELD_OUT = 1000
 GAITS = ("wave", "ripple", "tripod")
 TERRAINS = ("gaps", "blocks", "mixed", "rough")
 CONTROLLERS = ("cpg", "hybrid", "rules")
+#: The seed robot's stumbling lift [m of leg space] (the option's default; phantomx's own is 0.075).
+SEED_LIFT = {"stumble_lift": 0.0364}
 
 
 def flat(job):
@@ -48,10 +54,37 @@ def flat(job):
 
 
 def climb(job):
-    height, seed = job
+    height, seed, gains = job
     ok, _ = climb_succeeds("step_height", height, body="phantomx", controller="hybrid", gait="tripod", seed=seed,
-                           duration=60.0)
+                           duration=60.0, **gains)
     return height, seed, bool(ok)
+
+
+def steps_fifty(pool, seeds: list[int], hip: float, gains: dict) -> dict:
+    """The hybrid tripod's 50 % point on the steps by bisection on the success rate over ``seeds``."""
+    done: dict[float, list[bool]] = {}
+
+    def success(h: float) -> float:
+        h = round(h, 4)
+        if h not in done:
+            done[h] = [ok for _, _, ok in pool.map(climb, [(h, s, gains) for s in seeds])]
+        return sum(done[h]) / len(seeds)
+
+    lo, hi = 0.03, 0.09
+    if success(lo) < 0.5 or success(hi) >= 0.5:
+        print(f"steps: no 50 % point in [{lo}, {hi}] m")
+    while hi - lo > 0.001:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if success(mid) >= 0.5 else (lo, mid)
+    res = {"controller": "hybrid", "gait": "tripod", "gains": gains, "standing_hip_height_m": hip,
+           "target_m": 0.6 * hip, "fifty_percent_between_m": [round(lo, 4), round(hi, 4)],
+           "rate_at_passed": rate(sum(done[round(lo, 4)]), len(seeds)),
+           "rate_at_failed": rate(sum(done[round(hi, 4)]), len(seeds)),
+           "rates": {str(h): rate(sum(v), len(v)) for h, v in sorted(done.items())}}
+    print(f"steps (hybrid tripod{', ' + json.dumps(gains) if gains else ''}): 50 % point between {lo:.4f} and "
+          f"{hi:.4f} m ({lo / hip:.2f}-{hi / hip:.2f} of the hip height {hip:g} m; target 0.6 = {0.6 * hip:.3f} m); "
+          f"rate {res['rate_at_passed']['rate']:.0%} at {lo:.4f} m, {res['rate_at_failed']['rate']:.0%} at {hi:.4f} m")
+    return res
 
 
 def crossing(job):
@@ -92,29 +125,8 @@ def main(argv=None) -> int:
               f"({sp.min():.3f}-{sp.max():.3f}), {bl.mean():.2f} BL/s ({bl.min():.2f}-{bl.max():.2f})")
 
     hip = resolve(body="phantomx").robot.stance().hip_height
-    done: dict[float, list[bool]] = {}
-
-    def success(h: float) -> float:
-        h = round(h, 4)
-        if h not in done:
-            done[h] = [ok for _, _, ok in pool.map(climb, [(h, s) for s in seeds])]
-        return sum(done[h]) / len(seeds)
-
-    lo, hi = 0.03, 0.09
-    if success(lo) < 0.5 or success(hi) >= 0.5:
-        print(f"steps: no 50 % point in [{lo}, {hi}] m")
-    while hi - lo > 0.001:
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if success(mid) >= 0.5 else (lo, mid)
-    out["steps"] = {"controller": "hybrid", "gait": "tripod", "standing_hip_height_m": hip,
-                    "target_m": 0.6 * hip, "fifty_percent_between_m": [round(lo, 4), round(hi, 4)],
-                    "rate_at_passed": rate(sum(done[round(lo, 4)]), len(seeds)),
-                    "rate_at_failed": rate(sum(done[round(hi, 4)]), len(seeds)),
-                    "rates": {str(h): rate(sum(v), len(v)) for h, v in sorted(done.items())}}
-    s = out["steps"]
-    print(f"steps (hybrid tripod): 50 % point between {lo:.4f} and {hi:.4f} m ({lo / hip:.2f}-{hi / hip:.2f} of the "
-          f"hip height {hip:g} m; target 0.6 = {0.6 * hip:.3f} m); rate {s['rate_at_passed']['rate']:.0%} at "
-          f"{lo:.4f} m, {s['rate_at_failed']['rate']:.0%} at {hi:.4f} m")
+    out["steps"] = steps_fifty(pool, seeds, hip, {})
+    out["steps_seed_lift"] = steps_fifty(pool, seeds, hip, SEED_LIFT)
 
     jobs = [(b, c, t, sd) for b in ("phantomx", "hexapod") for c in CONTROLLERS for t in TERRAINS for sd in seeds]
     res = pool.map(crossing, jobs, chunksize=2)

@@ -19,6 +19,8 @@ wave and ripple >= 80 % on gaps and blocks.
 
     .venv/bin/python benchmarks/terrain_heldout.py            # writes docs/data/terrain-heldout.json
     .venv/bin/python benchmarks/terrain_heldout.py --seeds 10 --body phantomx --out /tmp/t.json
+    .venv/bin/python benchmarks/terrain_heldout.py --body phantomx --seeds 10 --hybrid-only \
+        --gains '{"stumble_lift": 0.075}' --out /tmp/t.json      # the hybrid's cells with other gains
 """
 from __future__ import annotations
 
@@ -45,9 +47,9 @@ CELLS = tuple((c, "tripod", TERRAINS) for c in CONTROLLERS) + tuple(
 
 
 def one(job):
-    body, controller, gait, terrain, seed = job
+    body, controller, gait, terrain, seed, gains = job
     r = walk(body=body, controller=controller, terrain=terrain, terrain_seed=seed, seed=seed, gait=gait,
-             duration=ALLOWANCE[gait], video=False)
+             duration=ALLOWANCE[gait], video=False, **(gains if controller == "hybrid" else {}))
     c = r.analysis.crossing
     far = float(r.trajectory.pos[:, 0].max() - r.trajectory.pos[0, 0])
     return {"body": body, "controller": controller, "gait": gait, "terrain": terrain, "seed": seed,
@@ -61,15 +63,18 @@ def main(argv=None) -> int:
     p.add_argument("--seeds", type=int, default=20)
     p.add_argument("--body", default="hexapod")
     p.add_argument("--out", type=Path, default=ROOT / "docs" / "data" / "terrain-heldout.json")
+    p.add_argument("--gains", type=json.loads, default={}, help="JSON options for the hybrid's walks")
+    p.add_argument("--hybrid-only", action="store_true", help="only the hybrid's cells")
     a = p.parse_args(argv)
+    cells_run = [cell for cell in CELLS if cell[0] == "hybrid" or not a.hybrid_only]
     seeds = held_out_seeds(a.seeds)
-    jobs = [(a.body, c, g, t, s) for c, g, terrains in CELLS for t in terrains for s in seeds]
+    jobs = [(a.body, c, g, t, s, a.gains) for c, g, terrains in cells_run for t in terrains for s in seeds]
     with multiprocessing.get_context("fork").Pool(2) as pool:
         rows = pool.map(one, jobs, chunksize=2)
     cells = {}
     print(f"{a.body}, {ALLOWANCE['tripod']:g} s (wave, ripple {ALLOWANCE['wave']:g} s), held-out seeds {seeds[0]}-{seeds[-1]}: crossed to the far end in a "
           "0.6 m corridor (Wilson 95 %) | old criterion | left the corridor | furthest forward in 20 s, quartiles")
-    for c, g, terrains in CELLS:
+    for c, g, terrains in cells_run:
         for t in terrains:
             here = [r for r in rows if r["controller"] == c and r["gait"] == g and r["terrain"] == t]
             k, n = sum(r["crossed_to_end"] for r in here), len(here)
@@ -85,7 +90,7 @@ def main(argv=None) -> int:
             print(f"  {c + ('' if g == 'tripod' else ' ' + g):13s} {t:6s}: {k:2d}/{n} ({100 * lo:3.0f}-{100 * hi:3.0f} %) | {w['crossed_old_criterion']:2d}/{n} | "
                   f"{w['left_corridor']:2d} | {q[0]:.2f} / {q[1]:.2f} / {q[2]:.2f} m")
     a.out.parent.mkdir(parents=True, exist_ok=True)
-    a.out.write_text(json.dumps({"command": "benchmarks/terrain_heldout.py", "body": a.body, "allowance_s": ALLOWANCE,
+    a.out.write_text(json.dumps({"command": "benchmarks/terrain_heldout.py", "body": a.body, "hybrid_gains": a.gains, "allowance_s": ALLOWANCE,
                                  "seeds": [seeds[0], seeds[-1]], "cells": cells, "walks": rows}, indent=1) + "\n")
     print("wrote", a.out)
     return 0

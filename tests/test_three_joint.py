@@ -160,6 +160,22 @@ def test_the_closed_loop_controllers_walk_phantomx(controller):
     assert r.trajectory.pos[-1, 0] - r.trajectory.pos[0, 0] > 0.5 and not r.summary["fell"]
 
 
+def test_phantomx_s_hybrid_takes_its_own_stumbling_lift_unless_one_is_given(tmp_path):
+    from hexcpg.control.feedback import ControllerConfig
+    from hexcpg.sim import resolve
+    from hexcpg.sim.config import load_config_file
+    default = ControllerConfig().stumble_lift
+    assert resolve(body="phantomx", controller="hybrid").controller.stumble_lift == 0.075 != default
+    assert resolve(body="phantomx", controller="hybrid", stumble_lift=0.05).controller.stumble_lift == 0.05
+    assert resolve(controller="hybrid").controller.stumble_lift == default      # the seed's robot: the default
+    assert resolve(body="phantomx").controller.stumble_lift == default          # not the hybrid: no gain given
+    # the saved config says what the walk used, and walks it again
+    r = hexcpg.walk(body="phantomx", controller="hybrid", gait="tripod", duration=1.0, video=False, viewer=False,
+                    out=tmp_path / "w")
+    assert load_config_file(tmp_path / "w" / "config.toml")["stumble_lift"] == 0.075
+    assert r.config.controller.stumble_lift == 0.075
+
+
 def test_a_stance_out_of_reach_is_one_line_naming_the_leg(hexcpg_run, tmp_path):
     rc, out, err = hexcpg_run("walk", "--body", "phantomx", "--stance-width", "0.5", "--no-video", "--duration", "1",
                               "--out", tmp_path / "a")

@@ -69,7 +69,8 @@ class HybridOptions:
     tip_stumble: float = _hybrid(5.0, "N", "foot load that counts as a stumble when a swinging foot that has "
                                  "left the ground is loaded again before its swing ends (0: only the shin "
                                  "counts)", high=1000.0)
-    stumble_lift: float = _hybrid(0.0364, "m", "extra foot lift while a stumble is corrected", high=0.2)
+    stumble_lift: float = _hybrid(0.0364, "m", "extra foot lift while a stumble is corrected (in leg space; "
+                                  "phantomx walks with 0.075 unless it is given)", high=0.2)
     stumble_retract: float = _hybrid(0.0, "rad", "hip moved back while a stumble is corrected")
     stumble_hold: float = _hybrid(0.2, "s", "how long the correction lasts after the last strike", high=5.0)
     ground_load: float = _hybrid(2.89, "N", "foot load that counts as ground under a stance leg", high=100.0,

@@ -73,6 +73,8 @@ class ThreeJointGeometry:
 
     #: per leg, in the body's leg order, where a model's legs differ (an MJCF robot's): else None
     per_leg: tuple["LegGeometry", ...] | None = None
+    #: the hybrid controller's gains this body walks with unless they are given: (option, value) pairs
+    hybrid_gains: tuple[tuple[str, float], ...] = ()
 
     @property
     def limits(self) -> tuple[tuple[float, float], ...]:
@@ -124,7 +126,10 @@ PHANTOMX = ThreeJointGeometry(
     coxa_mass=0.070, femur_mass=0.075, tibia_mass=0.030, link_radius=0.012, foot_radius=0.01,
     coxa_limit=(-81 * _DEG, 81 * _DEG), femur_limit=(-105 * _DEG, 99 * _DEG), tibia_limit=(-145 * _DEG, 25.5 * _DEG),
     servo_torque=1.5, servo_speed=59 * 2 * math.pi / 60, servo_kp=15.0, servo_kv=0.3, armature=0.002,
-    stride_length=0.10, lift_height=0.035, stance_width=0.26, hip_height=0.12)
+    stride_length=0.10, lift_height=0.035, stance_width=0.26, hip_height=0.12,
+    # the stumbling correction's lift in leg space: the seed robot's 0.0364 (its slide's top) lifts this foot
+    # 32 mm; 0.075 was the best of 0.07-0.09 at a 72 mm step over training start phases 1-12 (docs/three-joint.md)
+    hybrid_gains=(("stumble_lift", 0.075),))
 
 #: The three-joint bodies by name (core.body.BODIES names them too).
 GEOMETRIES: dict[str, ThreeJointGeometry] = {"phantomx": PHANTOMX}

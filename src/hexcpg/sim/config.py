@@ -27,6 +27,7 @@ from ..core.files import read_toml
 from ..core.options import TABLES, Option, option, options_of, validate_fields
 from ..robot.arenas import TERRAIN_OPTIONS, Arena, make_arena
 from ..robot.config import PHYSICS_OPTIONS, ROBOT_OPTIONS, PhysicsConfig, RobotConfig
+from ..robot.three_joint import GEOMETRIES
 from .presets import GAIT, gait_of, preset_circuit_values, preset_mapping
 from .schedule import CIRCUIT_KEYS, Keyframe, check_length, resolve_schedule
 
@@ -275,6 +276,12 @@ def _get(v: dict, name: str):
     return v[name] if v.get(name) is not None else OPTIONS[name].default
 
 
+def body_hybrid_gains(body: str | None) -> dict[str, float]:
+    """The hybrid gains a built-in body walks with unless they are given (hexcpg.robot.three_joint)."""
+    g = GEOMETRIES.get(body or "")
+    return dict(g.hybrid_gains) if g is not None else {}
+
+
 def resolve(**options) -> WalkConfig:
     """Validate flat options (names as in `OPTIONS`) into a WalkConfig."""
     for name in options:
@@ -304,7 +311,10 @@ def resolve(**options) -> WalkConfig:
         if frames[0].gait:
             gait = frames[0].gait
         mapping = MappingConfig(**{k: first[k] for k in MAPPING_OPTIONS}).validated()
-    controller = ControllerConfig(**{k: v[k] for k in CONTROLLER_OPTIONS if v.get(k) is not None}).validated()
+    controller_in = {k: v[k] for k in CONTROLLER_OPTIONS if v.get(k) is not None}
+    if controller_in.get("controller") == "hybrid":   # a body's own hybrid gains, where they are not given
+        controller_in = {**body_hybrid_gains(v.get("body")), **controller_in}
+    controller = ControllerConfig(**controller_in).validated()
     if controller.controller != "cpg" and (frames is not None or turn_schedule is not None):
         raise HexcpgError(f"schedule and turn_schedule need controller cpg, got controller {controller.controller!r}")
     robot = RobotConfig(**{k: v[k] for k in ROBOT_OPTIONS if v.get(k) is not None}).validated()
