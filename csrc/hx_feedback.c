@@ -32,6 +32,7 @@ struct hx_reflex {
     layout body;
     double yaw0;  /* the body's heading at the first call: what the heading hold keeps */
     double x0, y0;  /* the body's position then: the line hold's line goes through it along yaw0 */
+    double cos0, sin0;  /* of yaw0, once */
     int *leg_idx;
     hx_reflex_par par;
     hx_leg_sensors sens;
@@ -173,11 +174,13 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
         const double *pos = r->sens.body_pos;
         if (r->first) {
             r->yaw0 = yaw;
+            r->cos0 = cos(yaw);
+            r->sin0 = sin(yaw);
             if (pos) { r->x0 = pos[0]; r->y0 = pos[1]; }
         }
         double turned = remainder(yaw - r->yaw0, 6.283185307179586);  /* wrapped to [-pi, pi] */
         if (pos && p->line_gain > 0.0) {  /* left of the line: aim right of the start heading */
-            double left = -(pos[0] - r->x0) * sin(r->yaw0) + (pos[1] - r->y0) * cos(r->yaw0);
+            double left = -(pos[0] - r->x0) * r->sin0 + (pos[1] - r->y0) * r->cos0;
             turned += atan(p->line_gain * left);
         }
         for (int i = 0; i < L; ++i) ctrl[i] *= clampd(1.0 + B->side[i] * p->heading_gain * turned, 0.0, 2.0);
