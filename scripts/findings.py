@@ -22,8 +22,15 @@ import numpy as np
 from scipy import stats
 
 import hexcpg
+from hexcpg.app.figures.sweep import wilson_interval
 from hexcpg.app.studies.limits import climb_limit, climb_succeeds
 from hexcpg.core.layout import LEGS
+
+
+def counts(values) -> dict:
+    """How often each value occurs, by value (a gait class, "-" for none)."""
+    values = [v or "-" for v in values]
+    return {v: values.count(v) for v in sorted(set(values))}
 
 
 def rows(runs: Path, name: str) -> list[dict]:
@@ -65,11 +72,10 @@ def presets() -> dict:
         speed = np.array([w["speed_m_s"] for w in per])
         phases = np.radians([w["phase_deg"] for w in per])
         mean_phase = np.degrees(np.angle(np.exp(1j * phases).mean(axis=0))) % 360.0
-        classes = [w["class"] for w in per]
         out[f"{gait}_{duration:g}s"] = {
             "starts": list(LIMIT_STARTS), "speed_m_s": float(speed.mean()), "speed_min_m_s": float(speed.min()),
             "speed_max_m_s": float(speed.max()), "slip": float(np.mean([w["slip"] for w in per])),
-            "classes": {c: classes.count(c) for c in sorted(set(classes))},
+            "classes": counts(w["class"] for w in per),
             "cot": float(np.mean([w["cot"] for w in per])), "duty": np.mean([w["duty"] for w in per], axis=0).tolist(),
             "phase_deg": mean_phase.tolist(), "worst_phase_error_deg": max(w["worst_phase_error_deg"] for w in per),
             "heading_change_deg_max": max(abs(w["heading_change_deg"]) for w in per),
@@ -204,8 +210,7 @@ def phase_scan(runs: Path) -> list[dict]:
     return [{"phase": p, "starts": len(rs), "speed_m_s": float(np.mean([r["speed"] for r in rs])),
              "speed_min_m_s": float(min(r["speed"] for r in rs)), "speed_max_m_s": float(max(r["speed"] for r in rs)),
              "classes": sorted({r["gait_class"] or "-" for r in rs}),
-             "class_counts": {c: sum(1 for r in rs if (r["gait_class"] or "-") == c)
-                              for c in sorted({r["gait_class"] or "-" for r in rs})},
+             "class_counts": counts(r["gait_class"] for r in rs),
              "double_steps": sorted({r["multiple_touchdowns"] or "" for r in rs})} for p, rs in by.items()]
 
 
@@ -217,7 +222,7 @@ def mapping(runs: Path) -> dict:
     cls, own = {}, {}
     for gait in ("wave", "ripple", "tripod"):
         g = [r for r in rs if r["gait"] == gait]
-        cls[gait] = {c: sum(1 for r in g if r["gait_class"] == c) for c in sorted({r["gait_class"] or "-" for r in g})}
+        cls[gait] = counts(r["gait_class"] for r in g)
         by: dict = {}
         for r in g:
             by.setdefault((r["hip_scale"], r["hip_offset"]), []).append(r["gait_class"] == gait)
@@ -240,11 +245,10 @@ def gait_transition(runs: Path) -> dict:
         pts = []
         for freq, rs in sorted(per.items()):
             cot, speed = np.array([r["cot"] for r in rs]), np.array([r["speed"] for r in rs])
-            classes = [r["gait_class"] or "-" for r in rs]
             pts.append({"freq": freq, "starts": len(rs), "cot": float(cot.mean()), "cot_min": float(cot.min()),
                         "cot_max": float(cot.max()), "speed_m_s": float(speed.mean()),
                         "speed_min_m_s": float(speed.min()), "speed_max_m_s": float(speed.max()),
-                        "class_counts": {c: classes.count(c) for c in sorted(set(classes))}})
+                        "class_counts": counts(r["gait_class"] for r in rs)})
         best = min(pts, key=lambda q: q["cot"])
         res[gait] = {"points": pts, "lowest_cot": best}
     return res
@@ -255,7 +259,6 @@ def _field_counts(rs: list[dict]) -> dict:
     Wilson interval of its rate; None on flat ground (no field)."""
     if any(r.get("crossed_to_end") is None for r in rs):
         return {"crossed_to_end": None}
-    from hexcpg.app.figures.sweep import wilson_interval
     k = sum(r["crossed_to_end"] for r in rs)
     return {"crossed_to_end": k, "wilson95": list(wilson_interval(k, len(rs))),
             "reached_end": sum(r["reached_end"] for r in rs), "left_corridor": sum(r["left_corridor"] for r in rs)}

@@ -73,8 +73,9 @@ class ThreeJointGeometry:
 
     #: per leg, in the body's leg order, where a model's legs differ (an MJCF robot's): else None
     per_leg: tuple["LegGeometry", ...] | None = None
-    #: the hybrid controller's gains this body walks with unless they are given: (option, value) pairs
-    hybrid_gains: tuple[tuple[str, float], ...] = ()
+    #: controller gains this body walks with unless they are given, each for the controller that owns it:
+    #: (option, value) pairs
+    controller_gains: tuple[tuple[str, float], ...] = ()
 
     @property
     def limits(self) -> tuple[tuple[float, float], ...]:
@@ -129,7 +130,7 @@ PHANTOMX = ThreeJointGeometry(
     stride_length=0.10, lift_height=0.035, stance_width=0.26, hip_height=0.12,
     # the stumbling correction's lift in leg space: the seed robot's 0.0364 (its slide's top) lifts this foot
     # 32 mm; 0.075 was the best of 0.07-0.09 at a 72 mm step over training start phases 1-12 (docs/three-joint.md)
-    hybrid_gains=(("stumble_lift", 0.075),))
+    controller_gains=(("stumble_lift", 0.075),))
 
 #: The three-joint bodies by name (core.body.BODIES names them too).
 GEOMETRIES: dict[str, ThreeJointGeometry] = {"phantomx": PHANTOMX}

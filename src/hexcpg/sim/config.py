@@ -21,7 +21,7 @@ from ..circuit.options import OPTIONS as CIRCUIT_OPTIONS
 from ..control.mapping import OPTIONS as MAPPING_OPTIONS
 from ..control.mapping import MappingConfig
 from ..control.feedback import OPTIONS as CONTROLLER_OPTIONS
-from ..control.feedback import ControllerConfig
+from ..control.feedback import GAIN_OWNER, ControllerConfig
 from ..core.errors import HexcpgError, did_you_mean, finite_number
 from ..core.files import read_toml
 from ..core.options import TABLES, Option, option, options_of, validate_fields
@@ -276,10 +276,11 @@ def _get(v: dict, name: str):
     return v[name] if v.get(name) is not None else OPTIONS[name].default
 
 
-def body_hybrid_gains(body: str | None) -> dict[str, float]:
-    """The hybrid gains a built-in body walks with unless they are given (hexcpg.robot.three_joint)."""
+def body_gains(body: str | None, controller: str) -> dict[str, float]:
+    """The gains of ``controller`` a built-in body walks with unless they are given
+    (hexcpg.robot.three_joint: a geometry's controller_gains)."""
     g = GEOMETRIES.get(body or "")
-    return dict(g.hybrid_gains) if g is not None else {}
+    return {k: v for k, v in (g.controller_gains if g is not None else ()) if GAIN_OWNER[k] == controller}
 
 
 def resolve(**options) -> WalkConfig:
@@ -312,8 +313,8 @@ def resolve(**options) -> WalkConfig:
             gait = frames[0].gait
         mapping = MappingConfig(**{k: first[k] for k in MAPPING_OPTIONS}).validated()
     controller_in = {k: v[k] for k in CONTROLLER_OPTIONS if v.get(k) is not None}
-    if controller_in.get("controller") == "hybrid":   # a body's own hybrid gains, where they are not given
-        controller_in = {**body_hybrid_gains(v.get("body")), **controller_in}
+    # a body's own gains for the controller that drives it, where they are not given
+    controller_in = {**body_gains(v.get("body"), controller_in.get("controller", "cpg")), **controller_in}
     controller = ControllerConfig(**controller_in).validated()
     if controller.controller != "cpg" and (frames is not None or turn_schedule is not None):
         raise HexcpgError(f"schedule and turn_schedule need controller cpg, got controller {controller.controller!r}")
