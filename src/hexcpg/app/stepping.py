@@ -28,8 +28,9 @@ from ..circuit import BUILT_IN
 from ..core.errors import HexcpgError
 from ..core.options import validate_fields
 from ..sim.closed_loop import ClosedLoopRun, check_targets
+from ..robot.arenas.base import Arena
 from ..sim.config import WalkConfig, load_config_file, resolve
-from ..sim.physics import actuated_qpos, leg_space_reader, model_legs, sensor_slices
+from ..sim.physics import actuated_qpos, joint_qpos_index, leg_space_reader, model_legs, sensor_slices
 from ..sim.record import CONTACT_CLEARANCE, CONTACT_FORCE, euler_of
 from ..sim.schedule import CommandUpdater, resolve_schedule, start_values
 from ..sim.walk import SimResult, make_schedule, make_simulation
@@ -78,7 +79,7 @@ class State:
              "foot_vel", "contact", "foot_force", "body_contact", "phase", "circuit", "commands")
 
     def __init__(self, t: float, qpos: np.ndarray, qvel: np.ndarray, sensors: np.ndarray, y: np.ndarray | None,
-                 centre: tuple[float, float] | None, commands: dict | None, layout: "_Layout"):
+                 centre: tuple[float, float] | None, commands: dict | None, layout: "StateLayout"):
         self.t, self.commands, self.legs = t, commands, layout.legs
         self._q, self._v, self._s, self._y, self._centre, self._layout = qpos, qvel, sensors, y, centre, layout
 
@@ -155,10 +156,7 @@ class State:
 
     @_lazy
     def contact(self) -> np.ndarray:
-        lay = self._layout
-        tips = self._s[lay.tippos].reshape(len(self.legs), 3)
-        clearance = tips[:, 2] - lay.tip_radius - lay.ground(tips[:, 0], tips[:, 1])
-        return (self.foot_force > CONTACT_FORCE) | (clearance < CONTACT_CLEARANCE)
+        return foot_contact(self._s, self._layout)
 
     @_lazy
     def body_contact(self) -> bool:
@@ -166,18 +164,39 @@ class State:
 
     @_lazy
     def phase(self) -> float | None:
-        if self._y is None or self._centre is None:
-            return None
-        ix, iy = self._layout.oscillator
-        return math.atan2(self._y[iy] - self._centre[1], self._y[ix] - self._centre[0])
+        return oscillator_phase(self._y, self._centre, self._layout)
 
     @_lazy
     def circuit(self) -> dict | None:
         return None if self._y is None else dict(zip(self._layout.state_names, map(float, self._y)))
 
 
+def ground_is_level(arena) -> bool:
+    """Whether the arena's ground is at height 0 everywhere (it keeps the base arena's height_at)."""
+    return type(arena).height_at is Arena.height_at
+
+
+def foot_contact(sensors: np.ndarray, layout: "StateLayout") -> np.ndarray:
+    """Per foot: loaded above CONTACT_FORCE or its tip within CONTACT_CLEARANCE of the ground, from the
+    sensors' values now (a State's contact; the environment reads it from the data itself)."""
+    if layout.flat:   # the ground's height is 0 everywhere (the same numbers, without asking for it)
+        clearance = sensors[layout.tip_z] - layout.tip_radius
+    else:
+        tips = sensors[layout.tippos].reshape(len(layout.legs), 3)
+        clearance = tips[:, 2] - layout.tip_radius - layout.ground(tips[:, 0], tips[:, 1])
+    return (sensors[layout.touch] > CONTACT_FORCE) | (clearance < CONTACT_CLEARANCE)
+
+
+def oscillator_phase(y: np.ndarray | None, centre: tuple[float, float] | None, layout: "StateLayout") -> float | None:
+    """The oscillator's angle [rad] about its limit cycle's centre (None without a circuit)."""
+    if y is None or centre is None:
+        return None
+    ix, iy = layout.oscillator
+    return math.atan2(y[iy] - centre[1], y[ix] - centre[0])
+
+
 @dataclass(frozen=True)
-class _Layout:
+class StateLayout:
     """Where a State finds its fields in MuJoCo's arrays and the circuit's."""
 
     legs: tuple[str, ...]
@@ -191,6 +210,12 @@ class _Layout:
     state_names: tuple[str, ...]
     oscillator: tuple[int, int] | None
     torso: int
+    flat: bool              # the ground is flat (height 0)
+    leg_qpos: np.ndarray | None   # the seed's robot: the hips' then the feet's qpos columns (None: three joints)
+
+    @property
+    def tip_z(self) -> np.ndarray:
+        return self.tippos[2::3]
 
 
 def _config_of(config, options: dict) -> WalkConfig:
@@ -247,11 +272,12 @@ class Simulation:
         c = getattr(self.sim.controller, "circuit", None)
         has_circuit = self._run.loop.stepper is not None and c is not None
         names = tuple(c.state_names) if has_circuit else ()
-        self._layout = _Layout(model_legs(model), leg_space_reader(model, self._run.kinematics), actuated_qpos(model),
+        self._layout = StateLayout(model_legs(model), leg_space_reader(model, self._run.kinematics), actuated_qpos(model),
                                sl["vel"], sl["touch"], sl["tippos"],
                                cfg.robot.tip_radius, cfg.terrain.height_at, names,
                                (names.index(c.spec.oscillator.states[0]), names.index(c.spec.oscillator.states[1]))
-                               if has_circuit else None, int(sl["torso_touch"][0]))
+                               if has_circuit else None, int(sl["torso_touch"][0]), ground_is_level(cfg.terrain),
+                               None if self._run.kinematics is not None else np.concatenate(joint_qpos_index(model)))
         self._start_values = start_values(dict(cfg.circuit), cfg.mapping.as_dict()) if has_circuit else None
         return self.state
 
@@ -266,6 +292,12 @@ class Simulation:
         transition [s]) in force from now on; ``joints``: targets for every
         actuator (hips [rad] then feet [m]) held for the period instead of
         the controller's."""
+        self.advance(command, joints=joints)
+        return self.state
+
+    def advance(self, command: Mapping | None = None, *, joints=None) -> None:
+        """`step` without making a State: for a caller that reads the walk
+        from `data` itself (the Gymnasium environment, every control period)."""
         run = self._running()
         if joints is not None:
             if command:
@@ -274,16 +306,18 @@ class Simulation:
             if self._joints_since is None:
                 self._joints_since = run.time
             run.advance_joints(self.samples_per_step, targets)
-            return self.state
+            return
         if self._joints_since is not None:
             raise HexcpgError(f"this walk is driven by joint targets since t = {self._joints_since:g} s; its "
                               "circuit stopped then (reset() to walk with the controller again)")
         if command:
             self._command(run, dict(command))
         run.advance(self.samples_per_step, self._commands if self._commands is not None else self._schedule)
-        return self.state
 
     def _command(self, run: ClosedLoopRun, command: dict) -> None:
+        if self._commands is not None:   # the walk's checks below passed at its first command
+            self._commands.command(run.time, command)
+            return
         cfg = self.config
         if run.loop.stepper is None:
             raise HexcpgError(f"the {cfg.controller.controller} controller has no circuit for commands to change")
@@ -294,8 +328,7 @@ class Simulation:
             raise HexcpgError("commands need controller cpg and a built-in circuit (reference, quadrature), as "
                               f"schedules do; this walk has controller {cfg.controller.controller!r}, circuit "
                               f"{cfg.circuit.kind!r}")
-        if self._commands is None:
-            self._commands = CommandUpdater(self._start_values, cfg.circuit.kind, cfg.circuit, cfg.retune, cfg.robot.body_spec)
+        self._commands = CommandUpdater(self._start_values, cfg.circuit.kind, cfg.circuit, cfg.retune, cfg.robot.body_spec)
         self._commands.command(run.time, command)
 
     def command_values(self) -> Mapping | None:
@@ -326,12 +359,27 @@ class Simulation:
         run = self._running()
         d = run.data
         y = run.circuit_state()
-        centre = None
-        if y is not None and self._layout.oscillator is not None:
-            hopf = run.loop.net.hopf_par
-            centre = (float(hopf["cx"][0]), float(hopf["cy"][0]))
-        return State(run.time, d.qpos.copy(), d.qvel.copy(), d.sensordata.copy(), y, centre, self.command_values(),
-                     self._layout)
+        return State(run.time, d.qpos.copy(), d.qvel.copy(), d.sensordata.copy(), y, self._centre(run, y),
+                     self.command_values(), self._layout)
+
+    def _centre(self, run: ClosedLoopRun, y) -> tuple[float, float] | None:
+        if y is None or self._layout.oscillator is None:
+            return None
+        hopf = run.loop.net.hopf_par
+        return float(hopf["cx"][0]), float(hopf["cy"][0])
+
+    @property
+    def layout(self) -> StateLayout:
+        """Where a State finds its fields in `data` (for a caller that reads them itself, with
+        `foot_contact`)."""
+        self._running()
+        return self._layout
+
+    def phase_now(self) -> float | None:
+        """The oscillator's phase now [rad] (a State's ``phase``, without making a State)."""
+        run = self._running()
+        y = run.circuit_view()
+        return oscillator_phase(y, self._centre(run, y), self._layout)
 
     def trajectory(self):
         """What has been walked since reset(), as a Trajectory."""

@@ -31,6 +31,12 @@ def phase_shift_constants(phase_deg: float, omega: float) -> tuple[float, float]
         raise HexcpgError(
             f"phase shift of one neuron must be in (0, 90) degrees, got {phase_deg:g}: "
             "a first-order neuron lags by less than 90 degrees; use a chain of 3")
+    return shift_constants(phase_deg, omega)
+
+
+def shift_constants(phase_deg: float, omega: float) -> tuple[float, float]:
+    """`phase_shift_constants` for a lag and omega already checked (a running walk's re-tuning for a
+    new frequency, every control period)."""
     tau = math.tan(math.radians(phase_deg)) / omega
     return tau, math.sqrt(1.0 + (tau * omega) ** 2)
 

@@ -49,10 +49,11 @@ import numpy as np
 from gymnasium import spaces
 
 from ..analysis.motion import FALL_REST_S, FALL_TILT_DEG
-from ..app.stepping import Simulation
+from ..app.stepping import Simulation, foot_contact
 from ..app.video.render import RenderSettings, follow_camera, make_renderer
 from ..core.errors import HexcpgError
 from ..sim.presets import GAITS
+from ..sim.record import CONTACT_FORCE, euler_from
 from ..core.lazy import lazy_import
 
 mujoco = lazy_import("mujoco")
@@ -117,7 +118,7 @@ class HexapodEnv(gym.Env):
                       + tuple(f"foot_{l}" for l in self.sim.state.legs) + TASK_OBS[self.task])
         self.observation_space = spaces.Box(-np.inf, np.inf, (len(self.names),), dtype=np.float32)
         self._n = n
-        self._buf = np.zeros(len(self.names))   # the observation, filled in place
+        self._buf = np.zeros(len(self.names), dtype=np.float32)   # the observation, filled in place
         self._renderer = None
         self._render_settings = RenderSettings(width, height)
 
@@ -131,8 +132,8 @@ class HexapodEnv(gym.Env):
             self.sim = Simulation({**self.walk_options, "terrain_seed": terrain_seed},
                                   control_period=self.control_period)
         state = self.sim.reset(seed=walk_seed)
-        terrain = self.sim.config.terrain   # (a field task's changes with each reset)
-        self._height_at, self._flat = terrain.height_at, terrain.name == "flat"
+        self._layout, self._data = self.sim.layout, self.sim.data   # (a field task's change with each reset)
+        self._height_at = self.sim.config.terrain.height_at
         self._turn, self._freq = 0.0, float(state.commands["freq"]) if state.commands else 0.0
         heading0 = state.heading
         if self.task == "goal":
@@ -148,80 +149,102 @@ class HexapodEnv(gym.Env):
             self._last_x = float(state.pos[0])
         self._resting = 0.0
         self._steps = 0
-        return self._observe(), self._info(state)
+        now = self._read()
+        return self._observe(now), self._info(now)
 
     def step(self, action):
         if self.action_kind == "commands":
-            turn, speed = (min(1.0, max(-1.0, float(v))) for v in np.asarray(action, dtype=float).reshape(2))
-            self._turn, self._freq = turn, self.base_freq * (1.0 + FREQ_RANGE * speed)
-            state = self.sim.step({"turn": self._turn, "freq": self._freq})
+            turn, speed = np.asarray(action, dtype=float).reshape(2).tolist()
+            self._turn = min(1.0, max(-1.0, turn))
+            self._freq = self.base_freq * (1.0 + FREQ_RANGE * min(1.0, max(-1.0, speed)))
+            self.sim.advance({"turn": self._turn, "freq": self._freq})
         else:
             a = np.asarray(action, dtype=float).reshape(self.action_space.shape)
-            state = self.sim.step(joints=np.clip(a, self.action_space.low, self.action_space.high))
+            self.sim.advance(joints=np.clip(a, self.action_space.low, self.action_space.high))
         self._steps += 1
-        reward, terminated, success = self._reward(state)
-        if self._fell(state):
+        now = self._read()
+        reward, terminated, success = self._reward(now)
+        if self._fell(now):
             reward, terminated, success = reward - 10.0, True, False
-        info = self._info(state)
+        info = self._info(now)
         info["success"] = success
-        return self._observe(state), float(reward), bool(terminated), False, info
+        return self._observe(now), float(reward), bool(terminated), False, info
 
-    def _fell(self, state) -> bool:
-        roll, pitch, _ = state.euler.tolist()
-        tilt = math.degrees(max(abs(roll), abs(pitch)))
-        self._resting = self._resting + self.control_period if state.body_contact else 0.0
+    def _read(self) -> "_Now":
+        """The walk now, read once from the physics' arrays (what a State holds; the environment reads it
+        every step, so without making one)."""
+        d = self._data
+        x, y, z, qw, qx, qy, qz = d.qpos[:7].tolist()
+        vx, vy, _, _, _, wz = d.qvel[:6].tolist()
+        roll, pitch, yaw = euler_from(qw, qx, qy, qz)
+        return _Now(x, y, z, roll, pitch, yaw, vx, vy, wz, math.cos(yaw), math.sin(yaw))
+
+    @property
+    def goal(self) -> np.ndarray:
+        """The goal task's point (x, y) [m]."""
+        return self._goal
+
+    @goal.setter
+    def goal(self, xy) -> None:
+        self._goal = np.array(xy, dtype=float).reshape(2)
+        self._goal_xy = tuple(self._goal.tolist())   # read every step, as floats
+
+    def _fell(self, now: "_Now") -> bool:
+        tilt = math.degrees(max(abs(now.roll), abs(now.pitch)))
+        body_contact = self._data.sensordata[self._layout.torso] > CONTACT_FORCE
+        self._resting = self._resting + self.control_period if body_contact else 0.0
         return tilt > FALL_TILT_DEG or self._resting >= FALL_REST_S
 
-    def _reward(self, state) -> tuple[float, bool, bool]:
+    def _reward(self, now: "_Now") -> tuple[float, bool, bool]:
+        x, y = now.x, now.y
         if self.task == "goal":
-            x, y, _ = state.pos.tolist()
-            dist = math.hypot(self.goal[0] - x, self.goal[1] - y)
+            gx, gy = self._goal_xy
+            dist = math.hypot(gx - x, gy - y)
             reward = 10.0 * (self._last_distance - dist)
             self._last_distance = dist
             if dist < GOAL_RADIUS:
                 return reward + 10.0, True, True
             return reward, False, False
         if self.task == "heading":
-            err = math.remainder(self.target_heading - state.heading, 2 * math.pi)
-            return (math.cos(err) - 2.0 * abs(self.target_speed - state.speed)) * self.control_period, False, False
-        x = float(state.pos[0])
+            err = math.remainder(self.target_heading - now.yaw, 2 * math.pi)
+            return (math.cos(err) - 2.0 * abs(self.target_speed - now.v_forward)) * self.control_period, False, False
         reward = 10.0 * (x - self._last_x)
         self._last_x = x
         if x >= self.field_end:
             return reward + 10.0, True, True
-        if abs(float(state.pos[1])) > 0.5 * CORRIDOR:
+        if abs(y) > 0.5 * CORRIDOR:
             return reward, True, False
         return reward, False, False
 
-    def _observe(self, state=None) -> np.ndarray:
-        s = self.sim.state if state is None else state
-        n, o = self._n, self._buf
-        x, y, z = s.pos.tolist()
-        roll, pitch, yaw = s.euler.tolist()
-        vx, vy, _ = s.vel.tolist()
-        c, si = math.cos(yaw), math.sin(yaw)
-        phase = s.phase if self.action_kind == "commands" else None
-        ground = 0.0 if self._flat else float(self._height_at(np.array([x]), np.array([y]))[0])
-        o[:HEAD] = (z - ground, roll, pitch, c, si, c * vx + si * vy, -si * vx + c * vy, float(s.ang_vel[2]),
-                  math.cos(phase) if phase is not None else 0.0, math.sin(phase) if phase is not None else 0.0,
-                  self._turn, self._freq)
-        o[HEAD:HEAD + n] = s.contact
-        o[HEAD + n:HEAD + 2 * n] = s.hip
-        o[HEAD + 2 * n:HEAD + 3 * n] = s.foot
-        o[HEAD + 3 * n:] = self._task_obs(x, y, yaw, c, si, s)
-        return o.astype(np.float32)
+    def _observe(self, now: "_Now") -> np.ndarray:
+        n, o, d, lay = self._n, self._buf, self._data, self._layout
+        x, y, c, si = now.x, now.y, now.c, now.s
+        phase = self.sim.phase_now() if self.action_kind == "commands" else None
+        ground = 0.0 if lay.flat else float(self._height_at(np.array([x]), np.array([y]))[0])
+        o[:HEAD] = (now.z - ground, now.roll, now.pitch, c, si, now.v_forward, -si * now.vx + c * now.vy, now.wz,
+                    math.cos(phase) if phase is not None else 0.0, math.sin(phase) if phase is not None else 0.0,
+                    self._turn, self._freq)
+        o[HEAD:HEAD + n] = foot_contact(d.sensordata, lay)
+        if lay.leg_qpos is not None:   # the seed's robot: hips and feet are joints, in one read
+            o[HEAD + n:HEAD + 3 * n] = d.qpos[lay.leg_qpos]
+        else:
+            o[HEAD + n:HEAD + 2 * n], o[HEAD + 2 * n:HEAD + 3 * n] = lay.leg_space(d.qpos)
+        o[HEAD + 3 * n:] = self._task_obs(now)
+        return o.copy()
 
-    def _task_obs(self, x: float, y: float, yaw: float, c: float, si: float, s) -> tuple[float, float, float]:
+    def _task_obs(self, now: "_Now") -> tuple[float, float, float]:
+        x, y, c, si = now.x, now.y, now.c, now.s
         if self.task == "goal":
-            dx, dy = self.goal[0] - x, self.goal[1] - y
+            gx, gy = self._goal_xy
+            dx, dy = gx - x, gy - y
             return c * dx + si * dy, -si * dx + c * dy, math.hypot(dx, dy)
         if self.task == "heading":
-            return (math.remainder(self.target_heading - yaw, 2 * math.pi), self.target_speed - s.speed,
+            return (math.remainder(self.target_heading - now.yaw, 2 * math.pi), self.target_speed - now.v_forward,
                     self.target_speed)
         return x, self.field_end - x, y
 
-    def _info(self, state) -> dict:
-        info = {"t": state.t, "position": state.pos, "heading": state.heading}
+    def _info(self, now: "_Now") -> dict:
+        info = {"t": self.sim.time, "position": np.array((now.x, now.y, now.z)), "heading": now.yaw}
         if self.task == "goal":
             info["goal"] = self.goal.copy()
         return info
@@ -252,6 +275,18 @@ def _add_marker(scene, pos, rgba=(0.9, 0.1, 0.1, 1.0)) -> None:
     mujoco.mjv_initGeom(scene.geoms[scene.ngeom], mujoco.mjtGeom.mjGEOM_SPHERE, np.array([0.04, 0, 0]),
                         np.asarray(pos, dtype=float), np.eye(3).ravel(), np.asarray(rgba, dtype=np.float32))
     scene.ngeom += 1
+
+
+class _Now:
+    """The walk at one step, in floats: body centre x, y, z [m]; roll, pitch, yaw [rad]; world velocity
+    vx, vy [m/s]; yaw rate wz [rad/s]; c, s the heading's cosine and sine."""
+
+    __slots__ = ("x", "y", "z", "roll", "pitch", "yaw", "vx", "vy", "wz", "c", "s", "v_forward")
+
+    def __init__(self, x, y, z, roll, pitch, yaw, vx, vy, wz, c, s):
+        self.x, self.y, self.z, self.roll, self.pitch, self.yaw = x, y, z, roll, pitch, yaw
+        self.vx, self.vy, self.wz, self.c, self.s = vx, vy, wz, c, s
+        self.v_forward = c * vx + s * vy   # a State's speed, by its formula
 
 
 def observation_names(env) -> tuple[str, ...]:

@@ -131,7 +131,7 @@ class ClosedLoopRun:
             applied = idle is not None and not idle(k0 * dt)
             if applied:  # take what changed now; then, settled, this sample can join the run recorded in C
                 ctl.apply(schedule, k0 * dt, loop.stepper, loop.net)
-            if schedule is None or (idle is not None and idle(k0 * dt)):
+            if schedule is None or (idle is not None and (not applied or idle(k0 * dt))):
                 m = min(end - j, per_update - (j - 1) % per_update)   # up to the next whole second
                 self._recorded(j, m, k0)
                 j += m
@@ -231,6 +231,10 @@ class ClosedLoopRun:
     def circuit_state(self) -> np.ndarray | None:
         """The circuit's state now (None for a controller without one)."""
         return None if self._y is None else self._y.copy()
+
+    def circuit_view(self) -> np.ndarray | None:
+        """The circuit's state as the solver holds it (a view: it follows the walk; do not write it)."""
+        return self._y
 
 
 class ClosedLoop:

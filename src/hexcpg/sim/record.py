@@ -29,11 +29,20 @@ def quat_to_euler(q: np.ndarray) -> np.ndarray:
     return np.column_stack([roll, pitch, np.unwrap(yaw)])
 
 
+def _clip_unit(v: float) -> float:
+    return min(1.0, max(-1.0, v))
+
+
 def euler_of(q) -> tuple[float, float, float]:
     """One quaternion (w,x,y,z) -> roll, pitch, yaw [rad] (ZYX; yaw in [-pi, pi]), in floats: the same
     formula as quat_to_euler's, without numpy's per-call cost (a step's state reads it every step)."""
     w, x, y, z = (float(v) for v in q)
-    return _zyx(w, x, y, z, math.atan2, math.asin, lambda v: min(1.0, max(-1.0, v)))
+    return euler_from(w, x, y, z)
+
+
+def euler_from(w: float, x: float, y: float, z: float) -> tuple[float, float, float]:
+    """`euler_of` of a quaternion given as four floats."""
+    return _zyx(w, x, y, z, math.atan2, math.asin, _clip_unit)
 
 
 def debounce(flags: np.ndarray, min_samples: int) -> np.ndarray:

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..circuit import BUILT_IN, make_circuit
-from ..circuit.neurons import phase_shift_constants
+from ..circuit.neurons import shift_constants
 from ..circuit.spec import PhaseShiftNeuron
 from ..circuit.options import OPTIONS as CIRCUIT_OPTIONS
 from ..circuit.options import CircuitOptions
@@ -39,6 +39,9 @@ from .presets import GAITS
 KEYS = ("phase", "freq", "thresh", "turn", "osc_shift", *MAPPING_KEYS)
 #: The circuit options among them (the rest are the mapping's).
 CIRCUIT_KEYS = ("phase", "freq", "thresh", "turn", "osc_shift")
+#: The values a steering or speed controller sends every control period (set in place, not by a rebuild).
+STEERING = frozenset(("turn", "freq"))
+STEERING_NAMES = {k: f"command.{k}" for k in STEERING}
 
 
 @dataclass(frozen=True)
@@ -202,13 +205,13 @@ class ScheduleUpdater:
         when nothing changed.  A change of turn or freq alone is made in
         place (`in_place`); anything else rebuilds the circuit for ``vals``
         and copies its parameters in."""
-        key = tuple(round(vals[k], 12) for k in KEYS)
+        key = tuple([round(vals[k], 12) for k in KEYS])
         if key == self.last:
             return False
         last, self.last = self.last, key
         if last is not None:
             changed = {k for k, a, b in zip(KEYS, key, last) if a != b}
-            if changed <= {"turn", "freq"} and self.in_place(vals, changed, net):
+            if changed <= STEERING and self.in_place(vals, changed, net):
                 return True
         circuit = self.circuit_for(vals)
         shift = [n.phase for n in circuit.base_spec.neurons if isinstance(n, PhaseShiftNeuron)]
@@ -234,10 +237,14 @@ class ScheduleUpdater:
                 return False
             omega = 2.0 * math.pi * vals["freq"]
             net.hopf_par["omega"][0] = omega
-            if which.size and self.retune:
-                tau, k = np.array([phase_shift_constants(p, omega) for p in phases]).T
-                net.shift_par["tau"] = tau[which]
-                net.shift_par["k"] = k[which]
+            if which.size and self.retune:   # (the lags were checked when the circuit was built)
+                consts = [shift_constants(p, omega) for p in phases]
+                if len(consts) == 1:   # one lag for every neuron (a built-in gait's chains)
+                    net.shift_par["tau"], net.shift_par["k"] = consts[0]
+                else:
+                    tau, k = np.array(consts).T
+                    net.shift_par["tau"] = tau[which]
+                    net.shift_par["k"] = k[which]
         if "turn" in changed:
             net.set_turn(vals["turn"], self.base.get("turn_mode", "amplitude"))
         return True
@@ -290,6 +297,8 @@ class CommandUpdater:
 
     def command(self, t: float, given: dict) -> bool:
         """Take a command at time t; False when it changes nothing."""
+        if given.keys() <= STEERING and t >= self.t0 + self.transition:
+            return self._steer(t, given)
         unknown = sorted(set(given) - set(KEYS) - set(COMMAND_EXTRAS))
         if unknown:
             raise HexcpgError(f"command: unknown key {unknown[0]!r} (allowed: {', '.join((*COMMAND_EXTRAS, *KEYS))})")
@@ -308,6 +317,27 @@ class CommandUpdater:
         self.start, self.target, self.t0, self.transition = start, target, t, tr
         self.settled = False
         self.log.append({"time": t, "transition": tr, "gait": gait, "values": target})  # targets are never mutated
+        return True
+
+    def _steer(self, t: float, given: dict) -> bool:
+        """`command` for turn and freq alone with no transition running (a steering or speed command every
+        control period): the same target, checks and log entry, without the general path's cost."""
+        target = None
+        for k, v in given.items():
+            v = finite_number(STEERING_NAMES[k], v)
+            try:
+                CIRCUIT_OPTIONS[k].check_range(v)
+            except HexcpgError as e:
+                raise HexcpgError(f"command: {e}") from None
+            if v != self.target[k]:
+                if target is None:
+                    target = dict(self.target)
+                target[k] = v
+        if target is None:
+            return False
+        self.start, self.target, self.t0, self.transition = None, target, t, 0.0
+        self.settled = False
+        self.log.append({"time": t, "transition": 0.0, "gait": None, "values": target})
         return True
 
     def idle(self, t: float) -> bool:
