@@ -26,7 +26,7 @@ setup(
         Extension(
             "hexcpg.libhexcpg",
             sources=["csrc/hx_solver.c", "csrc/hx_methods.c", "csrc/hx_network.c", "csrc/hx_control.c", "csrc/hx_feedback.c",
-                     "csrc/hx_cosim.c", "csrc/hx_ik.c",
+                     "csrc/hx_cosim.c", "csrc/hx_ik.c", "csrc/hx_step.c",
                      "csrc/hx_abi.c"],
             include_dirs=["csrc"],
             define_macros=[("HX_ABI_VERSION", ABI_VERSION)],

@@ -6,12 +6,12 @@ BUILD ?= $(CURDIR)/build
 ABI := $(shell sed -n 's/^ABI_VERSION = \([0-9][0-9]*\)$$/\1/p' $(CURDIR)/../src/hexcpg/core/native.py)
 CFLAGS += -DHX_ABI_VERSION=$(ABI)
 
-SRC = hx_solver.c hx_methods.c hx_network.c hx_control.c hx_feedback.c hx_cosim.c hx_ik.c hx_abi.c
+SRC = hx_solver.c hx_methods.c hx_network.c hx_control.c hx_feedback.c hx_cosim.c hx_ik.c hx_step.c hx_abi.c
 OBJ = $(SRC:%.c=$(BUILD)/%.o)
 
 all: $(BUILD)/libhexcpg.a $(BUILD)/test_core
 
-$(BUILD)/%.o: %.c hx_solver.h hx_kernels.h hx_network.h hx_control.h hx_feedback.h hx_cosim.h hx_ik.h hx_abi.h
+$(BUILD)/%.o: %.c hx_solver.h hx_kernels.h hx_network.h hx_control.h hx_feedback.h hx_cosim.h hx_ik.h hx_step.h hx_abi.h
 	@mkdir -p $(BUILD)
 	$(CC) $(CFLAGS) -c $< -o $@
 

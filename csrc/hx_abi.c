@@ -5,6 +5,7 @@
 
 #include "hx_cosim.h"
 #include "hx_ik.h"
+#include "hx_step.h"
 
 int hx_abi_version(void) { return HX_ABI_VERSION; }
 
@@ -75,6 +76,23 @@ static const hx_abi_field FIELDS[] = {
     STRUCT(hx_ik_stage), FIELD(hx_ik_stage, n_legs), FIELD(hx_ik_stage, legs), FIELD(hx_ik_stage, rate),
     FIELD(hx_ik_stage, out), FIELD(hx_ik_stage, prev), FIELD(hx_ik_stage, first),
     FIELD(hx_ik_stage, qpos), FIELD(hx_ik_stage, q_adr), FIELD(hx_ik_stage, measured),
+
+    STRUCT(hx_recorder), FIELD(hx_recorder, stages), FIELD(hx_recorder, n_stages), FIELD(hx_recorder, step),
+    FIELD(hx_recorder, model), FIELD(hx_recorder, data), FIELD(hx_recorder, ctrl), FIELD(hx_recorder, n_ctrl),
+    FIELD(hx_recorder, act_force), FIELD(hx_recorder, act_vel), FIELD(hx_recorder, n_act), FIELD(hx_recorder, qpos),
+    FIELD(hx_recorder, nq), FIELD(hx_recorder, qvel), FIELD(hx_recorder, nv), FIELD(hx_recorder, sens),
+    FIELD(hx_recorder, ns), FIELD(hx_recorder, dt), FIELD(hx_recorder, every), FIELD(hx_recorder, work),
+    FIELD(hx_recorder, t_fail), FIELD(hx_recorder, out_qpos), FIELD(hx_recorder, out_qvel),
+    FIELD(hx_recorder, out_sens), FIELD(hx_recorder, out_ctrl), FIELD(hx_recorder, out_work), FIELD(hx_recorder, done),
+    STRUCT(hx_steering), FIELD(hx_steering, hopf), FIELD(hx_steering, shift), FIELD(hx_steering, n_shift),
+    FIELD(hx_steering, lag), FIELD(hx_steering, thresh), FIELD(hx_steering, n_legs), FIELD(hx_steering, leg_row),
+    FIELD(hx_steering, leg_side), FIELD(hx_steering, base_gain), FIELD(hx_steering, base_bias),
+    FIELD(hx_steering, swing),
+    STRUCT(hx_body_reader), FIELD(hx_body_reader, qpos), FIELD(hx_body_reader, qvel), FIELD(hx_body_reader, sens),
+    FIELD(hx_body_reader, n_legs), FIELD(hx_body_reader, touch), FIELD(hx_body_reader, tip),
+    FIELD(hx_body_reader, leg_qpos), FIELD(hx_body_reader, torso), FIELD(hx_body_reader, tip_radius),
+    FIELD(hx_body_reader, contact_force), FIELD(hx_body_reader, contact_clearance), FIELD(hx_body_reader, y),
+    FIELD(hx_body_reader, osc_x), FIELD(hx_body_reader, osc_y), FIELD(hx_body_reader, hopf),
 };
 
 const hx_abi_field *hx_abi_fields(int *count) {

@@ -12,6 +12,7 @@
 #include "../hx_ik.h"
 #include "../hx_network.h"
 #include "../hx_solver.h"
+#include "../hx_step.h"
 #include <time.h>
 
 static int failures = 0, passes = 0;
@@ -194,7 +195,7 @@ static void test_abi(void) {
             found++;
         }
     }
-    CHECK(structs == 20 && found == 2, "layout table: %d structs, %d rows found", structs, found);
+    CHECK(structs == 23 && found == 2, "layout table: %d structs, %d rows found", structs, found);
 }
 
 /* A closed loop is a list of stages: each runs in order before every physics step, the first sets the
@@ -492,7 +493,50 @@ static void test_leg_ik(void) {
     }
 }
 
+/* A command written in place: omega and each neuron's lag constants; the leg neurons' gain and bias for
+ * each side's factor; the body read back: a known pose (yaw 30 deg, pitch 10 deg), contact by load or by
+ * clearance, the oscillator's angle about its centre. */
+static void test_steer_and_read(void) {
+    hx_hopf_par hopf = {1.0, 1.0, 2.0, 0.5, -0.25};
+    hx_shift_par shift[3] = {{0.1, 1.1}, {0.1, 1.1}, {0.2, 1.2}};
+    hx_thresh_par thresh[3] = {{0.05, 5.0, 0.1, 0.0}, {0.05, 5.0, 0.1, 0.0}, {0.05, 9.0, 0.1, 9.0}};
+    int lag[3] = {1, 1, 0}, row[2] = {0, 1}, side[2] = {1, 2};
+    double gain[2] = {5.0, 4.0}, bias[2] = {0.0, 1.0}, swing[2] = {0.5, 0.25}, tau[2] = {0.3, 0.4}, k[2] = {1.3, 1.4};
+    hx_steering s = {&hopf, shift, 3, lag, thresh, 2, row, side, gain, bias, swing};
+    hx_steer(&s, 1, 7.0, tau, k, 1, 0.6, 1.0);
+    CHECK(hopf.omega == 7.0 && shift[0].tau == 0.4 && shift[1].k == 1.4 && shift[2].tau == 0.3 && shift[2].k == 1.3,
+          "steer: frequency and lags");
+    CHECK(thresh[0].gain == 5.0 * 0.6 && thresh[0].bias == 5.0 * (1.0 - 0.6) * 0.5 && thresh[1].gain == 4.0 &&
+          thresh[1].bias == 1.0 && thresh[2].gain == 9.0, "steer: turn (%g %g)", thresh[0].gain, thresh[0].bias);
+    hx_steer(&s, 0, 1.0, NULL, NULL, 0, 0.0, 0.0);
+    CHECK(hopf.omega == 7.0 && thresh[0].gain == 5.0 * 0.6, "steer: nothing asked, nothing written");
+
+    const double yaw = M_PI / 6, pitch = M_PI / 18;
+    /* q = yaw about z then pitch about y */
+    double qpos[9] = {1.0, 2.0, 0.3, cos(yaw / 2) * cos(pitch / 2), -sin(yaw / 2) * sin(pitch / 2),
+                      cos(yaw / 2) * sin(pitch / 2), sin(yaw / 2) * cos(pitch / 2), 0.25, -0.5};
+    double qvel[6] = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
+    /* touch 0, 1; tips (x y z) 2-4, 5-7; torso 8 */
+    double sens[9] = {0.0, 0.0, 0.0, 0.0, 0.0045, 0.0, 0.0, 0.02, 0.07};
+    int touch[2] = {0, 1}, tip[2] = {2, 5}, legq[4] = {7, 8, 7, 8};
+    double y[3] = {0.0, 0.5 + 1.0, -0.25 + 1.0}, out[HX_READ_HEAD + 6];
+    hx_body_reader r = {qpos, qvel, sens, 2, touch, tip, legq, 8, 0.002, 0.05, 0.003, y, 1, 2, &hopf};
+    hx_read_body(&r, NULL, out);
+    CHECK(out[0] == 1.0 && out[2] == 0.3 && fabs(out[3]) < 1e-12 && fabs(out[4] - pitch) < 1e-12 &&
+          fabs(out[5] - yaw) < 1e-12, "read: pose (%g %g %g)", out[3], out[4], out[5]);
+    CHECK(out[6] == 0.1 && out[11] == 0.6 && fabs(out[12] - M_PI / 4) < 1e-12 && out[13] == 0.07, "read: velocities, phase");
+    CHECK(out[14] == 1.0 && out[15] == 0.0 && out[16] == 0.25 && out[19] == -0.5, "read: contact by clearance, joints");
+    sens[1] = 0.06;
+    double ground[2] = {0.01, 0.0};
+    hx_read_body(&r, ground, out);
+    CHECK(out[14] == 1.0 && out[15] == 1.0, "read: contact by load, and below the ground's height");
+    r.y = NULL;
+    hx_read_body(&r, NULL, out);
+    CHECK(isnan(out[12]), "read: no circuit, no phase");
+}
+
 int main(void) {
+    test_steer_and_read();
     test_leg_ik();
     test_reflexes();
     test_tip_strike_and_climbing_posture();

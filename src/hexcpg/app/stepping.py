@@ -14,6 +14,7 @@ schedule through ``step`` gives the schedule's walk bit for bit.
 """
 from __future__ import annotations
 
+import ctypes as C
 import dataclasses
 import math
 import time
@@ -25,6 +26,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..circuit import BUILT_IN
+from ..core import native
 from ..core.errors import HexcpgError
 from ..core.options import validate_fields
 from ..sim.closed_loop import ClosedLoopRun, check_targets
@@ -171,6 +173,24 @@ class State:
         return None if self._y is None else dict(zip(self._layout.state_names, map(float, self._y)))
 
 
+def _body_reader(run: ClosedLoopRun, layout: StateLayout) -> tuple:
+    """hx_body_reader over the walk's physics and circuit, its output buffer and their addresses (the
+    arrays it points at are kept with it)."""
+    d, n = run.data, len(layout.legs)
+    arrays = [np.ascontiguousarray(a, dtype=np.intc) for a in (layout.touch, layout.tippos[0::3])]
+    leg_qpos = None if layout.leg_qpos is None else np.ascontiguousarray(layout.leg_qpos, dtype=np.intc)
+    y = run.circuit_view()
+    osc = layout.oscillator if y is not None and layout.oscillator is not None else None
+    reader = native.BodyReader(native.dptr(d.qpos), native.dptr(d.qvel), native.dptr(d.sensordata), n,
+                               *(native.iptr(a) for a in arrays), None if leg_qpos is None else native.iptr(leg_qpos),
+                               layout.torso, layout.tip_radius, CONTACT_FORCE, CONTACT_CLEARANCE,
+                               None if osc is None else native.dptr(y), *(osc or (0, 0)),
+                               None if osc is None else run.loop.net.hopf_par.ctypes.data)
+    reader._keep = (arrays, leg_qpos, y, d, run.loop.net if osc else None)
+    out = np.zeros(native.READ_HEAD + 3 * n)
+    return C.addressof(reader), out, out.ctypes.data, reader
+
+
 def ground_is_level(arena) -> bool:
     """Whether the arena's ground is at height 0 everywhere (it keeps the base arena's height_at)."""
     return type(arena).height_at is Arena.height_at
@@ -279,6 +299,7 @@ class Simulation:
                                if has_circuit else None, int(sl["torso_touch"][0]), ground_is_level(cfg.terrain),
                                None if self._run.kinematics is not None else np.concatenate(joint_qpos_index(model)))
         self._start_values = start_values(dict(cfg.circuit), cfg.mapping.as_dict()) if has_circuit else None
+        self._reader = _body_reader(self._run, self._layout)
         return self.state
 
     def _running(self) -> ClosedLoopRun:
@@ -374,6 +395,21 @@ class Simulation:
         `foot_contact`)."""
         self._running()
         return self._layout
+
+    def read_body(self) -> np.ndarray:
+        """The body now, in one C call (hx_read_body), in a buffer the next call overwrites: x, y, z
+        [m]; roll, pitch, yaw [rad] (a State's euler); vx, vy, vz [m/s] (world); wx, wy, wz [rad/s]
+        (body frame); the oscillator's phase [rad] (nan: no circuit); the body's touch force [N]; then
+        per leg its contact (1/0, a State's); then the seed's robot's hips [rad] and feet [m] (a
+        three-joint body: zeros, see State.hip)."""
+        lay, (reader, out, out_at, _) = self._layout, self._reader
+        if lay.flat:
+            native.read_body(reader, None, out_at)
+        else:   # the ground's height under each tip, asked for first
+            tips = self.data.sensordata[lay.tippos].reshape(len(lay.legs), 3)
+            ground = np.ascontiguousarray(lay.ground(tips[:, 0], tips[:, 1]), dtype=float)
+            native.read_body(reader, ground.ctypes.data, out_at)
+        return out
 
     def phase_now(self) -> float | None:
         """The oscillator's phase now [rad] (a State's ``phase``, without making a State)."""

@@ -65,22 +65,41 @@ class FlatNetwork:
     def set_turn(self, turn: float, mode: str = "amplitude") -> None:
         """Set the leg neurons' gain and bias in place for a new turn command
         (the same numbers, operation for operation, as a rebuild's)."""
-        f_left, f_right = side_factors(turn, mode)
-        rows, left, right, gain, bias, swing = self._turn_arrays()
-        f = np.where(left, f_left, np.where(right, f_right, 1.0))
-        self.thresh_par["gain"][rows] = gain * f
-        self.thresh_par["bias"][rows] = bias + gain * (1.0 - f) * swing
+        self.steer(turn=turn, mode=mode)
 
-    def _turn_arrays(self) -> tuple:
-        """turn_rows as arrays (made again when turn_rows is replaced)."""
-        cached = getattr(self, "_turn_cache", None)
-        if cached is None or cached[0] is not self.turn_rows:
-            rows = self.turn_rows
-            arrays = (np.array([r[0] for r in rows], dtype=int), np.array([r[1] == "L" for r in rows], dtype=bool),
-                      np.array([r[1] == "R" for r in rows], dtype=bool), np.array([r[2] for r in rows], dtype=float),
-                      np.array([r[3] for r in rows], dtype=float), np.array([r[4] for r in rows], dtype=float))
-            cached = self._turn_cache = (rows, arrays)
-        return cached[1]
+    def steer(self, *, omega: float | None = None, lags: tuple[np.ndarray, list] | None = None,
+              turn: float | None = None, mode: str = "amplitude") -> None:
+        """A new frequency and/or turn written into the parameters in place, in one C call (hx_steer; then
+        tell the stepper: params_changed): ``omega`` [rad/s] the oscillator's; ``lags`` (which, constants):
+        each phase-shift neuron's index into constants, each lag's (tau, k) at omega (None: not re-tuned);
+        ``turn`` the leg neurons' steering command (side_factors; the same numbers, operation for
+        operation, as a rebuild's: tested)."""
+        steering, tk, tk_at = self._steering(None if lags is None else lags[0])
+        if lags is not None:
+            for i, (tau, k) in enumerate(lags[1]):
+                tk[0, i], tk[1, i] = tau, k
+        f_left, f_right = side_factors(turn, mode) if turn is not None else (1.0, 1.0)
+        native.steer(steering, omega is not None, 0.0 if omega is None else omega, tk_at[0] if lags else None,
+                     tk_at[1] if lags else None, turn is not None, f_left, f_right)
+
+    def _steering(self, which: np.ndarray | None):
+        """The C view of where steering writes (hx_steering), made again when turn_rows is replaced or the
+        phase-shift neurons' lags (``which``) change; with a buffer for the lags' constants."""
+        cached = getattr(self, "_steering_cache", None)
+        if cached is not None and cached[0] is self.turn_rows and cached[1] is which:
+            return cached[2]
+        rows = self.turn_rows
+        legs = [np.array([r[0] for r in rows] or [0], dtype=np.intc),
+                np.array([1 if r[1] == "L" else 2 if r[1] == "R" else 0 for r in rows] or [0], dtype=np.intc),
+                *(np.array([r[i] for r in rows] or [0.0], dtype=float) for i in (2, 3, 4))]
+        lag = None if which is None or not len(which) else np.ascontiguousarray(which, dtype=np.intc)
+        tk = np.zeros((2, 1 if lag is None else int(lag.max()) + 1))
+        steering = native.Steering(self.hopf_par.ctypes.data, self.shift_par.ctypes.data, self.n_shift,
+                                   None if lag is None else native.iptr(lag), self.thresh_par.ctypes.data, len(rows),
+                                   *(native.iptr(a) for a in legs[:2]), *(native.dptr(a) for a in legs[2:]))
+        value = (C.addressof(steering), tk, (tk[0].ctypes.data, tk[1].ctypes.data))
+        self._steering_cache = (rows, which, value, steering, legs, lag)   # (the arrays it points at stay alive)
+        return value
 
     def copy_params_from(self, other: "FlatNetwork") -> None:
         """Take ``other``'s parameters (same structure) in place."""

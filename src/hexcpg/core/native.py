@@ -19,7 +19,7 @@ _here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 #: The one place the ABI version is written: setup.py and csrc/Makefile read
 #: this line and compile it into the library as HX_ABI_VERSION.
-ABI_VERSION = 12
+ABI_VERSION = 13
 
 
 def _load() -> C.CDLL:
@@ -177,6 +177,35 @@ class ReflexStage(C.Structure):
     _fields_ = [("reflex", C.c_void_p), ("lo", C.c_double * 2), ("hi", C.c_double * 2)]
 
 
+class Recorder(C.Structure):
+    """hx_recorder (hx_step.h): a recorded closed loop's arguments, kept for a call per control period."""
+    _fields_ = [("stages", C.POINTER(Stage)), ("n_stages", C.c_int), ("step", C.c_void_p), ("model", C.c_void_p),
+                ("data", C.c_void_p), ("ctrl", DP), ("n_ctrl", C.c_int), ("act_force", DP), ("act_vel", DP),
+                ("n_act", C.c_int), ("qpos", DP), ("nq", C.c_int), ("qvel", DP), ("nv", C.c_int), ("sens", DP),
+                ("ns", C.c_int), ("dt", C.c_double), ("every", C.c_int), ("work", DP), ("t_fail", DP),
+                ("out_qpos", DP), ("out_qvel", DP), ("out_sens", DP), ("out_ctrl", DP), ("out_work", DP),
+                ("done", C.c_int)]
+
+
+class Steering(C.Structure):
+    """hx_steering (hx_step.h): where a turn or frequency command goes in a running network."""
+    _fields_ = [("hopf", C.c_void_p), ("shift", C.c_void_p), ("n_shift", C.c_int), ("lag", IP),
+                ("thresh", C.c_void_p), ("n_legs", C.c_int), ("leg_row", IP), ("leg_side", IP),
+                ("base_gain", DP), ("base_bias", DP), ("swing", DP)]
+
+
+class BodyReader(C.Structure):
+    """hx_body_reader (hx_step.h): where the body's state is in the physics' arrays."""
+    _fields_ = [("qpos", DP), ("qvel", DP), ("sens", DP), ("n_legs", C.c_int), ("touch", IP), ("tip", IP),
+                ("leg_qpos", IP), ("torso", C.c_int), ("tip_radius", C.c_double), ("contact_force", C.c_double),
+                ("contact_clearance", C.c_double), ("y", DP), ("osc_x", C.c_int), ("osc_y", C.c_int),
+                ("hopf", C.c_void_p)]
+
+
+#: The values hx_read_body writes before the per-leg ones (hx_step.h).
+READ_HEAD = 14
+
+
 def _sig_of(library: C.CDLL, name, restype, *argtypes):
     fn = getattr(library, name)
     fn.restype = restype
@@ -202,7 +231,8 @@ MIRRORS = {"hx_tableau": Tableau, "hx_stats": Stats, "hx_network": Network, "hx_
            "hx_joint_limits": JointLimits, "hx_reflex_par": ReflexPar, "hx_rules_par": RulesPar,
            "hx_leg_sensors": LegSensors, "hx_body_layout": BodyLayout, "hx_sensing": Sensing, "hx_loop_parts": LoopParts,
            "hx_step_ctx": StepCtx, "hx_stage": Stage, "hx_circuit_stage": CircuitStage, "hx_reflex_stage": ReflexStage,
-           "hx_leg_ik": LegIK, "hx_ik_stage": IKStage}
+           "hx_leg_ik": LegIK, "hx_ik_stage": IKStage, "hx_recorder": Recorder, "hx_steering": Steering,
+           "hx_body_reader": BodyReader}
 
 
 def mirror_layout(mirror) -> dict[str, tuple[int, int]]:
@@ -291,12 +321,12 @@ closed_loop_parts = _sig("hx_closed_loop_parts", C.c_int, C.POINTER(LoopParts), 
                          DP, DP, DP, C.c_int, DP, C.c_int, C.c_double, C.c_double, C.c_int, DP, DP)
 closed_loop_stages = _sig("hx_closed_loop_stages", C.c_int, C.POINTER(Stage), C.c_int, C.c_void_p, C.c_void_p,
                           C.c_void_p, DP, DP, DP, C.c_int, DP, C.c_int, C.c_double, C.c_double, C.c_int, DP, DP)
-#: the arrays it reads and the rows it records into are passed as addresses (ints): converting seven
-#: arrays to pointers would cost more than a control period's Python (the step API calls it every period)
+#: the step API's per-period calls take their structs and arrays as addresses (ints): converting a pointer
+#: argument costs more than the work some of them do (hx_step.h)
 VP = C.c_void_p
-closed_loop_recorded = _sig("hx_closed_loop_recorded", C.c_int, C.POINTER(Stage), C.c_int, VP, VP, VP, DP, C.c_int,
-                            DP, DP, C.c_int, DP, C.c_int, VP, C.c_int, VP, C.c_int, C.c_double, C.c_double, C.c_int, C.c_int,
-                            DP, DP, VP, VP, VP, VP, VP, IP)
+recorder_run = _sig("hx_recorder_run", C.c_int, C.c_void_p, C.c_double, C.c_int, C.c_int)
+steer = _sig("hx_steer", None, C.c_void_p, C.c_int, C.c_double, VP, VP, C.c_int, C.c_double, C.c_double)
+read_body = _sig("hx_read_body", None, C.c_void_p, VP, VP)
 #: The built-in stages' functions (hx_cosim.h), for Stage.run.
 STAGE_CIRCUIT, STAGE_RULES, STAGE_MAPPING, STAGE_REFLEX, STAGE_IK, STAGE_LEG_SENSE = (
     C.cast(getattr(lib, f"hx_stage_{k}"), C.c_void_p).value

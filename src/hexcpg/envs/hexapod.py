@@ -49,11 +49,12 @@ import numpy as np
 from gymnasium import spaces
 
 from ..analysis.motion import FALL_REST_S, FALL_TILT_DEG
-from ..app.stepping import Simulation, foot_contact
+from ..app.stepping import Simulation
 from ..app.video.render import RenderSettings, follow_camera, make_renderer
 from ..core.errors import HexcpgError
 from ..sim.presets import GAITS
-from ..sim.record import CONTACT_FORCE, euler_from
+from ..core.native import READ_HEAD
+from ..sim.record import CONTACT_FORCE
 from ..core.lazy import lazy_import
 
 mujoco = lazy_import("mujoco")
@@ -172,12 +173,9 @@ class HexapodEnv(gym.Env):
 
     def _read(self) -> "_Now":
         """The walk now, read once from the physics' arrays (what a State holds; the environment reads it
-        every step, so without making one)."""
-        d = self._data
-        x, y, z, qw, qx, qy, qz = d.qpos[:7].tolist()
-        vx, vy, _, _, _, wz = d.qvel[:6].tolist()
-        roll, pitch, yaw = euler_from(qw, qx, qy, qz)
-        return _Now(x, y, z, roll, pitch, yaw, vx, vy, wz, math.cos(yaw), math.sin(yaw))
+        every step, so in one call, without making one: Simulation.read_body)."""
+        r = self._reading = self.sim.read_body()
+        return _Now(*r[:READ_HEAD].tolist())
 
     @property
     def goal(self) -> np.ndarray:
@@ -191,8 +189,7 @@ class HexapodEnv(gym.Env):
 
     def _fell(self, now: "_Now") -> bool:
         tilt = math.degrees(max(abs(now.roll), abs(now.pitch)))
-        body_contact = self._data.sensordata[self._layout.torso] > CONTACT_FORCE
-        self._resting = self._resting + self.control_period if body_contact else 0.0
+        self._resting = self._resting + self.control_period if now.body_touch > CONTACT_FORCE else 0.0
         return tilt > FALL_TILT_DEG or self._resting >= FALL_REST_S
 
     def _reward(self, now: "_Now") -> tuple[float, bool, bool]:
@@ -217,18 +214,18 @@ class HexapodEnv(gym.Env):
         return reward, False, False
 
     def _observe(self, now: "_Now") -> np.ndarray:
-        n, o, d, lay = self._n, self._buf, self._data, self._layout
+        n, o, lay, r = self._n, self._buf, self._layout, self._reading
         x, y, c, si = now.x, now.y, now.c, now.s
-        phase = self.sim.phase_now() if self.action_kind == "commands" else None
         ground = 0.0 if lay.flat else float(self._height_at(np.array([x]), np.array([y]))[0])
+        circuit = self.action_kind == "commands" and now.phase == now.phase   # (nan: no circuit)
         o[:HEAD] = (now.z - ground, now.roll, now.pitch, c, si, now.v_forward, -si * now.vx + c * now.vy, now.wz,
-                    math.cos(phase) if phase is not None else 0.0, math.sin(phase) if phase is not None else 0.0,
+                    math.cos(now.phase) if circuit else 0.0, math.sin(now.phase) if circuit else 0.0,
                     self._turn, self._freq)
-        o[HEAD:HEAD + n] = foot_contact(d.sensordata, lay)
-        if lay.leg_qpos is not None:   # the seed's robot: hips and feet are joints, in one read
-            o[HEAD + n:HEAD + 3 * n] = d.qpos[lay.leg_qpos]
+        if lay.leg_qpos is not None:   # the seed's robot: contacts, hips and feet as read
+            o[HEAD:HEAD + 3 * n] = r[READ_HEAD:READ_HEAD + 3 * n]
         else:
-            o[HEAD + n:HEAD + 2 * n], o[HEAD + 2 * n:HEAD + 3 * n] = lay.leg_space(d.qpos)
+            o[HEAD:HEAD + n] = r[READ_HEAD:READ_HEAD + n]
+            o[HEAD + n:HEAD + 2 * n], o[HEAD + 2 * n:HEAD + 3 * n] = lay.leg_space(self._data.qpos)
         o[HEAD + 3 * n:] = self._task_obs(now)
         return o.copy()
 
@@ -278,15 +275,20 @@ def _add_marker(scene, pos, rgba=(0.9, 0.1, 0.1, 1.0)) -> None:
 
 
 class _Now:
-    """The walk at one step, in floats: body centre x, y, z [m]; roll, pitch, yaw [rad]; world velocity
-    vx, vy [m/s]; yaw rate wz [rad/s]; c, s the heading's cosine and sine."""
+    """The walk at one step, in floats (Simulation.read_body's first values): body centre x, y, z [m];
+    roll, pitch, yaw [rad]; world velocity vx, vy, vz [m/s]; body-frame angular velocity wx, wy, wz
+    [rad/s]; the oscillator's phase [rad] (nan: none); the body's touch force [N]; c, s the heading's
+    cosine and sine; v_forward a State's speed, by its formula."""
 
-    __slots__ = ("x", "y", "z", "roll", "pitch", "yaw", "vx", "vy", "wz", "c", "s", "v_forward")
+    __slots__ = ("x", "y", "z", "roll", "pitch", "yaw", "vx", "vy", "vz", "wx", "wy", "wz", "phase", "body_touch",
+                 "c", "s", "v_forward")
 
-    def __init__(self, x, y, z, roll, pitch, yaw, vx, vy, wz, c, s):
+    def __init__(self, x, y, z, roll, pitch, yaw, vx, vy, vz, wx, wy, wz, phase, body_touch):
         self.x, self.y, self.z, self.roll, self.pitch, self.yaw = x, y, z, roll, pitch, yaw
-        self.vx, self.vy, self.wz, self.c, self.s = vx, vy, wz, c, s
-        self.v_forward = c * vx + s * vy   # a State's speed, by its formula
+        self.vx, self.vy, self.vz, self.wx, self.wy, self.wz = vx, vy, vz, wx, wy, wz
+        self.phase, self.body_touch = phase, body_touch
+        self.c, self.s = math.cos(yaw), math.sin(yaw)
+        self.v_forward = self.c * vx + self.s * vy
 
 
 def observation_names(env) -> tuple[str, ...]:

@@ -158,13 +158,10 @@ class ClosedLoopRun:
             bar.update(round(self.per_update * self.every * self.dt, 3))
 
     def _recorded(self, j: int, m: int, k0: int) -> None:
-        """Samples j .. j + m - 1 in one C call (hx_closed_loop_recorded)."""
-        d, dt, every, model, a = self.data, self.dt, self.every, self.model, self.args
-        rows = [base + j * size for base, size in self._rows]
-        rc = native.closed_loop_recorded(self.stages, a[1], a[2], a[3], a[4], a[5], len(self.targets), a[6], a[7],
-                                         a[8], a[9], a[10],
-                                         self._qvel_at, model.nv, self._sens_at, model.nsensordata, k0 * dt, dt,
-                                         every, m, self._work_ref, self._fail_ref, *rows, self._done_ref)
+        """Samples j .. j + m - 1 in one C call (hx_closed_loop_recorded, its arguments kept in a
+        hx_recorder: converting them on every call would cost more than the call)."""
+        d, dt, every = self.data, self.dt, self.every
+        rc = native.recorder_run(self._recorder_at, k0 * dt, j, m)
         if rc == native.ERR_NONFINITE and not np.all(np.isfinite(d.qpos)):
             raise diverged(self.t_fail.value, dt)
         if rc != 0:
@@ -178,13 +175,15 @@ class ClosedLoopRun:
             self._second(j + m - 1, self.bar)
 
     def _addresses(self) -> None:
-        """Where the recorder writes (each array's first row and its row size in bytes), and reads."""
-        self._rows = [(a.ctypes.data, a.strides[0]) for a in (self.qpos, self.qvel, self.sens, self.ctrl, self.work_s)]
-        d = self.data
-        self._qvel_at, self._sens_at = d.qvel.ctypes.data, d.sensordata.ctypes.data
-        self._work_ref, self._fail_ref = C.byref(self.work), C.byref(self.t_fail)
-        self._done = C.c_int(0)
-        self._done_ref = C.byref(self._done)
+        """The recorder: what it reads and steps, and where it writes (the recording arrays, made again
+        when the walk outgrows them)."""
+        d, model, a = self.data, self.model, self.args
+        self._recorder = native.Recorder(
+            self.stages, a[1], a[2], a[3], a[4], a[5], len(self.targets), a[6], a[7], a[8], a[9], a[10],
+            native.dptr(d.qvel), model.nv, native.dptr(d.sensordata), model.nsensordata, self.dt, self.every,
+            C.pointer(self.work), C.pointer(self.t_fail), *(native.dptr(x) for x in (self.qpos, self.qvel, self.sens,
+                                                                                   self.ctrl, self.work_s)), 0)
+        self._recorder_at = C.addressof(self._recorder)
 
     def advance_joints(self, samples: int, targets: np.ndarray) -> None:
         """Advance ``samples`` samples with the joints' targets held at

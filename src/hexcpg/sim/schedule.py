@@ -41,6 +41,7 @@ KEYS = ("phase", "freq", "thresh", "turn", "osc_shift", *MAPPING_KEYS)
 CIRCUIT_KEYS = ("phase", "freq", "thresh", "turn", "osc_shift")
 #: The values a steering or speed controller sends every control period (set in place, not by a rebuild).
 STEERING = frozenset(("turn", "freq"))
+KEY_INDEX = {k: i for i, k in enumerate(KEYS)}
 STEERING_NAMES = {k: f"command.{k}" for k in STEERING}
 
 
@@ -200,17 +201,26 @@ class ScheduleUpdater:
     def __call__(self, t: float, net, controller) -> bool:
         return self.set_values(values_at(self.frames, t), net, controller)
 
-    def set_values(self, vals: dict, net, controller) -> bool:
+    def set_values(self, vals: dict, net, controller, only: set | None = None) -> bool:
         """Take ``vals`` into the running network (and the mapping); False
         when nothing changed.  A change of turn or freq alone is made in
         place (`in_place`); anything else rebuilds the circuit for ``vals``
-        and copies its parameters in."""
-        key = tuple([round(vals[k], 12) for k in KEYS])
-        if key == self.last:
+        and copies its parameters in.  ``only``: the keys that can differ
+        from the values last taken (the rest are not compared again)."""
+        last = self.last
+        if only is not None and last is not None:
+            key = list(last)
+            for k in only:
+                key[KEY_INDEX[k]] = round(vals[k], 12)
+            key = tuple(key)
+        else:
+            key = tuple([round(vals[k], 12) for k in KEYS])
+        if key == last:
             return False
-        last, self.last = self.last, key
+        self.last = key
         if last is not None:
-            changed = {k for k, a, b in zip(KEYS, key, last) if a != b}
+            changed = ({k for k in only if key[KEY_INDEX[k]] != last[KEY_INDEX[k]]} if only is not None
+                       else {k for k, a, b in zip(KEYS, key, last) if a != b})
             if changed <= STEERING and self.in_place(vals, changed, net):
                 return True
         circuit = self.circuit_for(vals)
@@ -231,22 +241,17 @@ class ScheduleUpdater:
         time (a steering or speed command every control period): the Hopf
         omega and, re-tuning, each phase-shift neuron's tau and k from the
         lag it was tuned for; the leg neurons' gain and bias (set_turn)."""
+        omega = lags = turn = None
         if "freq" in changed:
             phases, which = self.shift_phases
             if phases is None:
                 return False
             omega = 2.0 * math.pi * vals["freq"]
-            net.hopf_par["omega"][0] = omega
             if which.size and self.retune:   # (the lags were checked when the circuit was built)
-                consts = [shift_constants(p, omega) for p in phases]
-                if len(consts) == 1:   # one lag for every neuron (a built-in gait's chains)
-                    net.shift_par["tau"], net.shift_par["k"] = consts[0]
-                else:
-                    tau, k = np.array(consts).T
-                    net.shift_par["tau"] = tau[which]
-                    net.shift_par["k"] = k[which]
+                lags = (which, [shift_constants(p, omega) for p in phases])
         if "turn" in changed:
-            net.set_turn(vals["turn"], self.base.get("turn_mode", "amplitude"))
+            turn = vals["turn"]
+        net.steer(omega=omega, lags=lags, turn=turn, mode=self.base.get("turn_mode", "amplitude"))
         return True
 
 
@@ -286,6 +291,8 @@ class CommandUpdater:
                                        retune, body)
         self.t0, self.transition, self.start, self.target = 0.0, 0.0, dict(start), dict(start)
         self.settled = False  # True once the target is in force and taken into the network
+        #: the keys steering commands changed since the values were last taken (None: any may have)
+        self._steered: set | None = None
         self.log: list[dict] = []   # every command that changed the target: time, transition, gait, values
 
     def values(self, t: float) -> dict:
@@ -316,6 +323,7 @@ class CommandUpdater:
         start = self.values(t) if tr > 0 else None   # a blend's start (none without a transition)
         self.start, self.target, self.t0, self.transition = start, target, t, tr
         self.settled = False
+        self._steered = None   # anything may have changed: compare every key
         self.log.append({"time": t, "transition": tr, "gait": gait, "values": target})  # targets are never mutated
         return True
 
@@ -337,6 +345,8 @@ class CommandUpdater:
             return False
         self.start, self.target, self.t0, self.transition = None, target, t, 0.0
         self.settled = False
+        if self._steered is not None:
+            self._steered.update(given)
         self.log.append({"time": t, "transition": 0.0, "gait": None, "values": target})
         return True
 
@@ -348,7 +358,10 @@ class CommandUpdater:
         if self.settled and t >= self.t0 + self.transition:
             return False   # nothing new since the values were last taken (a sample's check, kept cheap)
         self.settled = t >= self.t0 + self.transition
-        return self.updater.set_values(self.values(t), net, controller)
+        # after steering commands alone (no blend), only the keys they changed can differ from those taken
+        only = self._steered if self.settled else None
+        self._steered = set() if self.settled else None   # (a blend's next value differs in any key)
+        return self.updater.set_values(self.values(t), net, controller, only)
 
     def as_schedule(self) -> list[dict] | None:
         """The commands as a walk's [[schedule]] (keyframes from t = 0), or
