@@ -332,7 +332,7 @@ class Simulation:
             raise HexcpgError(f"this walk is driven by joint targets since t = {self._joints_since:g} s; its "
                               "circuit stopped then (reset() to walk with the controller again)")
         if command:
-            self._command(run, dict(command))
+            self._command(run, command if type(command) is dict else dict(command))
         run.advance(self.samples_per_step, self._commands if self._commands is not None else self._schedule)
 
     def _command(self, run: ClosedLoopRun, command: dict) -> None:

@@ -155,7 +155,8 @@ class HexapodEnv(gym.Env):
 
     def step(self, action):
         if self.action_kind == "commands":
-            turn, speed = np.asarray(action, dtype=float).reshape(2).tolist()
+            fast = type(action) is np.ndarray and action.shape == (2,) and action.dtype.kind == "f"
+            turn, speed = (action if fast else np.asarray(action, dtype=float).reshape(2)).tolist()
             self._turn = min(1.0, max(-1.0, turn))
             self._freq = self.base_freq * (1.0 + FREQ_RANGE * min(1.0, max(-1.0, speed)))
             self.sim.advance({"turn": self._turn, "freq": self._freq})

@@ -116,27 +116,41 @@ class ClosedLoopRun:
         has nothing to change (none, or its ``idle(t)`` says so) the samples
         are run and recorded in C, up to a simulated second per call."""
         self._room(samples)
-        d, dt, every = self.data, self.dt, self.every
-        ctl, loop, args = self.controller, self.loop, self.args
-        qpos, qvel, sens, ctrl, work_s = self.qpos, self.qvel, self.sens, self.ctrl, self.work_s
-        # made once: this loop runs per sample, and its Python (about 5 us a sample) is part of the loop's cost
-        work, t_fail = self.work, self.t_fail
-        out = (C.byref(work), C.byref(t_fail))
-        views = (d.qpos, d.qvel, d.sensordata, self.targets)   # views of the buffers: they follow every step
-        step, per_update, bar = native.closed_loop_stages, self.per_update, self.bar
+        dt, every, per_update = self.dt, self.every, self.per_update
         idle = None if schedule is None else getattr(schedule, "idle", None)
+        one = None   # what stepping one sample at a time needs, made at the first such sample
         j, end = self.n, self.n + samples
         while j < end:
             k0 = (j - 1) * every
-            applied = idle is not None and not idle(k0 * dt)
+            t = k0 * dt
+            applied = idle is not None and not idle(t)
             if applied:  # take what changed now; then, settled, this sample can join the run recorded in C
-                ctl.apply(schedule, k0 * dt, loop.stepper, loop.net)
-            if schedule is None or (idle is not None and (not applied or idle(k0 * dt))):
+                self.controller.apply(schedule, t, self.loop.stepper, self.loop.net)
+            if schedule is None or (idle is not None and (not applied or idle(t))):
                 m = min(end - j, per_update - (j - 1) % per_update)   # up to the next whole second
                 self._recorded(j, m, k0)
                 j += m
                 continue
-            if not applied:
+            if one is None:
+                one = self._one_sample()
+            one(j, k0, None if applied else schedule)
+            j += 1
+        self.n = end
+
+    def _one_sample(self):
+        """A function (j, k0, schedule) that applies ``schedule`` (None: nothing), steps sample j from
+        step k0 and records it; its Python (about 5 us a sample) is part of a scheduled walk's cost, so
+        what it reads is looked up once."""
+        d, dt, every, per_update, bar = self.data, self.dt, self.every, self.per_update, self.bar
+        ctl, loop, args = self.controller, self.loop, self.args
+        qpos, qvel, sens, ctrl, work_s = self.qpos, self.qvel, self.sens, self.ctrl, self.work_s
+        work, t_fail = self.work, self.t_fail
+        out = (C.byref(work), C.byref(t_fail))
+        views = (d.qpos, d.qvel, d.sensordata, self.targets)   # views of the buffers: they follow every step
+        step = native.closed_loop_stages
+
+        def one(j: int, k0: int, schedule) -> None:
+            if schedule is not None:
                 ctl.apply(schedule, k0 * dt, loop.stepper, loop.net)
             rc = step(*args, k0 * dt, dt, every, *out)
             if rc == native.ERR_NONFINITE and not np.all(np.isfinite(d.qpos)):
@@ -149,8 +163,7 @@ class ClosedLoopRun:
             work_s[j] = work.value
             if j % per_update == 0:  # once per simulated second: cheap
                 self._second(j, bar)
-            j += 1
-        self.n = end
+        return one
 
     def _second(self, j: int, bar) -> None:
         report_warnings(self.data, self.seen, j * self.every * self.dt, self.warnings)
