@@ -110,6 +110,28 @@ def test_state_is_what_the_physics_and_the_circuit_hold():
         last["nothing"]
 
 
+@pytest.mark.parametrize("options", [{}, {"terrain": "blocks", "terrain_seed": 3}, {"body": "phantomx"},
+                                     {"controller": "rules"}])
+def test_reading_the_body_in_one_call_gives_the_states_numbers_bit_for_bit(options):
+    """Simulation.read_body (C, hx_read_body: the environment reads it every step) against a State (Python),
+    as the walk turns and on rough ground, on both bodies, with and without a circuit."""
+    from hexcpg.sim.record import CONTACT_FORCE
+    sim = hexcpg.Simulation({"gait": "tripod", "duration": 5.0, **options}, control_period=0.05)
+    sim.reset(seed=4)
+    circuit = options.get("controller") != "rules"
+    for k in range(60):
+        s = sim.step({"turn": 0.5} if circuit and k == 10 else None)
+        r, n = sim.read_body().copy(), len(s.legs)
+        assert r[0:3].tolist() == s.pos.tolist() and r[3:6].tolist() == s.euler.tolist()
+        assert r[6:9].tolist() == s.vel.tolist() and r[9:12].tolist() == s.ang_vel.tolist()
+        assert (r[12] == s.phase) if circuit else (math.isnan(r[12]) and s.phase is None)
+        assert bool(r[13] > CONTACT_FORCE) == s.body_contact
+        assert r[14:14 + n].astype(bool).tolist() == s.contact.tolist()
+        if options.get("body") != "phantomx":   # the seed's robot: its joints are its hips and feet
+            assert r[14 + n:14 + 2 * n].tolist() == s.hip.tolist() and r[14 + 2 * n:].tolist() == s.foot.tolist()
+    assert s.contact.any() and not s.contact.all() and abs(s.heading) > 0.05   # it walked, and it turned
+
+
 def test_reset_reproduces_and_the_seed_moves_the_start():
     sim = hexcpg.Simulation(duration=1)
     a = [sim.reset(seed=3).phase] + [sim.step().pos.copy() for _ in range(30)][-1:]

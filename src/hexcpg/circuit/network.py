@@ -75,12 +75,16 @@ class FlatNetwork:
         ``turn`` the leg neurons' steering command (side_factors; the same numbers, operation for
         operation, as a rebuild's: tested)."""
         steering, tk, tk_at = self._steering(None if lags is None else lags[0])
+        tau_at = k_at = None
         if lags is not None:
             for i, (tau, k) in enumerate(lags[1]):
                 tk[0, i], tk[1, i] = tau, k
-        f_left, f_right = side_factors(turn, mode) if turn is not None else (1.0, 1.0)
-        native.steer(steering, omega is not None, 0.0 if omega is None else omega, tk_at[0] if lags else None,
-                     tk_at[1] if lags else None, turn is not None, f_left, f_right)
+            tau_at, k_at = tk_at
+        if turn is None:
+            native.steer(steering, omega is not None, 0.0 if omega is None else omega, tau_at, k_at, 0, 1.0, 1.0)
+        else:
+            native.steer(steering, omega is not None, 0.0 if omega is None else omega, tau_at, k_at, 1,
+                         *side_factors(turn, mode))
 
     def _steering(self, which: np.ndarray | None):
         """The C view of where steering writes (hx_steering), made again when turn_rows is replaced or the

@@ -43,6 +43,9 @@ CIRCUIT_KEYS = ("phase", "freq", "thresh", "turn", "osc_shift")
 STEERING = frozenset(("turn", "freq"))
 KEY_INDEX = {k: i for i, k in enumerate(KEYS)}
 STEERING_NAMES = {k: f"command.{k}" for k in STEERING}
+#: the open interval inside each one's declared range (a value there passes its check)
+STEERING_INSIDE = {k: (-math.inf if CIRCUIT_OPTIONS[k].low is None else CIRCUIT_OPTIONS[k].low,
+                       math.inf if CIRCUIT_OPTIONS[k].high is None else CIRCUIT_OPTIONS[k].high) for k in STEERING}
 
 
 @dataclass(frozen=True)
@@ -332,11 +335,14 @@ class CommandUpdater:
         control period): the same target, checks and log entry, without the general path's cost."""
         target = None
         for k, v in given.items():
-            v = finite_number(STEERING_NAMES[k], v)
-            try:
-                CIRCUIT_OPTIONS[k].check_range(v)
-            except HexcpgError as e:
-                raise HexcpgError(f"command: {e}") from None
+            if type(v) is not float or v - v != 0.0:   # (a finite float passes as it is: v - v is 0)
+                v = finite_number(STEERING_NAMES[k], v)
+            lo, hi = STEERING_INSIDE[k]
+            if not lo < v < hi:   # on or past a bound: the option's own check, and its message
+                try:
+                    CIRCUIT_OPTIONS[k].check_range(v)
+                except HexcpgError as e:
+                    raise HexcpgError(f"command: {e}") from None
             if v != self.target[k]:
                 if target is None:
                     target = dict(self.target)
