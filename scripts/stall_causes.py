@@ -1,0 +1,139 @@
+"""Where and how the hybrid's wave and ripple stall on the gaps and blocks
+fields: for each terrain seed (= start phase) it walks the gait for
+ALLOWANCE seconds (terrain_heldout.py's) and, for a walk that does not reach
+the far end, looks at its stall (from when the body centre first came
+within 2 cm of the furthest it got, to the end; a walk still gaining at the
+end is "slow", not stalled): on gaps, which feet hang in a gap (the tip over
+a gap and below the ground's level, most of the stall) and where the body
+centre is against the gap behind it; on blocks, the tallest riser within 3
+cm ahead of each foot (the ground's rise from under the tip to ahead of it)
+and the body box's clearance over the ground under its centre; on both, how
+much of the stall the body rests on something (its touch sensor) and its
+height against its first 5 s.
+
+    .venv/bin/python scripts/stall_causes.py 0 20            # training seeds 0-19
+    .venv/bin/python scripts/stall_causes.py 0 20 --gains '{"search_retract": -0.6, "search_delay": 0.05}'
+
+With --gains (a trial of other reflex gains, so a search: held-out seeds are
+refused) every walk takes them.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+
+import hexcpg  # noqa: F401  (first: MuJoCo's headless OpenGL backend)
+
+import numpy as np
+from hexcpg.core.seeds import exit_if_held_out
+
+ALLOWANCE = 180.0   # s: as terrain_heldout.py's wave and ripple walks
+GAITS = ("wave", "ripple")
+TERRAINS = ("gaps", "blocks")
+AHEAD = 0.03        # m: how far ahead of a foot a riser counts
+
+
+def stall(job):
+    from hexcpg.app.walk import walk
+    gait, terrain, seed, gains = job
+    r = walk(controller="hybrid", terrain=terrain, terrain_seed=seed, seed=seed, gait=gait, duration=ALLOWANCE,
+             video=False, **gains)
+    tr, arena = r.trajectory, r.config.terrain
+    x, dt = tr.pos[:, 0], tr.t[1] - tr.t[0]
+    out = {"gait": gait, "terrain": terrain, "seed": seed, "crossed": bool(r.analysis.crossing["crossed_to_end"]),
+           "furthest_m": float(x.max() - x[0])}
+    if out["crossed"]:
+        return out
+    start = int(np.argmax(x >= x.max() - 0.02))
+    out["stalled"] = bool(tr.t[-1] - tr.t[start] >= 30.0)   # no 2 cm gained in the last 30 s or more
+    tips = tr.foot_pos[start:]                       # (T, legs, 3)
+    out.update(stall_x=float(x[start:].mean()), stall_from_s=float(tr.t[start]),
+               body_rests=float(tr.body_contact[start:].mean()), height_m=float(tr.pos[start:, 2].mean()),
+               start_height_m=float(tr.pos[: max(1, int(5 / dt)), 2].mean()))
+    if terrain == "gaps":
+        over = np.zeros(tips.shape[:2], dtype=bool)
+        for a, b in arena.gaps:
+            over |= (tips[:, :, 0] >= a) & (tips[:, :, 0] < b)
+        hanging = (over & (tips[:, :, 2] < -0.01)).mean(axis=0)   # the share of the stall each foot hangs
+        behind = [b for a, b in arena.gaps if b <= out["stall_x"]]
+        rear = out["stall_x"] - r.config.robot.hip_spacing   # the rear hips (the walks keep their heading)
+        short = [b - rear for a, b in arena.gaps if a <= rear < b]
+        out.update(hanging={leg: float(h) for leg, h in zip(tr.legs, hanging)},
+                   behind_m=out["stall_x"] - max(behind) if behind else float("nan"),
+                   rear_short_m=short[0] if short else None)
+    else:
+        under = arena.height_at(tips[:, :, 0], tips[:, :, 1])
+        ahead = arena.height_at(tips[:, :, 0] + AHEAD, tips[:, :, 1])
+        riser = np.maximum(ahead - under, 0.0).max(axis=0)
+        ground = arena.height_at(tr.pos[start:, 0], tr.pos[start:, 1])
+        bottom = tr.pos[start:, 2] - 0.5 * r.config.robot.body_height
+        out.update(riser={leg: float(h) for leg, h in zip(tr.legs, riser)},
+                   clearance_m=float(np.median(bottom - ground)))
+    return out
+
+
+def report(rows: list[dict], gait: str, terrain: str) -> None:
+    mine = [r for r in rows if r["gait"] == gait and r["terrain"] == terrain]
+    failed = [r for r in mine if not r["crossed"]]
+    stalled = [r for r in failed if r["stalled"]]
+    print(f"\n{gait} on {terrain}: {len(mine) - len(failed)} of {len(mine)} reached the far end in {ALLOWANCE:g} s "
+          f"(furthest: median {np.median([r['furthest_m'] for r in mine]):.2f} m); {len(stalled)} stalled (no 2 cm "
+          f"in their last 30 s or more), {len(failed) - len(stalled)} slow")
+    for r in stalled:
+        common = (f"seed {r['seed']:3d}: from {r['stall_from_s']:5.1f} s at x = {r['stall_x']:.2f} m; body resting "
+                  f"{r['body_rests']:.0%}, height {r['height_m'] * 100:.1f} cm (first 5 s {r['start_height_m'] * 100:.1f})")
+        if terrain == "gaps":
+            feet = ", ".join(f"{leg} {h:.0%}" for leg, h in r["hanging"].items() if h >= 0.5) or "none"
+            print(f"  {common}; {r['behind_m'] * 100:.1f} cm past a gap's far edge; hanging in a gap: {feet}")
+        else:
+            feet = ", ".join(f"{leg} {h * 100:.1f}" for leg, h in r["riser"].items())
+            print(f"  {common}; body clearance {r['clearance_m'] * 100:.1f} cm; tallest riser ahead [cm]: {feet}")
+    if not stalled:
+        return
+    legs = list((stalled[0].get("hanging") or stalled[0].get("riser")).keys())
+    if terrain == "gaps":
+        short = [r["rear_short_m"] for r in stalled if r["rear_short_m"] is not None]
+        if short:
+            print(f"  the rear hips over a gap at the stall in {len(short)} of {len(stalled)}, "
+                  f"{min(short) * 100:.1f}-{max(short) * 100:.1f} cm short of its far edge")
+        counts = {leg: sum(r["hanging"][leg] >= 0.5 for r in stalled) for leg in legs}
+        rear = sum(all(r["hanging"][leg] >= 0.5 for leg in legs if leg.endswith("R")) for r in stalled)
+        front = sum(all(r["hanging"][leg] >= 0.5 for leg in legs if leg.endswith("F")) for r in stalled)
+        print(f"  a foot hangs in a gap, stalls of {len(stalled)}: " + ", ".join(f"{k} {v}" for k, v in counts.items())
+              + f"; both rear feet {rear}, both front feet {front}")
+    else:
+        tall = [max(r["riser"].values()) for r in stalled]
+        print(f"  the tallest riser ahead of a foot: median {np.median(tall) * 100:.1f} cm (range "
+              f"{min(tall) * 100:.1f}-{max(tall) * 100:.1f}); body clearance median "
+              f"{np.median([r['clearance_m'] for r in stalled]) * 100:.1f} cm")
+    print(f"  the body rests on something over half the stall in {sum(r['body_rests'] > 0.5 for r in stalled)}")
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("first", type=int)
+    p.add_argument("end", type=int, help="one past the last seed")
+    p.add_argument("--gains", type=json.loads, default={}, help="reflex gains (JSON) every walk takes")
+    a = p.parse_args(argv)
+    if a.gains:
+        exit_if_held_out(range(a.first, a.end), "stall_causes --gains")
+    from hexcpg.robot.config import RobotConfig
+    from hexcpg.sim import resolve
+    body = RobotConfig()
+    widths = [b - a for s in range(a.first, a.end) for a, b in resolve(terrain="gaps", terrain_seed=s).terrain.gaps]
+    print(f"seeds {a.first}-{a.end - 1}; gaps {min(widths) * 100:.1f}-{max(widths) * 100:.1f} cm wide; body "
+          f"{body.body_length * 100:.0f} cm long, hips {body.hip_spacing * 100:.0f} cm apart, each foot's reach "
+          f"+-{body.femur_length * np.sin(body.hip_range) * 100:.1f} cm fore and aft of its hip")
+    print(f"gains: {json.dumps(a.gains) if a.gains else 'the defaults'}")
+    jobs = [(g, t, s, a.gains) for g in GAITS for t in TERRAINS for s in range(a.first, a.end)]
+    with mp.get_context("fork").Pool(2) as pool:
+        rows = pool.map(stall, jobs, chunksize=1)
+    for g in GAITS:
+        for t in TERRAINS:
+            report(rows, g, t)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
