@@ -15,7 +15,8 @@ height against its first 5 s.
     .venv/bin/python scripts/stall_causes.py 0 20 --gains '{"search_retract": -0.6, "search_delay": 0.05}'
 
 With --gains (a trial of other reflex gains, so a search: held-out seeds are
-refused) every walk takes them.
+refused) every walk takes them; with --defaults every walk takes the hybrid's
+default gains, not its gait's own (hexcpg.sim.presets: the ripple has its own).
 """
 from __future__ import annotations
 
@@ -115,9 +116,15 @@ def main(argv=None) -> int:
     p.add_argument("first", type=int)
     p.add_argument("end", type=int, help="one past the last seed")
     p.add_argument("--gains", type=json.loads, default={}, help="reflex gains (JSON) every walk takes")
+    p.add_argument("--defaults", action="store_true", help="the hybrid's default gains, not each gait's own")
     a = p.parse_args(argv)
     if a.gains:
         exit_if_held_out(range(a.first, a.end), "stall_causes --gains")
+    if a.defaults:   # every gain a gait brings, at the controller's default (given ones still win)
+        from hexcpg.control.feedback import ControllerConfig
+        from hexcpg.sim.presets import GAITS as PRESETS
+        own = {k for g in GAITS for k, _ in PRESETS[g].hybrid_gains}
+        a.gains = {**{k: getattr(ControllerConfig(), k) for k in sorted(own)}, **a.gains}
     from hexcpg.robot.config import RobotConfig
     from hexcpg.sim import resolve
     body = RobotConfig()
@@ -125,7 +132,7 @@ def main(argv=None) -> int:
     print(f"seeds {a.first}-{a.end - 1}; gaps {min(widths) * 100:.1f}-{max(widths) * 100:.1f} cm wide; body "
           f"{body.body_length * 100:.0f} cm long, hips {body.hip_spacing * 100:.0f} cm apart, each foot's reach "
           f"+-{body.femur_length * np.sin(body.hip_range) * 100:.1f} cm fore and aft of its hip")
-    print(f"gains: {json.dumps(a.gains) if a.gains else 'the defaults'}")
+    print(f"gains: {json.dumps(a.gains) if a.gains else 'each gait its own (the ripple), else the defaults'}")
     jobs = [(g, t, s, a.gains) for g in GAITS for t in TERRAINS for s in range(a.first, a.end)]
     with mp.get_context("fork").Pool(2) as pool:
         rows = pool.map(stall, jobs, chunksize=1)

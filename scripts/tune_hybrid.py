@@ -10,6 +10,7 @@ Optuna is a dependency of this script only (the ``[tune]`` extra).
 
     .venv/bin/python scripts/tune_hybrid.py --trials 120 --seeds 10 --out docs/data/hybrid-gains.json
     .venv/bin/python scripts/tune_hybrid.py --criterion end --trials 60 --seeds 8 --out /tmp/gains-end.json
+    .venv/bin/python scripts/tune_hybrid.py --criterion end --gait ripple --trials 60 --out /tmp/ripple.json
 """
 from __future__ import annotations
 
@@ -32,14 +33,22 @@ SPACE = {"load_feedback": (-1.0, 0.0), "stumble_force": (0.2, 10.0), "stumble_li
          "support_tilt": (0.0, 15.0), "reflex_tau": (0.005, 0.05),
          "support_gating": (0.0, 1.0), "support_load": (0.0, 30.0), "tip_stumble": (0.0, 20.0),
          "climb_drop": (0.0, 0.04), "heading_gain": (0.0, 4.0), "line_gain": (0.0, 8.0)}
-#: How long a walk has to reach the far end by --criterion end [s] (terrain_heldout.py's allowance).
-END_ALLOWANCE = 60.0
+#: How long a walk of each gait has to reach the far end by --criterion end [s] (terrain_heldout.py's).
+END_ALLOWANCE = {"tripod": 60.0, "wave": 180.0, "ripple": 180.0}
+#: Where a gait's space differs: the wave and ripple may search forward (a negative retraction) to the
+#: hip's range, 0.7 rad: their steps are shorter than the gaps (docs/experiments.md, scripts/stall_causes.py).
+GAIT_SPACE = {"wave": {"search_retract": (-0.7, 0.4)}, "ripple": {"search_retract": (-0.7, 0.4)}}
+#: The fields each gait is tuned on (the findings issue's targets: the tripod's gaps, blocks and mixed;
+#: the wave's and the ripple's gaps and blocks).
+GAIT_TERRAINS = {"tripod": TERRAINS, "wave": ("gaps", "blocks"), "ripple": ("gaps", "blocks")}
 
 
 def crossed(args) -> bool:
-    """(terrain, seed, gains[, criterion]): whether that walk crosses (criterion "2m" or "end")."""
+    """(terrain, seed, gains[, criterion[, gait]]): whether that walk crosses (criterion "2m" or "end"; gait
+    tripod unless given, walked for its END_ALLOWANCE by the end criterion)."""
     terrain, seed, gains, *rest = args
     criterion = rest[0] if rest else "2m"
+    gait = rest[1] if len(rest) > 1 else "tripod"
     from hexcpg.analysis.motion import crossing_metrics
     from hexcpg.core.errors import HexcpgError
     from hexcpg.sim import resolve
@@ -47,13 +56,16 @@ def crossed(args) -> bool:
     try:
         field = {} if terrain == "flat" else {"terrain_seed": seed}
         options = {"controller": "hybrid", **gains}   # gains may name another controller
-        duration = 20.0 if criterion == "2m" or terrain == "flat" else END_ALLOWANCE
-        cfg = resolve(gait="tripod", terrain=terrain, seed=seed, duration=duration, video=False, viewer=False,
+        # 2 m within 20 s (the tripod walks ~6 m in that), 40 s for the wave and ripple (~4 m)
+        within = 20.0 if gait == "tripod" else 40.0
+        duration = within if criterion == "2m" or terrain == "flat" else END_ALLOWANCE[gait]
+        cfg = resolve(gait=gait, terrain=terrain, seed=seed, duration=duration, video=False, viewer=False,
                       **field, **options)
         traj = simulate(cfg).trajectory
     except HexcpgError:
         return False
-    c = crossing_metrics(traj, cfg.terrain.height_at, field_end=getattr(cfg.terrain, "field_end", None))
+    c = crossing_metrics(traj, cfg.terrain.height_at, field_end=getattr(cfg.terrain, "field_end", None),
+                         within=within)
     return bool(c["crossed"] if criterion == "2m" or terrain == "flat" else c["crossed_to_end"])
 
 
@@ -70,7 +82,10 @@ def main() -> None:
                     help="search near the start instead of the whole space: each gain within F x its range "
                          "either side of the --start gains (or the defaults)")
     ap.add_argument("--start", type=Path, help="a JSON file of gains to try first too (e.g. an earlier --out)")
+    ap.add_argument("--gait", choices=tuple(END_ALLOWANCE), default="tripod",
+                    help="the gait whose reflexes are tuned (on its fields, GAIT_TERRAINS)")
     a = ap.parse_args()
+    terrains = GAIT_TERRAINS[a.gait]
     seeds = range(FIRST_SEED, FIRST_SEED + a.seeds)
     exit_if_held_out(seeds, "tune_hybrid")
     import optuna   # the script's own dependency (pip install optuna), after the arguments are checked
@@ -81,17 +96,19 @@ def main() -> None:
     if a.start:
         earlier = json.loads(a.start.read_text())
         start.update({k: v for k, v in earlier.get("best_params", earlier).items() if k in SPACE})
-    space = dict(SPACE)
+    whole = {**SPACE, **GAIT_SPACE.get(a.gait, {})}
+    space = dict(whole)
     if a.around is not None:   # a box around the start, inside the whole space
         space = {k: (max(lo, start[k] - a.around * (hi - lo)), min(hi, start[k] + a.around * (hi - lo)))
-                 for k, (lo, hi) in SPACE.items()}
+                 for k, (lo, hi) in whole.items()}
 
     def objective(trial: optuna.Trial) -> float:
         gains = {k: trial.suggest_float(k, lo, hi, log=(k == "stumble_force" and a.around is None))
                  for k, (lo, hi) in space.items()}
-        jobs = [("flat", 0, gains, a.criterion)] + [(t, s, gains, a.criterion) for t in TERRAINS for s in seeds]
+        jobs = [("flat", 0, gains, a.criterion, a.gait)] + [(t, s, gains, a.criterion, a.gait)
+                                                            for t in terrains for s in seeds]
         ok = pool.map(crossed, jobs)
-        per = {t: sum(ok[1 + i * a.seeds:1 + (i + 1) * a.seeds]) for i, t in enumerate(TERRAINS)}
+        per = {t: sum(ok[1 + i * a.seeds:1 + (i + 1) * a.seeds]) for i, t in enumerate(terrains)}
         trial.set_user_attr("crossed", per)
         trial.set_user_attr("flat", ok[0])
         return sum(per.values()) if ok[0] else -1.0
@@ -105,8 +122,8 @@ def main() -> None:
         print(f"trial {t.number}: {t.value:g} {t.user_attrs.get('crossed')} best {study.best_value:g} "
               f"{json.dumps(t.params)}", flush=True)
         best = study.best_trial
-        a.out.write_text(json.dumps({"objective": f"walks crossed ({a.criterion}) on training seeds "
-                                     f"{FIRST_SEED}-{FIRST_SEED + a.seeds - 1} of {', '.join(TERRAINS)} (flat must cross)",
+        a.out.write_text(json.dumps({"objective": f"{a.gait} walks crossed ({a.criterion}) on training seeds "
+                                     f"{FIRST_SEED}-{FIRST_SEED + a.seeds - 1} of {', '.join(terrains)} (flat must cross)",
                                      "trials": len(study.trials), "best_value": best.value,
                                      "best_crossed": best.user_attrs.get("crossed"), "best_params": best.params},
                                     indent=2) + "\n")

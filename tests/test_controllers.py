@@ -267,6 +267,26 @@ def test_the_tuning_record_names_the_hybrids_defaults():
     assert record["defaults"] == {k: getattr(code, k) for k in record["defaults"]}
 
 
+def test_the_ripple_walks_its_own_reflex_gains_on_the_seeds_robot_unless_they_are_given():
+    """The ripple preset's hybrid gains are docs/data/hybrid-gains-ripple.json's, gain for gain; a hybrid
+    ripple on the seed's robot takes them, a given gain wins, other gaits, controllers and bodies do not."""
+    import json
+    from pathlib import Path
+
+    from hexcpg.control.feedback import ControllerConfig
+    from hexcpg.sim import resolve
+    from hexcpg.sim.presets import GAITS
+    record = json.loads((Path(__file__).parents[1] / "docs" / "data" / "hybrid-gains-ripple.json").read_text())
+    assert dict(GAITS["ripple"].hybrid_gains) == record["gains"]
+    ripple = resolve(controller="hybrid", gait="ripple").controller
+    assert {k: getattr(ripple, k) for k in record["gains"]} == record["gains"]
+    assert resolve(controller="hybrid", gait="ripple", search_retract=0.2).controller.search_retract == 0.2
+    default = ControllerConfig().search_retract
+    assert resolve(controller="hybrid", gait="tripod").controller.search_retract == default
+    assert resolve(controller="hybrid", gait="ripple", body="phantomx").controller.search_retract == default
+    assert resolve(controller="cpg", gait="ripple").controller.controller == "cpg"   # (no hybrid gain set)
+
+
 def test_the_heading_hold_keeps_the_start_heading_and_leaves_a_commanded_turn_alone():
     kw = dict(gait="tripod", controller="hybrid", duration=10.0, video=False, viewer=False)
     # the tripod drifts a few degrees in 10 s on flat ground; with the hold every start phase drifts less

@@ -28,7 +28,7 @@ from ..core.options import TABLES, Option, option, options_of, validate_fields
 from ..robot.arenas import TERRAIN_OPTIONS, Arena, make_arena
 from ..robot.config import PHYSICS_OPTIONS, ROBOT_OPTIONS, PhysicsConfig, RobotConfig
 from ..robot.three_joint import GEOMETRIES
-from .presets import GAIT, gait_of, preset_circuit_values, preset_mapping
+from .presets import GAIT, GAITS, gait_of, preset_circuit_values, preset_mapping
 from .schedule import CIRCUIT_KEYS, Keyframe, check_length, resolve_schedule
 
 #: Largest number of physics steps and of trajectory values a walk may
@@ -276,6 +276,14 @@ def _get(v: dict, name: str):
     return v[name] if v.get(name) is not None else OPTIONS[name].default
 
 
+def gait_gains(gait: str | None, body: str | None, controller: str) -> dict[str, float]:
+    """The gains of ``controller`` a gait walks with on the seed's robot unless they are given
+    (hexcpg.sim.presets: a preset's hybrid_gains, tuned on that robot)."""
+    if gait not in GAITS or (body or "hexapod") != "hexapod":
+        return {}
+    return {k: v for k, v in GAITS[gait].hybrid_gains if GAIN_OWNER[k] == controller}
+
+
 def body_gains(body: str | None, controller: str) -> dict[str, float]:
     """The gains of ``controller`` a built-in body walks with unless they are given
     (hexcpg.robot.three_joint: a geometry's controller_gains)."""
@@ -313,8 +321,9 @@ def resolve(**options) -> WalkConfig:
             gait = frames[0].gait
         mapping = MappingConfig(**{k: first[k] for k in MAPPING_OPTIONS}).validated()
     controller_in = {k: v[k] for k in CONTROLLER_OPTIONS if v.get(k) is not None}
-    # a body's own gains for the controller that drives it, where they are not given
-    controller_in = {**body_gains(v.get("body"), controller_in.get("controller", "cpg")), **controller_in}
+    # a gait's and a body's own gains for the controller that drives it, where they are not given
+    driver = controller_in.get("controller", "cpg")
+    controller_in = {**gait_gains(gait, v.get("body"), driver), **body_gains(v.get("body"), driver), **controller_in}
     controller = ControllerConfig(**controller_in).validated()
     if controller.controller != "cpg" and (frames is not None or turn_schedule is not None):
         raise HexcpgError(f"schedule and turn_schedule need controller cpg, got controller {controller.controller!r}")

@@ -33,6 +33,9 @@ class GaitPreset:
     freq: float
     mapping: dict
     description: str
+    #: the hybrid's reflex gains for this gait where they differ from the defaults (tuned on the seed's
+    #: robot; a walk of it takes them unless they are given)
+    hybrid_gains: tuple[tuple[str, float], ...] = ()
 
 
 GAITS: dict[str, GaitPreset] = {
@@ -40,8 +43,20 @@ GAITS: dict[str, GaitPreset] = {
     # --trials 400 --seed 1); the earlier random-search preset broke the constraints over 14 s
     "wave": GaitPreset(60.0, 1.125, 2.138, {"hip_scale": 0.266, "hip_offset": 0.457, "foot_scale": 0.0470,
                                             "foot_offset": -0.0659}, "metachronal wave: left legs 60 degrees apart"),
+    # the ripple's reflexes: Optuna's TPE over 45 trials on training fields 100-109 (gaps and blocks, the far
+    # end in 180 s: scripts/tune_hybrid.py --criterion end --gait ripple --around 0.25, started from a forward
+    # search), its second best there taken for doing better on training fields 200-219; docs/data/
+    # hybrid-gains-ripple.json
     "ripple": GaitPreset(90.0, 1.208, 1.41, {"hip_scale": 0.287, "hip_offset": 0.953, "foot_scale": 0.0423,
-                                             "foot_offset": -0.0594}, "ripple: left legs 90 degrees apart"),
+                                             "foot_offset": -0.0594}, "ripple: left legs 90 degrees apart",
+                         hybrid_gains=(
+                             ("load_feedback", -0.267), ("stumble_force", 0.417), ("stumble_lift", 0.0352),
+                             ("stumble_retract", 0.0143), ("stumble_hold", 0.221), ("ground_load", 2.69),
+                             ("search_delay", 0.057), ("search_lift", 0.0355), ("search_retract", -0.538),
+                             ("search_hold", 0.233), ("extend_tol", 0.00205), ("support_drop", 0.000447),
+                             ("support_tilt", 1.59), ("reflex_tau", 0.0264), ("support_gating", 0.145),
+                             ("support_load", 0.118), ("tip_stumble", 3.18), ("climb_drop", 0.0156),
+                             ("heading_gain", 1.24), ("line_gain", 3.15))),
     "tripod": GaitPreset(180.0, 0.548, 1.873, {"hip_scale": 0.477, "hip_offset": 1.690, "foot_scale": 0.0226,
                                                "foot_offset": -0.0197},
                          "alternating tripod {LF, LR, RM} / {LM, RR, RF}"),
