@@ -29,7 +29,7 @@ import numpy as np
 from bare_replay import bare_replay
 
 STEPS = 400       # 20 s at 20 Hz
-ROUNDS = 11
+ROUNDS = 21   # best of, in turns: on a shared machine the best of many rounds is each side's own cost
 SEED = 7
 
 

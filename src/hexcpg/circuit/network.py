@@ -80,11 +80,9 @@ class FlatNetwork:
             for i, (tau, k) in enumerate(lags[1]):
                 tk[0, i], tk[1, i] = tau, k
             tau_at, k_at = tk_at
-        if turn is None:
-            native.steer(steering, omega is not None, 0.0 if omega is None else omega, tau_at, k_at, 0, 1.0, 1.0)
-        else:
-            native.steer(steering, omega is not None, 0.0 if omega is None else omega, tau_at, k_at, 1,
-                         *side_factors(turn, mode))
+        f_left, f_right = (1.0, 1.0) if turn is None else side_factors(turn, mode)
+        native.steer(steering, omega is not None, 0.0 if omega is None else omega, tau_at, k_at, turn is not None,
+                     f_left, f_right)
 
     def _steering(self, which: np.ndarray | None):
         """The C view of where steering writes (hx_steering), made again when turn_rows is replaced or the
