@@ -33,12 +33,13 @@ import hexcpg  # noqa: F401  (first: it selects MuJoCo's headless OpenGL backend
 
 import numpy as np
 from hexcpg.app.figures.sweep import wilson_interval
+from hexcpg.analysis.motion import FAR_END_ALLOWANCE
 from hexcpg.app.walk import walk
 from hexcpg.core.seeds import held_out_seeds
 
 ROOT = Path(__file__).resolve().parents[1]
 #: How long each gait's walks have to reach the far end [s].
-ALLOWANCE = {"tripod": 60.0, "wave": 180.0, "ripple": 180.0}
+ALLOWANCE = FAR_END_ALLOWANCE
 TERRAINS = ("gaps", "blocks", "mixed", "rough")
 CONTROLLERS = ("cpg", "hybrid", "rules")
 #: (controller, gait, terrains) of every cell: the tripod for each controller, the hybrid's other gaits.

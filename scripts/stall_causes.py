@@ -27,9 +27,10 @@ import multiprocessing as mp
 import hexcpg  # noqa: F401  (first: MuJoCo's headless OpenGL backend)
 
 import numpy as np
+from hexcpg.analysis.motion import FAR_END_ALLOWANCE
 from hexcpg.core.seeds import exit_if_held_out
 
-ALLOWANCE = 180.0   # s: as terrain_heldout.py's wave and ripple walks
+ALLOWANCE = FAR_END_ALLOWANCE["ripple"]   # s: the benchmark's wave and ripple walks (the same for both)
 GAITS = ("wave", "ripple")
 TERRAINS = ("gaps", "blocks")
 AHEAD = 0.03        # m: how far ahead of a foot a riser counts

@@ -19,6 +19,7 @@ import json
 import multiprocessing as mp
 from pathlib import Path
 
+from hexcpg.analysis.motion import FAR_END_ALLOWANCE
 from hexcpg.core.seeds import exit_if_held_out
 
 TERRAINS = ("gaps", "blocks", "mixed")
@@ -33,8 +34,8 @@ SPACE = {"load_feedback": (-1.0, 0.0), "stumble_force": (0.2, 10.0), "stumble_li
          "support_tilt": (0.0, 15.0), "reflex_tau": (0.005, 0.05),
          "support_gating": (0.0, 1.0), "support_load": (0.0, 30.0), "tip_stumble": (0.0, 20.0),
          "climb_drop": (0.0, 0.04), "heading_gain": (0.0, 4.0), "line_gain": (0.0, 8.0)}
-#: How long a walk of each gait has to reach the far end by --criterion end [s] (terrain_heldout.py's).
-END_ALLOWANCE = {"tripod": 60.0, "wave": 180.0, "ripple": 180.0}
+#: How long a walk of each gait has to reach the far end by --criterion end [s] (the benchmark's).
+END_ALLOWANCE = FAR_END_ALLOWANCE
 #: Where a gait's space differs: the wave and ripple may search forward (a negative retraction) to the
 #: hip's range, 0.7 rad: their steps are shorter than the gaps (docs/experiments.md, scripts/stall_causes.py).
 GAIT_SPACE = {"wave": {"search_retract": (-0.7, 0.4)}, "ripple": {"search_retract": (-0.7, 0.4)}}

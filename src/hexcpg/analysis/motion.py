@@ -100,6 +100,10 @@ STUCK_WINDOW, STUCK_PROGRESS = 3.0, 0.05
 #: line before then (a 0.6 m corridor: a walk may not go around the field),
 #: without a fall before it.
 CORRIDOR_HALF_WIDTH = 0.3
+#: How long each gait's walk has to reach a field's far end by it [s]: about three times what each
+#: takes on flat ground to the far end, 5 m (tripod 17 s, wave 53 s, ripple 46 s).  The held-out
+#: benchmark (benchmarks/terrain_heldout.py) and the scripts that tune or study it walk these.
+FAR_END_ALLOWANCE = {"tripod": 60.0, "wave": 180.0, "ripple": 180.0}
 
 
 def crossing_metrics(traj: Trajectory, ground_height=None, *, distance: float = CROSS_DISTANCE,

@@ -276,19 +276,15 @@ def _get(v: dict, name: str):
     return v[name] if v.get(name) is not None else OPTIONS[name].default
 
 
-def gait_gains(gait: str | None, body: str | None, controller: str) -> dict[str, float]:
-    """The gains of ``controller`` a gait walks with on the seed's robot unless they are given
-    (hexcpg.sim.presets: a preset's hybrid_gains, tuned on that robot)."""
-    if gait not in GAITS or (body or "hexapod") != "hexapod":
-        return {}
-    return {k: v for k, v in GAITS[gait].hybrid_gains if GAIN_OWNER[k] == controller}
-
-
-def body_gains(body: str | None, controller: str) -> dict[str, float]:
-    """The gains of ``controller`` a built-in body walks with unless they are given
+def own_gains(gait: str | None, body: str | None, controller: str) -> dict[str, float]:
+    """The gains of ``controller`` a walk takes unless they are given: its gait's on the seed's robot
+    (hexcpg.sim.presets: a preset's hybrid_gains, tuned on that robot), then its built-in body's
     (hexcpg.robot.three_joint: a geometry's controller_gains)."""
-    g = GEOMETRIES.get(body or "")
-    return {k: v for k, v in (g.controller_gains if g is not None else ()) if GAIN_OWNER[k] == controller}
+    seed_robot = (body or "hexapod") == "hexapod"
+    geometry = GEOMETRIES.get(body or "")
+    pairs = ((GAITS[gait].hybrid_gains if seed_robot and gait in GAITS else ()) +
+             (geometry.controller_gains if geometry is not None else ()))
+    return {k: v for k, v in pairs if GAIN_OWNER[k] == controller}
 
 
 def resolve(**options) -> WalkConfig:
@@ -323,7 +319,7 @@ def resolve(**options) -> WalkConfig:
     controller_in = {k: v[k] for k in CONTROLLER_OPTIONS if v.get(k) is not None}
     # a gait's and a body's own gains for the controller that drives it, where they are not given
     driver = controller_in.get("controller", "cpg")
-    controller_in = {**gait_gains(gait, v.get("body"), driver), **body_gains(v.get("body"), driver), **controller_in}
+    controller_in = {**own_gains(gait, v.get("body"), driver), **controller_in}
     controller = ControllerConfig(**controller_in).validated()
     if controller.controller != "cpg" and (frames is not None or turn_schedule is not None):
         raise HexcpgError(f"schedule and turn_schedule need controller cpg, got controller {controller.controller!r}")
