@@ -1,18 +1,20 @@
-"""Where and how the hybrid's wave and ripple stall on the gaps and blocks
-fields: for each terrain seed (= start phase) it walks the gait for
-ALLOWANCE seconds (terrain_heldout.py's) and, for a walk that does not reach
+"""Where and how the hybrid stalls on the gaps and blocks fields (the wave
+and the ripple, or the gaits given with --gait): for each terrain seed
+(= start phase) it walks the gait for its allowance (terrain_heldout.py's:
+FAR_END_ALLOWANCE) and, for a walk that does not reach
 the far end, looks at its stall (from when the body centre first came
-within 2 cm of the furthest it got, to the end; a walk still gaining at the
-end is "slow", not stalled): on gaps, which feet hang in a gap (the tip over
+within 2 cm of the furthest it got, to the end; a walk that gained 2 cm in
+its last 30 s, or a third of a shorter allowance, is "slow", not stalled): on gaps, which feet hang in a gap (the tip over
 a gap and below the ground's level, most of the stall) and where the body
 centre is against the gap behind it; on blocks, the tallest riser within 3
 cm ahead of each foot (the ground's rise from under the tip to ahead of it)
 and the body box's clearance over the ground under its centre; on both, how
-much of the stall the body rests on something (its touch sensor) and its
-height against its first 5 s.
+much of the stall the body rests on something (its touch sensor), its
+height against its first 5 s, and how many feet carry it (in contact).
 
     .venv/bin/python scripts/stall_causes.py 0 20            # training seeds 0-19
     .venv/bin/python scripts/stall_causes.py 0 20 --gains '{"search_retract": -0.6, "search_delay": 0.05}'
+    .venv/bin/python scripts/stall_causes.py 100 140 --gait tripod --terrain gaps
 
 With --gains (a trial of other reflex gains, so a search: held-out seeds are
 refused) every walk takes them; with --defaults every walk takes the hybrid's
@@ -30,17 +32,23 @@ import numpy as np
 from hexcpg.analysis.motion import FAR_END_ALLOWANCE
 from hexcpg.core.seeds import exit_if_held_out
 
-ALLOWANCE = FAR_END_ALLOWANCE["ripple"]   # s: the benchmark's wave and ripple walks (the same for both)
-GAITS = ("wave", "ripple")
+ALLOWANCE = FAR_END_ALLOWANCE   # s per gait: the benchmark's
+GAITS = ("wave", "ripple")      # the gaits looked at unless --gait is given
 TERRAINS = ("gaps", "blocks")
 AHEAD = 0.03        # m: how far ahead of a foot a riser counts
+
+
+def stall_time(gait: str) -> float:
+    """How long a walk must go without gaining 2 cm to count as stalled [s]: 30 s, or a third of a shorter
+    allowance (the tripod's 60 s: 20 s)."""
+    return min(30.0, ALLOWANCE[gait] / 3.0)
 
 
 def stall(job):
     from hexcpg.app.walk import walk
     gait, terrain, seed, gains = job
-    r = walk(controller="hybrid", terrain=terrain, terrain_seed=seed, seed=seed, gait=gait, duration=ALLOWANCE,
-             video=False, **gains)
+    r = walk(controller="hybrid", terrain=terrain, terrain_seed=seed, seed=seed, gait=gait,
+             duration=ALLOWANCE[gait], video=False, **gains)
     tr, arena = r.trajectory, r.config.terrain
     x, dt = tr.pos[:, 0], tr.t[1] - tr.t[0]
     out = {"gait": gait, "terrain": terrain, "seed": seed, "crossed": bool(r.analysis.crossing["crossed_to_end"]),
@@ -48,11 +56,15 @@ def stall(job):
     if out["crossed"]:
         return out
     start = int(np.argmax(x >= x.max() - 0.02))
-    out["stalled"] = bool(tr.t[-1] - tr.t[start] >= 30.0)   # no 2 cm gained in the last 30 s or more
+    out["stalled"] = bool(tr.t[-1] - tr.t[start] >= stall_time(gait))   # no 2 cm gained since
     tips = tr.foot_pos[start:]                       # (T, legs, 3)
     out.update(stall_x=float(x[start:].mean()), stall_from_s=float(tr.t[start]),
                body_rests=float(tr.body_contact[start:].mean()), height_m=float(tr.pos[start:, 2].mean()),
-               start_height_m=float(tr.pos[: max(1, int(5 / dt)), 2].mean()))
+               start_height_m=float(tr.pos[: max(1, int(5 / dt)), 2].mean()),
+               feet_down=float(np.median(tr.contact[start:].sum(axis=1))),
+               two_or_fewer=float((tr.contact[start:].sum(axis=1) <= 2).mean()),
+               yaw_deg=float(np.degrees(np.median(np.abs(tr.euler[start:, 2] - tr.euler[0, 2])))),
+               roll_deg=float(np.degrees(np.median(np.abs(tr.euler[start:, 0])))))
     if terrain == "gaps":
         over = np.zeros(tips.shape[:2], dtype=bool)
         for a, b in arena.gaps:
@@ -61,7 +73,9 @@ def stall(job):
         behind = [b for a, b in arena.gaps if b <= out["stall_x"]]
         rear = out["stall_x"] - r.config.robot.hip_spacing   # the rear hips (the walks keep their heading)
         short = [b - rear for a, b in arena.gaps if a <= rear < b]
+        moved = np.percentile(tips[:, :, 0], 95, axis=0) - np.percentile(tips[:, :, 0], 5, axis=0)
         out.update(hanging={leg: float(h) for leg, h in zip(tr.legs, hanging)},
+                   moved_m={leg: float(m) for leg, m in zip(tr.legs, moved)},   # along the path, 5-95 %
                    behind_m=out["stall_x"] - max(behind) if behind else float("nan"),
                    rear_short_m=short[0] if short else None)
     else:
@@ -75,19 +89,30 @@ def stall(job):
     return out
 
 
+def reach() -> float:
+    """How far fore and aft of its hip the seed robot's foot reaches [m] (femur x sin of the hip's range)."""
+    from hexcpg.robot.config import RobotConfig
+    body = RobotConfig()
+    return float(body.femur_length * np.sin(body.hip_range))
+
+
 def report(rows: list[dict], gait: str, terrain: str) -> None:
     mine = [r for r in rows if r["gait"] == gait and r["terrain"] == terrain]
     failed = [r for r in mine if not r["crossed"]]
     stalled = [r for r in failed if r["stalled"]]
-    print(f"\n{gait} on {terrain}: {len(mine) - len(failed)} of {len(mine)} reached the far end in {ALLOWANCE:g} s "
+    print(f"\n{gait} on {terrain}: {len(mine) - len(failed)} of {len(mine)} reached the far end in {ALLOWANCE[gait]:g} s "
           f"(furthest: median {np.median([r['furthest_m'] for r in mine]):.2f} m); {len(stalled)} stalled (no 2 cm "
-          f"in their last 30 s or more), {len(failed) - len(stalled)} slow")
+          f"in their last {stall_time(gait):g} s or more), {len(failed) - len(stalled)} slow")
     for r in stalled:
         common = (f"seed {r['seed']:3d}: from {r['stall_from_s']:5.1f} s at x = {r['stall_x']:.2f} m; body resting "
-                  f"{r['body_rests']:.0%}, height {r['height_m'] * 100:.1f} cm (first 5 s {r['start_height_m'] * 100:.1f})")
+                  f"{r['body_rests']:.0%}, height {r['height_m'] * 100:.1f} cm (first 5 s {r['start_height_m'] * 100:.1f}), "
+                  f"{r['feet_down']:g} feet down (median; two or fewer {r['two_or_fewer']:.0%}), turned "
+                  f"{r['yaw_deg']:.0f} deg, rolled {r['roll_deg']:.0f} deg (medians)")
         if terrain == "gaps":
             feet = ", ".join(f"{leg} {h:.0%}" for leg, h in r["hanging"].items() if h >= 0.5) or "none"
-            print(f"  {common}; {r['behind_m'] * 100:.1f} cm past a gap's far edge; hanging in a gap: {feet}")
+            moved = ", ".join(f"{leg} {r['moved_m'][leg] * 100:.1f}" for leg, h in r["hanging"].items() if h >= 0.5)
+            print(f"  {common}; {r['behind_m'] * 100:.1f} cm past a gap's far edge; hanging in a gap: {feet}"
+                  + (f" (each moving {moved} cm along the path, 5-95 %)" if moved else ""))
         else:
             feet = ", ".join(f"{leg} {h * 100:.1f}" for leg, h in r["riser"].items())
             print(f"  {common}; body clearance {r['clearance_m'] * 100:.1f} cm; tallest riser ahead [cm]: {feet}")
@@ -102,14 +127,25 @@ def report(rows: list[dict], gait: str, terrain: str) -> None:
         counts = {leg: sum(r["hanging"][leg] >= 0.5 for r in stalled) for leg in legs}
         rear = sum(all(r["hanging"][leg] >= 0.5 for leg in legs if leg.endswith("R")) for r in stalled)
         front = sum(all(r["hanging"][leg] >= 0.5 for leg in legs if leg.endswith("F")) for r in stalled)
+        hung = [r["moved_m"][leg] for r in stalled for leg in legs if r["hanging"][leg] >= 0.5]
+        if hung:
+            print(f"  a hanging foot's travel along the path over the stall (5-95 %): median {np.median(hung) * 100:.1f} "
+                  f"cm, at most {max(hung) * 100:.1f} cm; its stroke spans {2 * reach() * 100:.1f} cm")
+        side = sum(any(all(r["hanging"][leg] >= 0.5 for leg in legs if leg.startswith(s)) for s in "LR")
+                   for r in stalled)
         print(f"  a foot hangs in a gap, stalls of {len(stalled)}: " + ", ".join(f"{k} {v}" for k, v in counts.items())
-              + f"; both rear feet {rear}, both front feet {front}")
+              + f"; both rear feet {rear}, both front feet {front}, every foot of one side {side}")
     else:
         tall = [max(r["riser"].values()) for r in stalled]
         print(f"  the tallest riser ahead of a foot: median {np.median(tall) * 100:.1f} cm (range "
               f"{min(tall) * 100:.1f}-{max(tall) * 100:.1f}); body clearance median "
               f"{np.median([r['clearance_m'] for r in stalled]) * 100:.1f} cm")
-    print(f"  the body rests on something over half the stall in {sum(r['body_rests'] > 0.5 for r in stalled)}")
+    yaws = ", ".join(f"{r['yaw_deg']:.0f}" for r in stalled)
+    rolls = ", ".join(f"{r['roll_deg']:.0f}" for r in stalled)
+    print(f"  turned from the start heading (median over the stall): {yaws} deg; rolled {rolls} deg")
+    print(f"  the body rests on something over half the stall in {sum(r['body_rests'] > 0.5 for r in stalled)}; "
+          f"feet down (median over the stall): median {np.median([r['feet_down'] for r in stalled]):g}, two or fewer "
+          f"feet down over half the stall in {sum(r['two_or_fewer'] > 0.5 for r in stalled)}")
 
 
 def main(argv=None) -> int:
@@ -118,13 +154,17 @@ def main(argv=None) -> int:
     p.add_argument("end", type=int, help="one past the last seed")
     p.add_argument("--gains", type=json.loads, default={}, help="reflex gains (JSON) every walk takes")
     p.add_argument("--defaults", action="store_true", help="the hybrid's default gains, not each gait's own")
+    p.add_argument("--gait", action="append", choices=tuple(ALLOWANCE), help="a gait to look at (repeat; "
+                   f"default {' and '.join(GAITS)})")
+    p.add_argument("--terrain", action="append", choices=TERRAINS, help="a field to look at (repeat; default both)")
     a = p.parse_args(argv)
+    gaits, terrains = tuple(a.gait or GAITS), tuple(a.terrain or TERRAINS)
     if a.gains:
         exit_if_held_out(range(a.first, a.end), "stall_causes --gains")
     if a.defaults:   # every gain a gait brings, at the controller's default (given ones still win)
         from hexcpg.control.feedback import ControllerConfig
         from hexcpg.sim.presets import GAITS as PRESETS
-        own = {k for g in GAITS for k, _ in PRESETS[g].hybrid_gains}
+        own = {k for g in gaits for k, _ in PRESETS[g].hybrid_gains}
         a.gains = {**{k: getattr(ControllerConfig(), k) for k in sorted(own)}, **a.gains}
     from hexcpg.robot.config import RobotConfig
     from hexcpg.sim import resolve
@@ -132,13 +172,13 @@ def main(argv=None) -> int:
     widths = [b - a for s in range(a.first, a.end) for a, b in resolve(terrain="gaps", terrain_seed=s).terrain.gaps]
     print(f"seeds {a.first}-{a.end - 1}; gaps {min(widths) * 100:.1f}-{max(widths) * 100:.1f} cm wide; body "
           f"{body.body_length * 100:.0f} cm long, hips {body.hip_spacing * 100:.0f} cm apart, each foot's reach "
-          f"+-{body.femur_length * np.sin(body.hip_range) * 100:.1f} cm fore and aft of its hip")
+          f"+-{reach() * 100:.1f} cm fore and aft of its hip")
     print(f"gains: {json.dumps(a.gains) if a.gains else 'each gait its own (the ripple), else the defaults'}")
-    jobs = [(g, t, s, a.gains) for g in GAITS for t in TERRAINS for s in range(a.first, a.end)]
+    jobs = [(g, t, s, a.gains) for g in gaits for t in terrains for s in range(a.first, a.end)]
     with mp.get_context("fork").Pool(2) as pool:
         rows = pool.map(stall, jobs, chunksize=1)
-    for g in GAITS:
-        for t in TERRAINS:
+    for g in gaits:
+        for t in terrains:
             report(rows, g, t)
     return 0
 
