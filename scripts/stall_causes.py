@@ -10,11 +10,15 @@ centre is against the gap behind it; on blocks, the tallest riser within 3
 cm ahead of each foot (the ground's rise from under the tip to ahead of it)
 and the body box's clearance over the ground under its centre; on both, how
 much of the stall the body rests on something (its touch sensor), its
-height against its first 5 s, and how many feet carry it (in contact).
+height against its first 5 s, how many feet carry it (in contact), and
+whether and which way the body tipped over (past 45 degrees).  --body walks
+another body (its stall measures as above; the hips' geometry is the seed
+robot's).
 
     .venv/bin/python scripts/stall_causes.py 0 20            # training seeds 0-19
     .venv/bin/python scripts/stall_causes.py 0 20 --gains '{"search_retract": -0.6, "search_delay": 0.05}'
     .venv/bin/python scripts/stall_causes.py 100 140 --gait tripod --terrain gaps
+    .venv/bin/python scripts/stall_causes.py 100 110 --gait tripod --terrain gaps --body phantomx
 
 With --gains (a trial of other reflex gains, so a search: held-out seeds are
 refused) every walk takes them; with --defaults every walk takes the hybrid's
@@ -36,6 +40,7 @@ ALLOWANCE = FAR_END_ALLOWANCE   # s per gait: the benchmark's
 GAITS = ("wave", "ripple")      # the gaits looked at unless --gait is given
 TERRAINS = ("gaps", "blocks")
 AHEAD = 0.03        # m: how far ahead of a foot a riser counts
+TIPPED_DEG = 45.0   # degrees from upright past which the body has tipped over
 
 
 def stall_time(gait: str) -> float:
@@ -46,8 +51,8 @@ def stall_time(gait: str) -> float:
 
 def stall(job):
     from hexcpg.app.walk import walk
-    gait, terrain, seed, gains = job
-    r = walk(controller="hybrid", terrain=terrain, terrain_seed=seed, seed=seed, gait=gait,
+    body, gait, terrain, seed, gains = job
+    r = walk(body=body, controller="hybrid", terrain=terrain, terrain_seed=seed, seed=seed, gait=gait,
              duration=ALLOWANCE[gait], video=False, **gains)
     tr, arena = r.trajectory, r.config.terrain
     x, dt = tr.pos[:, 0], tr.t[1] - tr.t[0]
@@ -56,6 +61,12 @@ def stall(job):
     if out["crossed"]:
         return out
     start = int(np.argmax(x >= x.max() - 0.02))
+    roll, pitch = tr.euler[:, 0], tr.euler[:, 1]
+    tilted = np.degrees(np.arccos(np.clip(np.cos(roll) * np.cos(pitch), -1.0, 1.0))) > TIPPED_DEG
+    if tilted.any():   # when, where and which way the body first tipped over (pitch > 0: nose down)
+        k = int(np.argmax(tilted))
+        how = ("on its side" if abs(roll[k]) > abs(pitch[k]) else "nose down" if pitch[k] > 0 else "tail down")
+        out["tipped"] = {"t_s": float(tr.t[k]), "x_m": float(x[k]), "how": how}
     out["stalled"] = bool(tr.t[-1] - tr.t[start] >= stall_time(gait))   # no 2 cm gained since
     tips = tr.foot_pos[start:]                       # (T, legs, 3)
     out.update(stall_x=float(x[start:].mean()), stall_from_s=float(tr.t[start]),
@@ -63,7 +74,7 @@ def stall(job):
                start_height_m=float(tr.pos[: max(1, int(5 / dt)), 2].mean()),
                feet_down=float(np.median(tr.contact[start:].sum(axis=1))),
                two_or_fewer=float((tr.contact[start:].sum(axis=1) <= 2).mean()),
-               yaw_deg=float(np.degrees(np.median(np.abs(tr.euler[start:, 2] - tr.euler[0, 2])))),
+               yaw_deg=float(np.degrees(np.median(np.abs(np.angle(np.exp(1j * (tr.euler[start:, 2] - tr.euler[0, 2]))))))),
                roll_deg=float(np.degrees(np.median(np.abs(tr.euler[start:, 0])))))
     if terrain == "gaps":
         over = np.zeros(tips.shape[:2], dtype=bool)
@@ -72,7 +83,7 @@ def stall(job):
         hanging = (over & (tips[:, :, 2] < -0.01)).mean(axis=0)   # the share of the stall each foot hangs
         behind = [b for a, b in arena.gaps if b <= out["stall_x"]]
         rear = out["stall_x"] - r.config.robot.hip_spacing   # the rear hips (the walks keep their heading)
-        short = [b - rear for a, b in arena.gaps if a <= rear < b]
+        short = [b - rear for a, b in arena.gaps if a <= rear < b] if body == "hexapod" else []
         moved = np.percentile(tips[:, :, 0], 95, axis=0) - np.percentile(tips[:, :, 0], 5, axis=0)
         out.update(hanging={leg: float(h) for leg, h in zip(tr.legs, hanging)},
                    moved_m={leg: float(m) for leg, m in zip(tr.legs, moved)},   # along the path, 5-95 %
@@ -96,7 +107,7 @@ def reach() -> float:
     return float(body.femur_length * np.sin(body.hip_range))
 
 
-def report(rows: list[dict], gait: str, terrain: str) -> None:
+def report(rows: list[dict], gait: str, terrain: str, body: str = "hexapod") -> None:
     mine = [r for r in rows if r["gait"] == gait and r["terrain"] == terrain]
     failed = [r for r in mine if not r["crossed"]]
     stalled = [r for r in failed if r["stalled"]]
@@ -108,10 +119,14 @@ def report(rows: list[dict], gait: str, terrain: str) -> None:
                   f"{r['body_rests']:.0%}, height {r['height_m'] * 100:.1f} cm (first 5 s {r['start_height_m'] * 100:.1f}), "
                   f"{r['feet_down']:g} feet down (median; two or fewer {r['two_or_fewer']:.0%}), turned "
                   f"{r['yaw_deg']:.0f} deg, rolled {r['roll_deg']:.0f} deg (medians)")
+        if "tipped" in r:
+            common += f"; tipped over at {r['tipped']['t_s']:.1f} s ({r['tipped']['how']}, x = {r['tipped']['x_m']:.2f} m)"
         if terrain == "gaps":
             feet = ", ".join(f"{leg} {h:.0%}" for leg, h in r["hanging"].items() if h >= 0.5) or "none"
             moved = ", ".join(f"{leg} {r['moved_m'][leg] * 100:.1f}" for leg, h in r["hanging"].items() if h >= 0.5)
-            print(f"  {common}; {r['behind_m'] * 100:.1f} cm past a gap's far edge; hanging in a gap: {feet}"
+            where = (f"{r['behind_m'] * 100:.1f} cm past a gap's far edge" if np.isfinite(r["behind_m"])
+                     else "not past a gap")
+            print(f"  {common}; {where}; hanging in a gap: {feet}"
                   + (f" (each moving {moved} cm along the path, 5-95 %)" if moved else ""))
         else:
             feet = ", ".join(f"{leg} {h * 100:.1f}" for leg, h in r["riser"].items())
@@ -129,8 +144,9 @@ def report(rows: list[dict], gait: str, terrain: str) -> None:
         front = sum(all(r["hanging"][leg] >= 0.5 for leg in legs if leg.endswith("F")) for r in stalled)
         hung = [r["moved_m"][leg] for r in stalled for leg in legs if r["hanging"][leg] >= 0.5]
         if hung:
+            stroke = f"; its stroke spans {2 * reach() * 100:.1f} cm" if body == "hexapod" else ""
             print(f"  a hanging foot's travel along the path over the stall (5-95 %): median {np.median(hung) * 100:.1f} "
-                  f"cm, at most {max(hung) * 100:.1f} cm; its stroke spans {2 * reach() * 100:.1f} cm")
+                  f"cm, at most {max(hung) * 100:.1f} cm{stroke}")
         side = sum(any(all(r["hanging"][leg] >= 0.5 for leg in legs if leg.startswith(s)) for s in "LR")
                    for r in stalled)
         print(f"  a foot hangs in a gap, stalls of {len(stalled)}: " + ", ".join(f"{k} {v}" for k, v in counts.items())
@@ -140,6 +156,9 @@ def report(rows: list[dict], gait: str, terrain: str) -> None:
         print(f"  the tallest riser ahead of a foot: median {np.median(tall) * 100:.1f} cm (range "
               f"{min(tall) * 100:.1f}-{max(tall) * 100:.1f}); body clearance median "
               f"{np.median([r['clearance_m'] for r in stalled]) * 100:.1f} cm")
+    tipped = [r["tipped"]["how"] for r in failed if "tipped" in r]
+    print(f"  tipped over (past {TIPPED_DEG:g} degrees) in {len(tipped)} of the {len(failed)} that failed"
+          + (": " + ", ".join(f"{how} {tipped.count(how)}" for how in sorted(set(tipped))) if tipped else ""))
     yaws = ", ".join(f"{r['yaw_deg']:.0f}" for r in stalled)
     rolls = ", ".join(f"{r['roll_deg']:.0f}" for r in stalled)
     print(f"  turned from the start heading (median over the stall): {yaws} deg; rolled {rolls} deg")
@@ -157,6 +176,7 @@ def main(argv=None) -> int:
     p.add_argument("--gait", action="append", choices=tuple(ALLOWANCE), help="a gait to look at (repeat; "
                    f"default {' and '.join(GAITS)})")
     p.add_argument("--terrain", action="append", choices=TERRAINS, help="a field to look at (repeat; default both)")
+    p.add_argument("--body", default="hexapod", help="the body walked (the seed's robot unless given)")
     a = p.parse_args(argv)
     gaits, terrains = tuple(a.gait or GAITS), tuple(a.terrain or TERRAINS)
     if a.gains:
@@ -169,17 +189,18 @@ def main(argv=None) -> int:
     from hexcpg.robot.config import RobotConfig
     from hexcpg.sim import resolve
     body = RobotConfig()
+    print(f"body {a.body}" + (" (the geometry below is the seed robot's)" if a.body != "hexapod" else ""))
     widths = [b - a for s in range(a.first, a.end) for a, b in resolve(terrain="gaps", terrain_seed=s).terrain.gaps]
     print(f"seeds {a.first}-{a.end - 1}; gaps {min(widths) * 100:.1f}-{max(widths) * 100:.1f} cm wide; body "
           f"{body.body_length * 100:.0f} cm long, hips {body.hip_spacing * 100:.0f} cm apart, each foot's reach "
           f"+-{reach() * 100:.1f} cm fore and aft of its hip")
     print(f"gains: {json.dumps(a.gains) if a.gains else 'each gait its own (the ripple), else the defaults'}")
-    jobs = [(g, t, s, a.gains) for g in gaits for t in terrains for s in range(a.first, a.end)]
+    jobs = [(a.body, g, t, s, a.gains) for g in gaits for t in terrains for s in range(a.first, a.end)]
     with mp.get_context("fork").Pool(2) as pool:
         rows = pool.map(stall, jobs, chunksize=1)
     for g in gaits:
         for t in terrains:
-            report(rows, g, t)
+            report(rows, g, t, a.body)
     return 0
 
 
