@@ -4,8 +4,9 @@ and the ripple, or the gaits given with --gait): for each terrain seed
 FAR_END_ALLOWANCE) and, for a walk that does not reach
 the far end, looks at its stall (from when the body centre first came
 within 2 cm of the furthest it got, to the end; a walk that gained 2 cm in
-its last 30 s, or a third of a shorter allowance, is "slow", not stalled): on gaps, which feet hang in a gap (the tip over
-a gap and below the ground's level, most of the stall) and where the body
+its last 30 s, or a third of a shorter allowance, is "slow", not stalled):
+on gaps, which feet hang in a gap (the tip over a gap and below the
+ground's level, most of the stall) and where the body
 centre is against the gap behind it; on blocks, the tallest riser within 3
 cm ahead of each foot (the ground's rise from under the tip to ahead of it)
 and the body box's clearance over the ground under its centre; on both, how
@@ -186,8 +187,14 @@ def main(argv=None) -> int:
         from hexcpg.sim.presets import GAITS as PRESETS
         own = {k for g in gaits for k, _ in PRESETS[g].hybrid_gains}
         a.gains = {**{k: getattr(ControllerConfig(), k) for k in sorted(own)}, **a.gains}
+    from hexcpg.core.errors import HexcpgError
     from hexcpg.robot.config import RobotConfig
     from hexcpg.sim import resolve
+    try:   # a wrong body or gain is one line here, not a traceback from a worker
+        for g in gaits:
+            resolve(body=a.body, controller="hybrid", gait=g, terrain="gaps", terrain_seed=a.first, **a.gains)
+    except HexcpgError as e:
+        raise SystemExit(f"stall_causes: {e}") from None
     body = RobotConfig()
     print(f"body {a.body}" + (" (the geometry below is the seed robot's)" if a.body != "hexapod" else ""))
     widths = [b - a for s in range(a.first, a.end) for a, b in resolve(terrain="gaps", terrain_seed=s).terrain.gaps]

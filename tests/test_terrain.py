@@ -230,3 +230,16 @@ def test_the_tuning_scripts_refuse_the_held_out_seeds(hexcpg_cli):
                            timeout=120)
         assert p.returncode == 1 and "is held out for evaluation" in p.stderr, (script, p.stderr)
         assert len(p.stderr.strip().splitlines()) == 1
+
+
+def test_stall_causes_says_a_wrong_body_or_gain_in_one_line():
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT
+    for args, says in ((["--body", "nosuch"], "body must be one of"),
+                       (["--gait", "tripod", "--gains", '{"search_delay": -1}'], "search_delay must satisfy")):
+        p = subprocess.run([sys.executable, str(ROOT / "scripts" / "stall_causes.py"), "0", "1", *args],
+                           capture_output=True, text=True, timeout=120)
+        assert p.returncode == 1 and says in p.stderr, (args, p.stderr)
+        assert len(p.stderr.strip().splitlines()) == 1
