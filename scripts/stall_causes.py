@@ -86,8 +86,17 @@ def stall(job):
         rear = out["stall_x"] - r.config.robot.hip_spacing   # the rear hips (the walks keep their heading)
         short = [b - rear for a, b in arena.gaps if a <= rear < b] if body == "hexapod" else []
         moved = np.percentile(tips[:, :, 0], 95, axis=0) - np.percentile(tips[:, :, 0], 5, axis=0)
+
+        def spread(a):   # 5-95 % range over the stall, per leg
+            return np.percentile(a[start:], 95, axis=0) - np.percentile(a[start:], 5, axis=0)
+        # how much of its target's swing each hip makes: well under 1, the leg is held
+        follows = spread(tr.hip) / np.maximum(spread(tr.hip_target), 1e-6)
         out.update(hanging={leg: float(h) for leg, h in zip(tr.legs, hanging)},
                    moved_m={leg: float(m) for leg, m in zip(tr.legs, moved)},   # along the path, 5-95 %
+                   follows={leg: float(f) for leg, f in zip(tr.legs, follows)},
+                   target_swing={leg: float(w) for leg, w in zip(tr.legs, spread(tr.hip_target))},
+                   depth_m={leg: float(-np.median(tips[:, i, 2][over[:, i]])) if over[:, i].any() else 0.0
+                            for i, leg in enumerate(tr.legs)},   # how far below the ground's level, over a gap
                    behind_m=out["stall_x"] - max(behind) if behind else float("nan"),
                    rear_short_m=short[0] if short else None)
     else:
@@ -148,6 +157,19 @@ def report(rows: list[dict], gait: str, terrain: str, body: str = "hexapod") -> 
             stroke = f"; its stroke spans {2 * reach() * 100:.1f} cm" if body == "hexapod" else ""
             print(f"  a hanging foot's travel along the path over the stall (5-95 %): median {np.median(hung) * 100:.1f} "
                   f"cm, at most {max(hung) * 100:.1f} cm{stroke}")
+            held = [r["follows"][leg] for r in stalled for leg in legs if r["hanging"][leg] >= 0.5]
+            free = [r["follows"][leg] for r in stalled for leg in legs if r["hanging"][leg] < 0.5]
+            print(f"  its hip's swing against its target's (5-95 %): median {np.median(held):.2f} (quartiles "
+                  f"{np.percentile(held, 25):.2f}-{np.percentile(held, 75):.2f})"
+                  + (f"; the other legs' {np.median(free):.2f}" if free else ""))
+            deep = [r["depth_m"][leg] for r in stalled for leg in legs if r["hanging"][leg] >= 0.5]
+            print(f"  its tip below the ground's level while over a gap: median {np.median(deep) * 100:.1f} cm "
+                  f"(quartiles {np.percentile(deep, 25) * 100:.1f}-{np.percentile(deep, 75) * 100:.1f})")
+            aim = [r["target_swing"][leg] for r in stalled for leg in legs if r["hanging"][leg] >= 0.5]
+            other = [r["target_swing"][leg] for r in stalled for leg in legs if r["hanging"][leg] < 0.5]
+            print(f"  its hip target's swing (5-95 %): median {np.median(aim):.2f} rad (quartiles "
+                  f"{np.percentile(aim, 25):.2f}-{np.percentile(aim, 75):.2f})"
+                  + (f"; the other legs' {np.median(other):.2f}" if other else ""))
         side = sum(any(all(r["hanging"][leg] >= 0.5 for leg in legs if leg.startswith(s)) for s in "LR")
                    for r in stalled)
         print(f"  a foot hangs in a gap, stalls of {len(stalled)}: " + ", ".join(f"{k} {v}" for k, v in counts.items())
