@@ -89,8 +89,10 @@ def stall(job):
 
         def spread(a):   # 5-95 % range over the stall, per leg
             return np.percentile(a[start:], 95, axis=0) - np.percentile(a[start:], 5, axis=0)
-        # how much of its target's swing each hip makes: well under 1, the leg is held
-        follows = spread(tr.hip) / np.maximum(spread(tr.hip_target), 1e-6)
+        # how much of its target's swing each hip makes (well under 1: the leg is held); none for a target
+        # that hardly swings (under 0.05 rad)
+        aimed = spread(tr.hip_target)
+        follows = np.where(aimed > 0.05, spread(tr.hip) / np.maximum(aimed, 0.05), np.nan)
         out.update(hanging={leg: float(h) for leg, h in zip(tr.legs, hanging)},
                    moved_m={leg: float(m) for leg, m in zip(tr.legs, moved)},   # along the path, 5-95 %
                    follows={leg: float(f) for leg, f in zip(tr.legs, follows)},
@@ -115,6 +117,18 @@ def reach() -> float:
     from hexcpg.robot.config import RobotConfig
     body = RobotConfig()
     return float(body.femur_length * np.sin(body.hip_range))
+
+
+def hanging_against_others(stalled: list[dict], legs: list[str], key: str, scale: float, unit: str,
+                           others: bool = True) -> str:
+    """A per-leg stall measure's median and quartiles over the hanging feet (and the other legs' median)."""
+    hung = [r[key][leg] * scale for r in stalled for leg in legs if r["hanging"][leg] >= 0.5]
+    other = [r[key][leg] * scale for r in stalled for leg in legs if r["hanging"][leg] < 0.5]
+    if np.isnan(hung).all():
+        return "none (their targets hardly swing)"
+    q1, q2, q3 = np.nanpercentile(hung, [25, 50, 75])
+    return (f"median {q2:.2f}{unit} (quartiles {q1:.2f}-{q3:.2f})"
+            + (f"; the other legs' {np.nanmedian(other):.2f}{unit}" if others and not np.isnan(other).all() else ""))
 
 
 def report(rows: list[dict], gait: str, terrain: str, body: str = "hexapod") -> None:
@@ -157,19 +171,10 @@ def report(rows: list[dict], gait: str, terrain: str, body: str = "hexapod") -> 
             stroke = f"; its stroke spans {2 * reach() * 100:.1f} cm" if body == "hexapod" else ""
             print(f"  a hanging foot's travel along the path over the stall (5-95 %): median {np.median(hung) * 100:.1f} "
                   f"cm, at most {max(hung) * 100:.1f} cm{stroke}")
-            held = [r["follows"][leg] for r in stalled for leg in legs if r["hanging"][leg] >= 0.5]
-            free = [r["follows"][leg] for r in stalled for leg in legs if r["hanging"][leg] < 0.5]
-            print(f"  its hip's swing against its target's (5-95 %): median {np.median(held):.2f} (quartiles "
-                  f"{np.percentile(held, 25):.2f}-{np.percentile(held, 75):.2f})"
-                  + (f"; the other legs' {np.median(free):.2f}" if free else ""))
-            deep = [r["depth_m"][leg] for r in stalled for leg in legs if r["hanging"][leg] >= 0.5]
-            print(f"  its tip below the ground's level while over a gap: median {np.median(deep) * 100:.1f} cm "
-                  f"(quartiles {np.percentile(deep, 25) * 100:.1f}-{np.percentile(deep, 75) * 100:.1f})")
-            aim = [r["target_swing"][leg] for r in stalled for leg in legs if r["hanging"][leg] >= 0.5]
-            other = [r["target_swing"][leg] for r in stalled for leg in legs if r["hanging"][leg] < 0.5]
-            print(f"  its hip target's swing (5-95 %): median {np.median(aim):.2f} rad (quartiles "
-                  f"{np.percentile(aim, 25):.2f}-{np.percentile(aim, 75):.2f})"
-                  + (f"; the other legs' {np.median(other):.2f}" if other else ""))
+            for key, what, scale, unit in (("follows", "its hip's swing against its target's (5-95 %)", 1.0, ""),
+                                           ("depth_m", "its tip below the ground's level while over a gap", 100.0, " cm"),
+                                           ("target_swing", "its hip target's swing (5-95 %)", 1.0, " rad")):
+                print(f"  {what}: " + hanging_against_others(stalled, legs, key, scale, unit, key != "depth_m"))
         side = sum(any(all(r["hanging"][leg] >= 0.5 for leg in legs if leg.startswith(s)) for s in "LR")
                    for r in stalled)
         print(f"  a foot hangs in a gap, stalls of {len(stalled)}: " + ", ".join(f"{k} {v}" for k, v in counts.items())
