@@ -82,7 +82,8 @@ def main() -> None:
     ap.add_argument("--around", type=float, default=None, metavar="F",
                     help="search near the start instead of the whole space: each gain within F x its range "
                          "either side of the --start gains (or the defaults)")
-    ap.add_argument("--start", type=Path, help="a JSON file of gains to try first too (e.g. an earlier --out)")
+    ap.add_argument("--start", type=Path, help="a JSON file of gains to try first too (an earlier --out, or a "
+                    "record such as docs/data/hybrid-gains-ripple.json)")
     ap.add_argument("--gait", choices=tuple(END_ALLOWANCE), default="tripod",
                     help="the gait whose reflexes are tuned (on its fields, GAIT_TERRAINS)")
     a = ap.parse_args()
@@ -96,7 +97,9 @@ def main() -> None:
     start = {k: getattr(ControllerConfig(), k) for k in SPACE}
     if a.start:
         earlier = json.loads(a.start.read_text())
-        start.update({k: v for k, v in earlier.get("best_params", earlier).items() if k in SPACE})
+        # an earlier --out (best_params), a gains record (docs/data/hybrid-gains-ripple.json: gains), or plain gains
+        given = earlier.get("best_params") or earlier.get("gains") or earlier
+        start.update({k: v for k, v in given.items() if k in SPACE})
     whole = {**SPACE, **GAIT_SPACE.get(a.gait, {})}
     space = dict(whole)
     if a.around is not None:   # a box around the start, inside the whole space
