@@ -23,7 +23,8 @@ robot's).
 
 With --gains (a trial of other reflex gains, so a search: held-out seeds are
 refused) every walk takes them; with --defaults every walk takes the hybrid's
-default gains, not its gait's own (hexcpg.sim.presets: the ripple has its own).
+default gains and its gait's preset mapping, not the gait's own hybrid gains and
+mapping (hexcpg.sim.presets: the ripple has its own).
 """
 from __future__ import annotations
 
@@ -200,7 +201,7 @@ def main(argv=None) -> int:
     p.add_argument("first", type=int)
     p.add_argument("end", type=int, help="one past the last seed")
     p.add_argument("--gains", type=json.loads, default={}, help="reflex gains (JSON) every walk takes")
-    p.add_argument("--defaults", action="store_true", help="the hybrid's default gains, not each gait's own")
+    p.add_argument("--defaults", action="store_true", help="the hybrid's default gains and the preset mapping, not each gait's own")
     p.add_argument("--gait", action="append", choices=tuple(ALLOWANCE), help="a gait to look at (repeat; "
                    f"default {' and '.join(GAITS)})")
     p.add_argument("--terrain", action="append", choices=TERRAINS, help="a field to look at (repeat; default both)")
@@ -209,17 +210,20 @@ def main(argv=None) -> int:
     gaits, terrains = tuple(a.gait or GAITS), tuple(a.terrain or TERRAINS)
     if a.gains:
         exit_if_held_out(range(a.first, a.end), "stall_causes --gains")
-    if a.defaults:   # every gain a gait brings, at the controller's default (given ones still win)
+    gains_of = {g: dict(a.gains) for g in gaits}
+    if a.defaults:   # every gain a gait brings at the controller's default, its mapping at its preset's
         from hexcpg.control.feedback import ControllerConfig
         from hexcpg.sim.presets import GAITS as PRESETS
         own = {k for g in gaits for k, _ in PRESETS[g].hybrid_gains}
-        a.gains = {**{k: getattr(ControllerConfig(), k) for k in sorted(own)}, **a.gains}
+        for g in gaits:   # (given values still win)
+            preset_mapping = {k: PRESETS[g].mapping[k] for k, _ in PRESETS[g].hybrid_mapping}
+            gains_of[g] = {**{k: getattr(ControllerConfig(), k) for k in sorted(own)}, **preset_mapping, **a.gains}
     from hexcpg.core.errors import HexcpgError
     from hexcpg.robot.config import RobotConfig
     from hexcpg.sim import resolve
     try:   # a wrong body or gain is one line here, not a traceback from a worker
         for g in gaits:
-            resolve(body=a.body, controller="hybrid", gait=g, terrain="gaps", terrain_seed=a.first, **a.gains)
+            resolve(body=a.body, controller="hybrid", gait=g, terrain="gaps", terrain_seed=a.first, **gains_of[g])
     except HexcpgError as e:
         raise SystemExit(f"stall_causes: {e}") from None
     body = RobotConfig()
@@ -228,8 +232,9 @@ def main(argv=None) -> int:
     print(f"seeds {a.first}-{a.end - 1}; gaps {min(widths) * 100:.1f}-{max(widths) * 100:.1f} cm wide; body "
           f"{body.body_length * 100:.0f} cm long, hips {body.hip_spacing * 100:.0f} cm apart, each foot's reach "
           f"+-{reach() * 100:.1f} cm fore and aft of its hip")
-    print(f"gains: {json.dumps(a.gains) if a.gains else 'each gait its own (the ripple), else the defaults'}")
-    jobs = [(a.body, g, t, s, a.gains) for g in gaits for t in terrains for s in range(a.first, a.end)]
+    for g in gaits:
+        print(f"{g} gains: {json.dumps(gains_of[g]) if gains_of[g] else 'its own (the ripple), else the defaults'}")
+    jobs = [(a.body, g, t, s, gains_of[g]) for g in gaits for t in terrains for s in range(a.first, a.end)]
     with mp.get_context("fork").Pool(2) as pool:
         rows = pool.map(stall, jobs, chunksize=1)
     for g in gaits:

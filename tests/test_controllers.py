@@ -287,6 +287,34 @@ def test_the_ripple_walks_its_own_reflex_gains_on_the_seeds_robot_unless_they_ar
     assert resolve(controller="cpg", gait="ripple").controller.controller == "cpg"   # (no hybrid gain set)
 
 
+def test_the_hybrid_ripple_lifts_its_feet_higher_over_the_same_lift_window_on_the_seeds_robot():
+    """The ripple preset's hybrid mapping is docs/data/hybrid-gains-ripple.json's; a hybrid ripple on the
+    seed's robot takes it (a given value wins; the cpg, other gaits and bodies keep the preset mapping).
+    Its foot target leaves the slide's bottom at the same leg output as the preset's and reaches a
+    higher target at the output's top, so the lift window stays and the lift grows."""
+    import json
+    from pathlib import Path
+
+    from hexcpg.robot.config import RobotConfig
+    from hexcpg.sim import resolve
+    from hexcpg.sim.presets import GAITS
+    record = json.loads((Path(__file__).parents[1] / "docs" / "data" / "hybrid-gains-ripple.json").read_text())
+    assert dict(GAITS["ripple"].hybrid_mapping) == record["mapping"]
+    hybrid = resolve(controller="hybrid", gait="ripple").mapping
+    preset = resolve(controller="cpg", gait="ripple").mapping
+    assert {k: getattr(hybrid, k) for k in record["mapping"]} == record["mapping"]
+    assert preset.as_dict() == GAITS["ripple"].mapping
+    assert resolve(controller="hybrid", gait="ripple", foot_scale=0.05).mapping.foot_scale == 0.05
+    assert resolve(controller="hybrid", gait="ripple", body="phantomx").mapping == preset
+    assert resolve(controller="hybrid", gait="tripod").mapping.as_dict() == GAITS["tripod"].mapping
+    bottom = -RobotConfig().foot_range
+
+    def leaves_bottom(m) -> float:   # the leg output at which the foot target leaves the slide's bottom
+        return (bottom - m.foot_offset) / m.foot_scale
+    assert abs(leaves_bottom(hybrid) - leaves_bottom(preset)) < 0.01
+    assert hybrid.foot_scale > preset.foot_scale
+
+
 def test_the_heading_hold_keeps_the_start_heading_and_leaves_a_commanded_turn_alone():
     kw = dict(gait="tripod", controller="hybrid", duration=10.0, video=False, viewer=False)
     # the tripod drifts a few degrees in 10 s on flat ground; with the hold every start phase drifts less

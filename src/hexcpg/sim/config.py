@@ -304,7 +304,10 @@ def resolve(**options) -> WalkConfig:
     gait = gait_of(circuit_in)
     if gait is not None and circuit.get("circuit", "reference") not in BUILT_IN:
         raise HexcpgError("gait applies to the built-in circuits; a circuit file sets its own wiring")
-    mapping = preset_mapping({k: v.get(k) for k in MAPPING_OPTIONS}, gait)
+    controller_in = {k: v[k] for k in CONTROLLER_OPTIONS if v.get(k) is not None}
+    driver = controller_in.get("controller", "cpg")
+    mapping = preset_mapping({k: v.get(k) for k in MAPPING_OPTIONS}, gait,
+                             hybrid_on_seed_robot=driver == "hybrid" and (v.get("body") or "hexapod") == "hexapod")
     frames = None
     if v.get("schedule") is not None:
         if turn_schedule is not None:
@@ -316,9 +319,7 @@ def resolve(**options) -> WalkConfig:
         if frames[0].gait:
             gait = frames[0].gait
         mapping = MappingConfig(**{k: first[k] for k in MAPPING_OPTIONS}).validated()
-    controller_in = {k: v[k] for k in CONTROLLER_OPTIONS if v.get(k) is not None}
     # a gait's and a body's own gains for the controller that drives it, where they are not given
-    driver = controller_in.get("controller", "cpg")
     controller_in = {**own_gains(gait, v.get("body"), driver), **controller_in}
     controller = ControllerConfig(**controller_in).validated()
     if controller.controller != "cpg" and (frames is not None or turn_schedule is not None):

@@ -36,6 +36,9 @@ class GaitPreset:
     #: the hybrid's reflex gains for this gait where they differ from the defaults (tuned on the seed's
     #: robot; a walk of it takes them unless they are given)
     hybrid_gains: tuple[tuple[str, float], ...] = ()
+    #: mapping values a hybrid walk of this gait takes on the seed's robot where they differ from
+    #: ``mapping`` (given values win): the ripple's higher foot lift over the same lift window
+    hybrid_mapping: tuple[tuple[str, float], ...] = ()
 
 
 GAITS: dict[str, GaitPreset] = {
@@ -56,7 +59,10 @@ GAITS: dict[str, GaitPreset] = {
                              ("search_hold", 0.233), ("extend_tol", 0.00205), ("support_drop", 0.000447),
                              ("support_tilt", 1.59), ("reflex_tau", 0.0264), ("support_gating", 0.145),
                              ("support_load", 0.118), ("tip_stumble", 3.18), ("climb_drop", 0.0156),
-                             ("heading_gain", 1.24), ("line_gain", 3.15))),
+                             ("heading_gain", 1.24), ("line_gain", 3.15)),
+                         # the foot target leaves the slide's bottom (-0.02 m) at the same output (0.931)
+                         # and rises faster: 32 mm of lift, not 22 (docs/data/hybrid-gains-ripple.json)
+                         hybrid_mapping=(("foot_scale", 0.06), ("foot_offset", -0.0759))),
     "tripod": GaitPreset(180.0, 0.548, 1.873, {"hip_scale": 0.477, "hip_offset": 1.690, "foot_scale": 0.0226,
                                                "foot_offset": -0.0197},
                          "alternating tripod {LF, LR, RM} / {LM, RR, RF}"),
@@ -95,9 +101,12 @@ def preset_circuit_values(options: dict) -> dict:
     return out
 
 
-def preset_mapping(options: dict, gait: str | None) -> MappingConfig:
-    """The mapping: the gait's preset (else the common set) with explicit values winning."""
+def preset_mapping(options: dict, gait: str | None, *, hybrid_on_seed_robot: bool = False) -> MappingConfig:
+    """The mapping: the gait's preset (else the common set), for a hybrid walk of the seed's robot
+    changed by the gait's hybrid_mapping, with explicit values winning."""
     base = dict(GAITS[gait].mapping) if gait in GAITS else dict(COMMON_MAPPING)
+    if hybrid_on_seed_robot and gait in GAITS:
+        base.update(GAITS[gait].hybrid_mapping)
     given = {k: v for k, v in options.items() if k in COMMON_MAPPING and v is not None}
     return MappingConfig(**{**base, **given}).validated()
 
