@@ -313,6 +313,13 @@ def test_the_hybrid_ripple_lifts_its_feet_higher_over_the_same_lift_window_on_th
         return (bottom - m.foot_offset) / m.foot_scale
     assert abs(leaves_bottom(hybrid) - leaves_bottom(preset)) < 0.01
     assert hybrid.foot_scale > preset.foot_scale
+    # walked on flat ground it is still a ripple by its phase table, and its feet clear the ground higher
+    # than with the preset's mapping from the same start
+    kw = dict(gait="ripple", controller="hybrid", duration=20.0, seed=2, video=False, viewer=False)
+    lifted = hexcpg.walk(**kw).analysis
+    low = hexcpg.walk(**kw, foot_scale=preset.foot_scale, foot_offset=preset.foot_offset).analysis
+    assert lifted.gait_class == "ripple", lifted.gait["class_distances_deg"]
+    assert lifted.gait["support"]["foot_lift_m"] > low.gait["support"]["foot_lift_m"] + 0.005
 
 
 def test_the_heading_hold_keeps_the_start_heading_and_leaves_a_commanded_turn_alone():
