@@ -216,8 +216,8 @@ def main(argv=None) -> int:
         from hexcpg.sim.presets import GAITS as PRESETS
         own = {k for g in gaits for k, _ in PRESETS[g].hybrid_gains}
         for g in gaits:   # (given values still win)
-            preset_mapping = {k: PRESETS[g].mapping[k] for k, _ in PRESETS[g].hybrid_mapping}
-            gains_of[g] = {**{k: getattr(ControllerConfig(), k) for k in sorted(own)}, **preset_mapping, **a.gains}
+            preset_lift = {k: PRESETS[g].mapping[k] for k, _ in PRESETS[g].hybrid_mapping}
+            gains_of[g] = {**{k: getattr(ControllerConfig(), k) for k in sorted(own)}, **preset_lift, **a.gains}
     from hexcpg.core.errors import HexcpgError
     from hexcpg.robot.config import RobotConfig
     from hexcpg.sim import resolve

@@ -276,13 +276,18 @@ def _get(v: dict, name: str):
     return v[name] if v.get(name) is not None else OPTIONS[name].default
 
 
+def on_seed_robot(body: str | None) -> bool:
+    """Whether a walk's body is the seed's robot (the default), whose gait presets bring their own hybrid
+    gains and mapping."""
+    return (body or "hexapod") == "hexapod"
+
+
 def own_gains(gait: str | None, body: str | None, controller: str) -> dict[str, float]:
     """The gains of ``controller`` a walk takes unless they are given: its gait's on the seed's robot
     (hexcpg.sim.presets: a preset's hybrid_gains, tuned on that robot), then its built-in body's
     (hexcpg.robot.three_joint: a geometry's controller_gains)."""
-    seed_robot = (body or "hexapod") == "hexapod"
     geometry = GEOMETRIES.get(body or "")
-    pairs = ((GAITS[gait].hybrid_gains if seed_robot and gait in GAITS else ()) +
+    pairs = ((GAITS[gait].hybrid_gains if on_seed_robot(body) and gait in GAITS else ()) +
              (geometry.controller_gains if geometry is not None else ()))
     return {k: v for k, v in pairs if GAIN_OWNER[k] == controller}
 
@@ -307,7 +312,7 @@ def resolve(**options) -> WalkConfig:
     controller_in = {k: v[k] for k in CONTROLLER_OPTIONS if v.get(k) is not None}
     driver = controller_in.get("controller", "cpg")
     mapping = preset_mapping({k: v.get(k) for k in MAPPING_OPTIONS}, gait,
-                             hybrid_on_seed_robot=driver == "hybrid" and (v.get("body") or "hexapod") == "hexapod")
+                             hybrid_on_seed_robot=driver == "hybrid" and on_seed_robot(v.get("body")))
     frames = None
     if v.get("schedule") is not None:
         if turn_schedule is not None:
