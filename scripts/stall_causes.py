@@ -97,7 +97,7 @@ def stall(job):
         out.update(hanging={leg: float(h) for leg, h in zip(tr.legs, hanging)},
                    moved_m={leg: float(m) for leg, m in zip(tr.legs, moved)},   # along the path, 5-95 %
                    follows={leg: float(f) for leg, f in zip(tr.legs, follows)},
-                   target_swing={leg: float(w) for leg, w in zip(tr.legs, spread(tr.hip_target))},
+                   target_swing={leg: float(w) for leg, w in zip(tr.legs, aimed)},
                    depth_m={leg: float(-np.median(tips[:, i, 2][over[:, i]])) if over[:, i].any() else 0.0
                             for i, leg in enumerate(tr.legs)},   # how far below the ground's level, over a gap
                    behind_m=out["stall_x"] - max(behind) if behind else float("nan"),
