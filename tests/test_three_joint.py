@@ -10,6 +10,7 @@ import pytest
 
 import hexcpg
 from hexcpg.core.errors import HexcpgError
+from hexcpg.robot.three_joint import PHANTOMX
 
 LEGS = [("LF", 1, 0.12), ("LM", 1, 0.0), ("LR", 1, -0.12), ("RF", -1, 0.12), ("RM", -1, 0.0), ("RR", -1, -0.12)]
 
@@ -145,6 +146,41 @@ def test_phantomx_walks_each_gait_by_its_phase_table(gait):
         got = g["legs"][leg]["phase_deg"]
         assert abs(math.remainder(got - want, 360.0)) < 25.0, (leg, got, want)
     assert r.summary["mean_forward_speed_m_s"] > 0.05
+    # and by the support pattern: nearest to the gait's ideal pattern (its phase table with each foot down
+    # for the gait's duty factor) within the classifier's distance
+    support = g["support"]
+    assert support["support_class"] == gait, support["support_distances"]
+
+
+def test_phantomx_walks_the_ripple_with_its_own_values_unless_they_are_given():
+    from hexcpg.sim import resolve
+    from hexcpg.sim.presets import GAITS
+
+    preset = GAITS["ripple"]
+    own = PHANTOMX.values_for("ripple")
+    assert own and set(own) <= {"thresh", "freq", *preset.mapping}
+    for controller in ("cpg", "hybrid", "rules"):
+        cfg = resolve(body="phantomx", gait="ripple", controller=controller)
+        walked = {**cfg.circuit, **cfg.mapping.as_dict()}
+        assert {k: walked[k] for k in own} == own
+    given = resolve(body="phantomx", gait="ripple", foot_offset=-0.05, freq=1.2)   # given values win
+    assert (given.mapping.foot_offset, given.circuit["freq"]) == (-0.05, 1.2)
+    for gait in ("wave", "tripod"):   # the other gaits keep their presets
+        cfg = resolve(body="phantomx", gait=gait)
+        assert cfg.mapping.as_dict() == {**cfg.mapping.as_dict(), **GAITS[gait].mapping}
+        assert (cfg.circuit["thresh"], cfg.circuit["freq"]) == (GAITS[gait].thresh, GAITS[gait].freq)
+    seed = resolve(gait="ripple")   # the seed's robot: the preset
+    assert (seed.mapping.foot_offset, seed.circuit["freq"]) == (preset.mapping["foot_offset"], preset.freq)
+    # a schedule's (and so a command's) gait brings the body's values too
+    frames = resolve(body="phantomx", gait="tripod", schedule=[{"time": 0.0}, {"time": 2.0, "gait": "ripple"}]).schedule
+    assert {k: frames[1].values[k] for k in own} == own
+    frames = resolve(gait="tripod", schedule=[{"time": 0.0}, {"time": 2.0, "gait": "ripple"}]).schedule
+    assert frames[1].values["freq"] == preset.freq
+    sim = hexcpg.Simulation(body="phantomx", gait="tripod", duration=1.0)
+    sim.reset()
+    sim.step()
+    sim.step({"gait": "ripple"})
+    assert {k: sim.command_values()[k] for k in own} == own
 
 
 def test_phantomx_walks_the_same_in_the_open_and_the_closed_loop():

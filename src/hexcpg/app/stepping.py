@@ -28,7 +28,7 @@ from ..core import native
 from ..core.errors import HexcpgError
 from ..core.options import validate_fields
 from ..sim.closed_loop import ClosedLoopRun, check_targets
-from ..sim.config import WalkConfig, load_config_file, resolve
+from ..sim.config import WalkConfig, body_gait_values, load_config_file, resolve
 from ..sim.physics import actuated_qpos, joint_qpos_index, leg_space_reader, model_legs, sensor_slices
 from ..sim.schedule import CommandUpdater, resolve_schedule, start_values
 from ..sim.walk import SimResult, make_schedule, make_simulation
@@ -150,7 +150,8 @@ class Simulation:
             raise HexcpgError("commands need controller cpg and a built-in circuit (reference, quadrature), as "
                               f"schedules do; this walk has controller {cfg.controller.controller!r}, circuit "
                               f"{cfg.circuit.kind!r}")
-        self._commands = CommandUpdater(self._start_values, cfg.circuit.kind, cfg.circuit, cfg.retune, cfg.robot.body_spec)
+        self._commands = CommandUpdater(self._start_values, cfg.circuit.kind, cfg.circuit, cfg.retune, cfg.robot.body_spec,
+                                        body_values=lambda g: body_gait_values(g, cfg.robot.body))
         self._commands.command(run.time, command)
 
     def command_values(self) -> Mapping | None:
@@ -230,7 +231,8 @@ class Simulation:
         frames = cfg.schedule
         if self._commands is not None and self._commands.log:
             raw = self._commands.as_schedule()
-            frames = None if raw is None else resolve_schedule(raw, dict(cfg.circuit), cfg.mapping.as_dict())
+            frames = None if raw is None else resolve_schedule(raw, dict(cfg.circuit), cfg.mapping.as_dict(),
+                                                               body_values=lambda g: body_gait_values(g, cfg.robot.body))
         return dataclasses.replace(cfg, run=rc, schedule=frames)
 
     def result(self) -> WalkResult:

@@ -76,6 +76,13 @@ class ThreeJointGeometry:
     #: controller gains this body walks with unless they are given, each for the controller that owns it:
     #: (option, value) pairs
     controller_gains: tuple[tuple[str, float], ...] = ()
+    #: gait values this body walks a gait with unless they are given, over the gait preset's (the leg
+    #: neurons' thresh, the stepping freq and the mapping's options): (gait, ((option, value), ...)) pairs
+    gait_values: tuple[tuple[str, tuple[tuple[str, float], ...]], ...] = ()
+
+    def values_for(self, gait: str | None) -> dict[str, float]:
+        """The gait values this body brings to ``gait`` (empty: the preset's as they are)."""
+        return dict(next((pairs for g, pairs in self.gait_values if g == gait), ()))
 
     @property
     def limits(self) -> tuple[tuple[float, float], ...]:
@@ -130,7 +137,14 @@ PHANTOMX = ThreeJointGeometry(
     stride_length=0.10, lift_height=0.035, stance_width=0.26, hip_height=0.12,
     # the stumbling correction's lift in leg space: the seed robot's 0.0364 (its slide's top) lifts this foot
     # 32 mm; 0.075 was the best of 0.07-0.09 at a 72 mm step over training start phases 1-12 (docs/three-joint.md)
-    controller_gains=(("stumble_lift", 0.075),))
+    controller_gains=(("stumble_lift", 0.075),),
+    # the ripple preset (the seed robot's: 1.41 Hz, its lift window) leaves this body on four or five feet,
+    # never three: by the support pattern a "mixed" gait, not a ripple.  A faster, shorter, steeper-lifting
+    # ripple is one by the support pattern and the phase table both; chosen by an Optuna search on training
+    # start phases 1, 5 and 9 (the worse of the support distance / 0.25 and the largest leg phase error /
+    # 25 deg, at 0.08 m/s or more), then checked on 1-12 (docs/three-joint.md)
+    gait_values=(("ripple", (("thresh", 0.68), ("freq", 2.48), ("hip_scale", 0.18), ("hip_offset", 0.4),
+                             ("foot_scale", 0.1), ("foot_offset", -0.099))),))
 
 #: The three-joint bodies by name (core.body.BODIES names them too).
 GEOMETRIES: dict[str, ThreeJointGeometry] = {"phantomx": PHANTOMX}

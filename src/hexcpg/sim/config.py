@@ -292,6 +292,13 @@ def own_gains(gait: str | None, body: str | None, controller: str) -> dict[str, 
     return {k: v for k, v in pairs if GAIN_OWNER[k] == controller}
 
 
+def body_gait_values(gait: str | None, body: str | None) -> dict[str, float]:
+    """The gait values (thresh, freq, mapping options) a built-in body brings to a gait over its preset's
+    (hexcpg.robot.three_joint: a geometry's gait_values); none for the seed's robot."""
+    geometry = GEOMETRIES.get(body or "")
+    return geometry.values_for(gait) if geometry is not None else {}
+
+
 def resolve(**options) -> WalkConfig:
     """Validate flat options (names as in `OPTIONS`) into a WalkConfig."""
     for name in options:
@@ -305,19 +312,22 @@ def resolve(**options) -> WalkConfig:
         if "turn" in circuit_in:
             raise HexcpgError("give turn or turn_schedule, not both")
         circuit_in["turn"] = turn_schedule[0][1]
-    circuit = preset_circuit_values(circuit_in)
     gait = gait_of(circuit_in)
+    own = body_gait_values(gait, v.get("body"))   # a built-in body's own values for its gait
+    circuit = preset_circuit_values(circuit_in, own)
     if gait is not None and circuit.get("circuit", "reference") not in BUILT_IN:
         raise HexcpgError("gait applies to the built-in circuits; a circuit file sets its own wiring")
     controller_in = {k: v[k] for k in CONTROLLER_OPTIONS if v.get(k) is not None}
     driver = controller_in.get("controller", "cpg")
     mapping = preset_mapping({k: v.get(k) for k in MAPPING_OPTIONS}, gait,
-                             hybrid_on_seed_robot=driver == "hybrid" and on_seed_robot(v.get("body")))
+                             hybrid_on_seed_robot=driver == "hybrid" and on_seed_robot(v.get("body")),
+                             body_values=own)
     frames = None
     if v.get("schedule") is not None:
         if turn_schedule is not None:
             raise HexcpgError("give schedule or turn_schedule, not both (a schedule's keyframes may set turn)")
-        frames = resolve_schedule(v["schedule"], circuit, mapping.as_dict(), _get(v, "transition"))
+        frames = resolve_schedule(v["schedule"], circuit, mapping.as_dict(), _get(v, "transition"),
+                                  body_values=lambda g: body_gait_values(g, v.get("body")))
         first = frames[0].values
         circuit.update({k: first[k] for k in CIRCUIT_KEYS if k != "osc_shift" or first[k] or "osc_shift" in circuit})
         circuit["gait"] = frames[0].gait

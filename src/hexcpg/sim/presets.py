@@ -77,11 +77,13 @@ GAIT = Option("gait", "circuit", str, None, help="gait preset: " + ", ".join(
     default_text=f"{DEFAULT_GAIT} for the built-in circuits unless a phase is given")
 
 
-def preset_circuit_values(options: dict) -> dict:
+def preset_circuit_values(options: dict, body_values: dict | None = None) -> dict:
     """Circuit options with a gait's values filled in: the gait is
     ``options['gait']``, or tripod for a built-in circuit given neither gait
-    nor phase.  Explicit values win; a phase other than the gait's drops
-    the gait's label (the circuit is then that phase, not the named gait)."""
+    nor phase; ``body_values``: the walk's body's own values for that gait
+    (a three-joint body's gait_values: thresh, freq) over the preset's.
+    Explicit values win; a phase other than the gait's drops the gait's
+    label (the circuit is then that phase, not the named gait)."""
     out = {k: v for k, v in options.items() if v is not None}
     kind = out.get("circuit", "reference")
     gait = out.get("gait")
@@ -93,20 +95,24 @@ def preset_circuit_values(options: dict) -> dict:
         raise HexcpgError(f"gait must be one of {', '.join(GAITS)}, got {gait!r}")
     if kind not in BUILT_IN:
         raise HexcpgError("gait applies to the built-in circuits; a circuit file sets its own wiring")
-    p = GAITS[gait]
+    p, own = GAITS[gait], body_values or {}
     label = gait if out.get("phase", p.phase) == p.phase else None
-    out.update(gait=label, phase=out.get("phase", p.phase), thresh=out.get("thresh", p.thresh))
+    out.update(gait=label, phase=out.get("phase", p.phase), thresh=out.get("thresh", own.get("thresh", p.thresh)))
     if "freq" not in out and "omega" not in out:
-        out["freq"] = p.freq
+        out["freq"] = own.get("freq", p.freq)
     return out
 
 
-def preset_mapping(options: dict, gait: str | None, *, hybrid_on_seed_robot: bool = False) -> MappingConfig:
+def preset_mapping(options: dict, gait: str | None, *, hybrid_on_seed_robot: bool = False,
+                   body_values: dict | None = None) -> MappingConfig:
     """The mapping: the gait's preset (else the common set), for a hybrid walk of the seed's robot
-    changed by the gait's hybrid_mapping, with explicit values winning."""
+    changed by the gait's hybrid_mapping, then by the body's own values for the gait (``body_values``:
+    a three-joint body's gait_values, its mapping options), with explicit values winning."""
     base = dict(GAITS[gait].mapping) if gait in GAITS else dict(COMMON_MAPPING)
     if hybrid_on_seed_robot and gait in GAITS:
         base.update(GAITS[gait].hybrid_mapping)
+    if gait in GAITS:
+        base.update({k: v for k, v in (body_values or {}).items() if k in base})
     given = {k: v for k, v in options.items() if k in COMMON_MAPPING and v is not None}
     return MappingConfig(**{**base, **given}).validated()
 

@@ -96,9 +96,11 @@ def parse_schedule_string(text: str, default_transition: float) -> list[dict]:
     return frames
 
 
-def resolve_schedule(raw, base_circuit: dict, base_mapping: dict, default_transition: float = 1.0) -> tuple[Keyframe, ...]:
+def resolve_schedule(raw, base_circuit: dict, base_mapping: dict, default_transition: float = 1.0,
+                     body_values=None) -> tuple[Keyframe, ...]:
     """Validate keyframes (times increasing from 0, transitions fitting before the
-    next keyframe, values in range) and fill in every value."""
+    next keyframe, values in range) and fill in every value; ``body_values(gait)``: the gait values
+    the walk's body brings to a keyframe's gait over its preset's (None: none)."""
     if isinstance(raw, str):
         raw = parse_schedule_string(raw, default_transition)
     check_length("schedule", raw)
@@ -135,7 +137,7 @@ def resolve_schedule(raw, base_circuit: dict, base_mapping: dict, default_transi
             raise HexcpgError(f"{where}.gait must be one of {', '.join(GAITS)}, got {gait!r}")
         if current is None:  # the walk's own start
             current = start_values(base_circuit, base_mapping)
-        vals = merged_values(where, current, f, gait)
+        vals = merged_values(where, current, f, gait, body_values(gait) if body_values and gait else None)
         frames.append(Keyframe(t, tr, vals, gait))
         current = vals
     return tuple(frames)
@@ -149,13 +151,14 @@ def start_values(base_circuit: dict, base_mapping: dict) -> dict:
             "osc_shift": opts.osc_shift, **base_mapping}
 
 
-def merged_values(where: str, current: dict, given: dict, gait: str | None) -> dict:
-    """``current`` changed by a gait's preset, then by the values ``given``
-    (each checked as the option that declares it checks it)."""
+def merged_values(where: str, current: dict, given: dict, gait: str | None, body_values: dict | None = None) -> dict:
+    """``current`` changed by a gait's preset (and the body's own values for it, ``body_values``),
+    then by the values ``given`` (each checked as the option that declares it checks it)."""
     vals = dict(current)
     if gait is not None:
         p = GAITS[gait]
         vals.update(phase=p.phase, thresh=p.thresh, freq=p.freq, **p.mapping)
+        vals.update({k: v for k, v in (body_values or {}).items() if k in KEYS})
     for k in KEYS:
         if k in given:
             vals[k] = finite_number(f"{where}.{k}", given[k])
@@ -289,7 +292,10 @@ class CommandUpdater:
     running transition, else at once).  A command that changes no target
     value leaves a running transition alone."""
 
-    def __init__(self, start: dict, circuit_kind: str, base_circuit: dict, retune: bool = True, body: Body = BODY):
+    def __init__(self, start: dict, circuit_kind: str, base_circuit: dict, retune: bool = True, body: Body = BODY,
+                 body_values=None):
+        #: the gait values the walk's body brings to a commanded gait over its preset's (None: none)
+        self.body_values = body_values
         self.updater = ScheduleUpdater((Keyframe(0.0, 0.0, dict(start), None),), circuit_kind, base_circuit,
                                        retune, body)
         self.t0, self.transition, self.start, self.target = 0.0, 0.0, dict(start), dict(start)
@@ -320,7 +326,8 @@ class CommandUpdater:
         tr = finite_number("command.transition", given.get("transition", remaining))
         if tr < 0:
             raise HexcpgError(f"command.transition must be >= 0 s, got {tr:g}")
-        target = merged_values("command", self.target, given, gait)
+        target = merged_values("command", self.target, given, gait,
+                               self.body_values(gait) if self.body_values and gait else None)
         if target == self.target:
             return False
         start = self.values(t) if tr > 0 else None   # a blend's start (none without a transition)
