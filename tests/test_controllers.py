@@ -305,7 +305,13 @@ def test_the_hybrid_ripple_lifts_its_feet_higher_over_the_same_lift_window_on_th
     assert {k: getattr(hybrid, k) for k in record["mapping"]} == record["mapping"]
     assert preset.as_dict() == GAITS["ripple"].mapping
     assert resolve(controller="hybrid", gait="ripple", foot_scale=0.05).mapping.foot_scale == 0.05
-    assert resolve(controller="hybrid", gait="ripple", body="phantomx").mapping == preset
+    # phantomx's hybrid ripple takes not the seed robot's hybrid mapping but the preset with its body's own
+    # ripple values, as its cpg does
+    from hexcpg.robot.three_joint import PHANTOMX
+    phantomx = resolve(controller="hybrid", gait="ripple", body="phantomx").mapping
+    assert phantomx.as_dict() == {**preset.as_dict(), **{k: v for k, v in PHANTOMX.values_for("ripple").items()
+                                                         if k in preset.as_dict()}}
+    assert phantomx == resolve(controller="cpg", gait="ripple", body="phantomx").mapping
     assert resolve(controller="hybrid", gait="tripod").mapping.as_dict() == GAITS["tripod"].mapping
     bottom = -RobotConfig().foot_range
 
