@@ -225,7 +225,8 @@ def test_the_tuning_scripts_refuse_the_held_out_seeds(hexcpg_cli):
                          ("tune_hybrid.py", ["--seeds", str(HELD_OUT), "--trials", "1", "--out", "/dev/null"]),
                          ("calibrate_terrain.py", ["--seeds", str(HELD_OUT + 1)]),
                          ("gap_strips.py", [str(HELD_OUT), str(HELD_OUT + 2), "--try", '[{"climb_drop": 0.03}]']),
-                         ("stall_causes.py", [str(HELD_OUT), str(HELD_OUT + 2), "--gains", '{"search_delay": 0.05}'])):
+                         ("stall_causes.py", [str(HELD_OUT), str(HELD_OUT + 2), "--gains", '{"search_delay": 0.05}']),
+                         ("tune_body_gait.py", ["--starts", f"1,{HELD_OUT + 3}", "--trials", "1", "--out", "/dev/null"])):
         p = subprocess.run([sys.executable, str(ROOT / "scripts" / script), *args], capture_output=True, text=True,
                            timeout=120)
         assert p.returncode == 1 and "is held out for evaluation" in p.stderr, (script, p.stderr)
