@@ -72,7 +72,8 @@ DEFAULT_GAIT = "tripod"
 COMMON_MAPPING = MappingConfig().as_dict()
 
 GAIT = Option("gait", "circuit", str, None, help="gait preset: " + ", ".join(
-    f"{n} ({p.phase:g} deg)" for n, p in GAITS.items()) + "; brings its phase, thresh, freq and mapping",
+    f"{n} ({p.phase:g} deg)" for n, p in GAITS.items()) + "; brings its phase, thresh, freq and mapping (a "
+    "built-in body may bring its own thresh, freq and mapping for a gait: phantomx's ripple)",
     choices=tuple(GAITS), affects="circuit", schedule=True,
     default_text=f"{DEFAULT_GAIT} for the built-in circuits unless a phase is given")
 
