@@ -181,6 +181,8 @@ def test_phantomx_walks_the_ripple_with_its_own_values_unless_they_are_given():
     sim.step()
     sim.step({"gait": "ripple"})
     assert {k: sim.command_values()[k] for k in own} == own
+    walked = sim.walked_config().schedule   # the walk saved as a schedule: the same values
+    assert {k: walked[-1].values[k] for k in own} == own
 
 
 def test_phantomx_walks_the_same_in_the_open_and_the_closed_loop():

@@ -232,7 +232,7 @@ class Simulation:
         if self._commands is not None and self._commands.log:
             raw = self._commands.as_schedule()
             frames = None if raw is None else resolve_schedule(raw, dict(cfg.circuit), cfg.mapping.as_dict(),
-                                                               body_values=lambda g: body_gait_values(g, cfg.robot.body))
+                                                               body_values=self._commands.body_values)
         return dataclasses.replace(cfg, run=rc, schedule=frames)
 
     def result(self) -> WalkResult:
