@@ -3,9 +3,9 @@ that it is that gait by both of our criteria on flat ground: the phase
 table (every leg near its target phase) and the support pattern (the share
 of time on each number of feet near the ideal gait's).
 
-Each trial walks the cpg on flat ground for --duration s from every
-training start phase given (--starts; held-out start phases are refused)
-and scores the worst of them: max(support distance from the gait's ideal
+Each trial walks each controller given (--controllers, the cpg by default)
+on flat ground for --duration s from every training start phase given
+(--starts; held-out start phases are refused) and scores the worst walk: max(support distance from the gait's ideal
 pattern / SUPPORT_TV, largest leg phase error / IRREGULAR_DEG), plus 1 if
 the phase table names another class and 20 x the shortfall below
 --min-speed m/s.  Below 1 both criteria hold at every start.  Optuna's TPE
@@ -37,15 +37,17 @@ from hexcpg.sim.presets import GAITS
 
 
 def score_trial(job) -> tuple[float, dict]:
-    """A trial's score: the worst over its start phases, and what each start measured."""
-    body, gait, starts, duration, min_speed, values = job
-    results = [score_one(body, gait, s, duration, min_speed, values) for s in starts]
-    return max(r[0] for r in results), dict(zip(starts, (r[1] for r in results)))
+    """A trial's score: the worst over its controllers and start phases, and what each walk measured."""
+    body, gait, controllers, starts, duration, min_speed, values = job
+    runs = [(c, s) for c in controllers for s in starts]
+    results = [score_one(body, gait, c, s, duration, min_speed, values) for c, s in runs]
+    return max(r[0] for r in results), {f"{c} {s}": r[1] for (c, s), r in zip(runs, results)}
 
 
-def score_one(body: str, gait: str, start: int, duration: float, min_speed: float, values: dict) -> tuple[float, dict]:
+def score_one(body: str, gait: str, controller: str, start: int, duration: float, min_speed: float,
+              values: dict) -> tuple[float, dict]:
     try:
-        r = walk(body=body, gait=gait, seed=start, duration=duration, video=False, **values)
+        r = walk(body=body, gait=gait, controller=controller, seed=start, duration=duration, video=False, **values)
     except hexcpg.HexcpgError as e:   # a setting that cannot walk (a leg neuron that never steps)
         return 9.0, {"error": str(e)}
     g = r.analysis.gait or {}
@@ -80,6 +82,8 @@ def main() -> None:
     ap.add_argument("--gait", choices=tuple(GAITS), default="ripple")
     ap.add_argument("--trials", type=int, default=300)
     ap.add_argument("--starts", default="1,5,9", help="training start phases, comma-separated")
+    ap.add_argument("--controllers", default="cpg", help="the controllers each trial walks (comma-separated; "
+                    "the score is the worst walk's)")
     ap.add_argument("--duration", type=float, default=20.0)
     ap.add_argument("--min-speed", type=float, default=0.08, help="m/s")
     ap.add_argument("--sampler-seed", type=int, default=1)
@@ -87,6 +91,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, required=True)
     a = ap.parse_args()
     starts = [int(s) for s in a.starts.split(",")]
+    controllers = a.controllers.split(",")
     exit_if_held_out(starts, "tune_body_gait")
     import optuna
 
@@ -97,14 +102,16 @@ def main() -> None:
         while len(rows) < a.trials:   # a batch of --workers trials at a time, each walked by one worker
             trials = [study.ask() for _ in range(min(a.workers, a.trials - len(rows)))]
             values = [suggest(t) for t in trials]
-            results = pool.map(score_trial, [(a.body, a.gait, starts, a.duration, a.min_speed, v) for v in values])
+            results = pool.map(score_trial, [(a.body, a.gait, controllers, starts, a.duration, a.min_speed, v)
+                                             for v in values])
             for trial, v, (score, per_start) in zip(trials, values, results):
                 study.tell(trial, score)
                 rows.append({"score": round(score, 4), "values": v, "starts": per_start})
     rows.sort(key=lambda r: r["score"])
     for r in rows[:5]:
         print(json.dumps(r))
-    a.out.write_text(json.dumps({"body": a.body, "gait": a.gait, "starts": starts, "trials": rows}, indent=1) + "\n")
+    a.out.write_text(json.dumps({"body": a.body, "gait": a.gait, "controllers": controllers, "starts": starts,
+                                 "trials": rows}, indent=1) + "\n")
     print(f"wrote {a.out}")
 
 

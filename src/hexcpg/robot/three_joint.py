@@ -139,12 +139,12 @@ PHANTOMX = ThreeJointGeometry(
     # 32 mm; 0.075 was the best of 0.07-0.09 at a 72 mm step over training start phases 1-12 (docs/three-joint.md)
     controller_gains=(("stumble_lift", 0.075),),
     # the ripple preset (the seed robot's: 1.41 Hz, its lift window) leaves this body on four or five feet,
-    # never three: by the support pattern a "mixed" gait, not a ripple.  A faster, shorter, steeper-lifting
-    # ripple is one by the support pattern and the phase table both; chosen by an Optuna search on training
-    # start phases 1, 5 and 9 (the worse of the support distance / 0.25 and the largest leg phase error /
-    # 25 deg, at 0.08 m/s or more), then checked on 1-12 (docs/three-joint.md)
-    gait_values=(("ripple", (("thresh", 0.68), ("freq", 2.48), ("hip_scale", 0.18), ("hip_offset", 0.4),
-                             ("foot_scale", 0.1), ("foot_offset", -0.099))),))
+    # never three: by the support pattern a "mixed" gait, not a ripple.  A faster ripple whose foot lifts
+    # earlier and steeper is one by the support pattern and the phase table both, with the cpg and with the
+    # hybrid; chosen on training start phases 1, 5 and 9 by scripts/tune_body_gait.py --controllers
+    # cpg,hybrid (its best, rounded), then checked on 1-12 (docs/three-joint.md)
+    gait_values=(("ripple", (("thresh", 1.26), ("freq", 2.45), ("hip_scale", 0.36), ("hip_offset", 0.75),
+                             ("foot_scale", 0.1), ("foot_offset", -0.1))),))
 
 #: The three-joint bodies by name (core.body.BODIES names them too).
 GEOMETRIES: dict[str, ThreeJointGeometry] = {"phantomx": PHANTOMX}
