@@ -5,14 +5,15 @@ of time on each number of feet near the ideal gait's).
 
 Each trial walks each controller given (--controllers, the cpg by default)
 on flat ground for --duration s from every training start phase given
-(--starts; held-out start phases are refused) and scores the worst walk: max(support distance from the gait's ideal
-pattern / SUPPORT_TV, largest leg phase error / IRREGULAR_DEG), plus 1 if
-the phase table names another class and 20 x the shortfall below
---min-speed m/s.  Below 1 both criteria hold at every start.  Optuna's TPE
-sampler (the optional "tune" extra).  How phantomx's ripple values were
-found (docs/three-joint.md; robot/three_joint.py's gait_values):
+(--starts; held-out start phases are refused) and scores the worst walk:
+max(support distance from the gait's ideal pattern / SUPPORT_TV, largest
+leg phase error / IRREGULAR_DEG), plus 1 if the phase table names another
+class and 20 x the shortfall below --min-speed m/s.  Below 1 both criteria
+hold for every walk.  Optuna's TPE sampler (the optional "tune" extra).
+phantomx's ripple values are this run's best trial, rounded
+(docs/three-joint.md; robot/three_joint.py's gait_values):
 
-    .venv/bin/python scripts/tune_body_gait.py --body phantomx --gait ripple --trials 300 --sampler-seed 5 --out /tmp/ripple.json
+    .venv/bin/python scripts/tune_body_gait.py --body phantomx --gait ripple --controllers cpg,hybrid --trials 300 --sampler-seed 7 --out /tmp/ripple.json
 
 Prints the best five and writes every trial to --out (JSON); with the
 same --sampler-seed and --workers the same trials come out.
