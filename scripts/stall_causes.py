@@ -11,8 +11,11 @@ centre is against the gap behind it; on blocks, the tallest riser within 3
 cm ahead of each foot (the ground's rise from under the tip to ahead of it)
 and the body box's clearance over the ground under its centre; on both, how
 much of the stall the body rests on something (its touch sensor), its
-height against its first 5 s, how many feet carry it (in contact), and
-whether and which way the body tipped over (past 45 degrees).  --body walks
+height against its first 5 s, how many feet carry it (in contact), its
+pitch, how much of the stall both front and both rear feet are off the
+ground and where the middle feet stand against the body centre (a body
+see-sawing on its middle legs), and whether and which way the body tipped
+over (past 45 degrees).  --body walks
 another body (its stall measures as above; the hips' geometry is the seed
 robot's).
 
@@ -78,6 +81,16 @@ def stall(job):
                two_or_fewer=float((tr.contact[start:].sum(axis=1) <= 2).mean()),
                yaw_deg=float(np.degrees(np.median(np.abs(np.angle(np.exp(1j * (tr.euler[start:, 2] - tr.euler[0, 2]))))))),
                roll_deg=float(np.degrees(np.median(np.abs(tr.euler[start:, 0])))))
+    # the body as a see-saw on its middle legs: its pitch, which end's feet are both off the ground, and
+    # where the middle feet stand along the heading against the body centre
+    down = tr.contact[start:].astype(bool)
+    ends = {end: [i for i, leg in enumerate(tr.legs) if leg.endswith(end)] for end in "FMR"}
+    yaw = tr.euler[start:, 2]
+    rel = tips[:, ends["M"], :2] - tr.pos[start:, None, :2]
+    out.update(pitch_deg=float(np.degrees(np.median(pitch[start:]))),   # > 0: nose down
+               front_off=float((~down[:, ends["F"]]).all(axis=1).mean()),
+               rear_off=float((~down[:, ends["R"]]).all(axis=1).mean()),
+               middle_ahead_m=float(np.median(rel[..., 0] * np.cos(yaw)[:, None] + rel[..., 1] * np.sin(yaw)[:, None])))
     if terrain == "gaps":
         over = np.zeros(tips.shape[:2], dtype=bool)
         for a, b in arena.gaps:
@@ -185,6 +198,11 @@ def report(rows: list[dict], gait: str, terrain: str, body: str = "hexapod") -> 
         print(f"  the tallest riser ahead of a foot: median {np.median(tall) * 100:.1f} cm (range "
               f"{min(tall) * 100:.1f}-{max(tall) * 100:.1f}); body clearance median "
               f"{np.median([r['clearance_m'] for r in stalled]) * 100:.1f} cm")
+    print("  pitch (median over each stall, > 0 nose down): " + ", ".join(f"{r['pitch_deg']:.1f}" for r in stalled)
+          + " deg; both front feet off the ground: " + ", ".join(f"{r['front_off']:.0%}" for r in stalled)
+          + "; both rear feet: " + ", ".join(f"{r['rear_off']:.0%}" for r in stalled)
+          + "; the middle feet ahead of the body centre (median): "
+          + ", ".join(f"{r['middle_ahead_m'] * 100:.1f}" for r in stalled) + " cm")
     tipped = [r["tipped"]["how"] for r in failed if "tipped" in r]
     print(f"  tipped over (past {TIPPED_DEG:g} degrees) in {len(tipped)} of the {len(failed)} that failed"
           + (": " + ", ".join(f"{how} {tipped.count(how)}" for how in sorted(set(tipped))) if tipped else ""))
