@@ -20,8 +20,7 @@ def hexcpg_cli():
     return run
 
 
-@pytest.fixture
-def hexcpg_run(capsys):
+def run_in_process(capsys, *args) -> tuple[int, str, str]:
     """The command line in this process: (returncode, stdout, stderr), as
     hexcpg_cli gives them, without a second's start-up per call (for
     commands that are refused or quick; argparse's exit is its return code)."""
@@ -31,20 +30,30 @@ def hexcpg_run(capsys):
     from hexcpg.core.files import set_figure_format
     from hexcpg.core.progress import set_quiet
 
-    def run(*args):
-        log = logging.getLogger("hexcpg")
-        saved = (list(log.handlers), log.level, log.propagate)
-        try:
-            rc = main([str(a) for a in args])
-        except SystemExit as e:
-            rc = e.code
-        finally:  # what main() set for its command (log handler, -q, --format) is not left to later tests
-            log.handlers[:] = saved[0]
-            log.setLevel(saved[1])
-            log.propagate = saved[2]
-            set_quiet(False)
-            set_figure_format("png")
-        out = capsys.readouterr()
-        return rc, out.out, out.err
+    log = logging.getLogger("hexcpg")
+    saved = (list(log.handlers), log.level, log.propagate)
+    try:
+        rc = main([str(a) for a in args])
+    except SystemExit as e:
+        rc = e.code
+    finally:  # what main() set for its command (log handler, -q, --format) is not left to later tests
+        log.handlers[:] = saved[0]
+        log.setLevel(saved[1])
+        log.propagate = saved[2]
+        set_quiet(False)
+        set_figure_format("png")
+    out = capsys.readouterr()
+    return rc, out.out, out.err
 
-    return run
+
+@pytest.fixture
+def hexcpg_run(capsys):
+    """run_in_process with this test's capsys: run(*args)."""
+    return lambda *args: run_in_process(capsys, *args)
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    """A finished walk and a finished sweep, copied by the tests that damage them."""
+    from .faults import make_finished
+    return make_finished(tmp_path_factory.mktemp("finished"))
