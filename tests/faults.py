@@ -57,12 +57,11 @@ def _cmdline(pid: int) -> str:
         return ""
 
 
-def run_cli(capsys, *args) -> tuple[int, str, str]:
-    """The command line in this process (fast: nothing to import again)."""
-    return run_in_process(capsys, *args)
+run_cli = run_in_process  # run_cli(capsys, *args): the command line in this process (nothing to import again)
 
 
 def one_line(rc: int, err: str, *needles: str) -> None:
+    """A refusal: a non-zero exit and one line on stderr (warnings aside), no traceback, naming each needle."""
     lines = [l for l in err.strip().splitlines() if not l.startswith("hexcpg: warning:")]
     assert rc not in (0, None) and len(lines) == 1 and "Traceback" not in err, err
     for n in needles:

@@ -21,6 +21,7 @@ from hexcpg.app.experiments.runner import run_sweep
 from hexcpg.app.experiments.spec import experiment_from_dict
 from hexcpg.core.errors import HexcpgError
 from hexcpg.core.folders import MANIFEST, update_manifest
+
 from .faults import _children, _cmdline, copy_of, one_line, run_cli
 
 

@@ -21,6 +21,7 @@ from hexcpg.app.experiments.runner import run_sweep
 from hexcpg.app.experiments.spec import experiment_from_dict
 from hexcpg.core.errors import HexcpgError
 from hexcpg.core.folders import MANIFEST
+
 from .faults import copy_of, one_line, read_only, run_cli, small_disk
 
 
