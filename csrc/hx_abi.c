@@ -43,6 +43,7 @@ static const hx_abi_field FIELDS[] = {
     FIELD(hx_reflex_par, search_hold), FIELD(hx_reflex_par, extend_tol), FIELD(hx_reflex_par, support_drop),
     FIELD(hx_reflex_par, support_tilt), FIELD(hx_reflex_par, smooth_tau), FIELD(hx_reflex_par, climb_drop),
     FIELD(hx_reflex_par, tip_stumble), FIELD(hx_reflex_par, heading_gain), FIELD(hx_reflex_par, line_gain),
+    FIELD(hx_reflex_par, seesaw_tilt), FIELD(hx_reflex_par, seesaw_shift),
 
     STRUCT(hx_rules_par), FIELD(hx_rules_par, tau), FIELD(hx_rules_par, gain), FIELD(hx_rules_par, y_aep),
     FIELD(hx_rules_par, y_pep), FIELD(hx_rules_par, p_min), FIELD(hx_rules_par, w2), FIELD(hx_rules_par, w2c),

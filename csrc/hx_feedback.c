@@ -31,6 +31,7 @@ struct hx_reflex {
     int n_legs, first;
     layout body;
     double yaw0;  /* the body's heading at the first call: what the heading hold keeps */
+    double pitch_lp;  /* the body's pitch (> 0 nose down), low-passed: what the see-saw hold reads */
     double x0, y0;  /* the body's position then: the line hold's line goes through it along yaw0 */
     double cos0, sin0;  /* of yaw0, once */
     int *leg_idx;
@@ -186,6 +187,11 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
         for (int i = 0; i < L; ++i) ctrl[i] *= clampd(1.0 + B->side[i] * p->heading_gain * turned, 0.0, 2.0);
     }
     int tipping = cos_tilt < cos(p->support_tilt);
+    /* the see-saw hold: the pitch (about the body's y, > 0 nose down) low-passed, so a stride's rocking
+     * does not set it off */
+    double sin_pitch = qn > 0.0 ? 2.0 * (q[0] * q[2] - q[3] * q[1]) / qn : 0.0;
+    r->pitch_lp += (r->first ? 1.0 : 1.0 - exp(-dt / HX_SEESAW_TAU)) * (asin(clampd(sin_pitch, -1.0, 1.0)) - r->pitch_lp);
+    int tail_down = p->seesaw_shift != 0.0 && -r->pitch_lp > p->seesaw_tilt;
     /* which ends of the body stumble: 1 front (no leg in front), 2 rear (no leg behind) */
     int stumbling_end = 0;
     for (int i = 0; i < L; ++i)
@@ -203,7 +209,9 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
                        ((B->post[i] < 0 && (stumbling_end & 1)) || (B->ant[i] < 0 && (stumbling_end & 2)));
         double goal_lift = (stumbling ? p->stumble_lift : 0.0) + (searching ? p->search_lift : 0.0) -
                            (supporting ? p->support_drop : 0.0) + (climbing ? p->climb_drop : 0.0);
-        double goal_hip = (stumbling ? p->stumble_retract : 0.0) + (searching ? p->search_retract : 0.0);
+        int middle = B->ant[i] >= 0 && B->post[i] >= 0;
+        double goal_hip = (stumbling ? p->stumble_retract : 0.0) + (searching ? p->search_retract : 0.0) +
+                          (tail_down && middle ? p->seesaw_shift : 0.0);
         r->off_lift[i] += a * (goal_lift - r->off_lift[i]);
         r->off_hip[i] += a * (goal_hip - r->off_hip[i]);
         r->flags[i] = stumbling | (searching << 1) | (supporting << 2) | (climbing << 3);

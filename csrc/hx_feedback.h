@@ -69,14 +69,21 @@ typedef struct {
  * (yaw - yaw0) + atan(line_gain d), d the body's distance left of the line
  * through its first position along yaw0 (needs body_pos): a walk pushed
  * sideways, or one that walked off at an angle before turning back, returns
- * to its line instead of walking parallel to it.  Offsets follow their goals with time constant smooth_tau
- * [s] (no jumps in the targets). */
+ * to its line instead of walking parallel to it.  See-saw hold: while the body's pitch, low-passed with a
+ * time constant of HX_SEESAW_TAU, is tail down by more than seesaw_tilt [rad], the middle legs (those with
+ * a front and a rear neighbour) move their hips back by seesaw_shift [rad] (0: off), so their feet stand
+ * behind the body centre and the body tips onto its front feet instead of dropping its tail (a wave's rear
+ * legs over a gap).  Offsets follow their goals with time constant smooth_tau [s] (no jumps in the
+ * targets). */
 typedef struct {
     double stumble_force, stumble_lift, stumble_retract, stumble_hold;
     double ground_load, search_delay, search_lift, search_retract, search_hold, extend_tol;
     double support_drop, support_tilt, smooth_tau, climb_drop, tip_stumble;
-    double heading_gain, line_gain;
+    double heading_gain, line_gain, seesaw_tilt, seesaw_shift;
 } hx_reflex_par;
+
+/* The see-saw hold's low-pass time constant [s]: longer than a stride's rocking. */
+#define HX_SEESAW_TAU 0.3
 
 typedef struct hx_reflex hx_reflex;  /* opaque */
 

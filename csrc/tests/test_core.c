@@ -262,7 +262,7 @@ static void test_reflexes(void) {
     const double *lp[1] = {&load}, *sp[1] = {&shin}, *fp[1] = {&foot};
     double quat[4] = {1.0, 0.0, 0.0, 0.0};
     hx_leg_sensors sens = {lp, sp, fp, quat, NULL};
-    hx_reflex_par par = {5.0, 0.01, 0.2, 0.1, 1.0, 0.05, 0.012, 0.15, 0.2, 0.003, 0.03, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0};
+    hx_reflex_par par = {5.0, 0.01, 0.2, 0.1, 1.0, 0.05, 0.012, 0.15, 0.2, 0.003, 0.03, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
     int idx[1] = {0}, flags[1];
     long ns[1], nr[1];
     double lo[2] = {-1, -1}, hi[2] = {1, 1}, dt = 0.001, y = 1.0;
@@ -332,7 +332,7 @@ static void test_tip_strike_and_climbing_posture(void) {
     double quat[4] = {1.0, 0.0, 0.0, 0.0};
     hx_leg_sensors sens = {lp, sp, fp, quat, NULL};
     /* shins off (force 1e9); tip_stumble 5 N, climb_drop 0.02 m, no smoothing */
-    hx_reflex_par par = {1e9, 0.01, 0.2, 0.1, 1.0, 0.05, 0.0, 0.0, 0.2, 0.003, 0.0, 0.05, 0.0, 0.02, 5.0, 0.0, 0.0};
+    hx_reflex_par par = {1e9, 0.01, 0.2, 0.1, 1.0, 0.05, 0.0, 0.0, 0.2, 0.003, 0.0, 0.05, 0.0, 0.02, 5.0, 0.0, 0.0, 0.0, 0.0};
     int idx[6] = {0, 1, 2, 3, 4, 5}, flags[6];
     double lo[2] = {-1, -1}, hi[2] = {1, 1}, dt = 0.001, y[6] = {1, 1, 1, 1, 1, 1};
     hx_reflex *r = hx_reflex_new(&HEXAPOD, idx, &par, &sens);
@@ -384,7 +384,7 @@ static void test_heading_and_line_hold(void) {
     const double *lp[6], *sp[6], *fp[6];
     for (int i = 0; i < 6; ++i) { lp[i] = &load[i]; sp[i] = &shin[i]; fp[i] = &foot[i]; }
     double g = 0.8, k = 2.0, lo[2] = {-1, -1}, hi[2] = {1, 1}, y[6] = {0};
-    hx_reflex_par par = {1e9, 0.0, 0.0, 0.1, 1.0, 10.0, 0.0, 0.0, 0.2, 0.003, 0.0, 0.05, 0.0, 0.0, 0.0, g, k};
+    hx_reflex_par par = {1e9, 0.0, 0.0, 0.1, 1.0, 10.0, 0.0, 0.0, 0.2, 0.003, 0.0, 0.05, 0.0, 0.0, 0.0, g, k, 0.0, 0.0};
     int idx[6] = {0, 1, 2, 3, 4, 5};
     for (int facing = 0; facing < 2; ++facing) {
         double yaw0 = facing ? M_PI / 2 : 0.0, quat[4], pos[3] = {0.3, -0.1, 0.1};
@@ -406,6 +406,42 @@ static void test_heading_and_line_hold(void) {
                 CHECK(fabs(ctrl[i] - 0.2 * (1.0 + HEX_SIDE[i] * g * e)) < 1e-9,
                       "facing %d case %d leg %d: hip %g, expected %g", facing, c, i, ctrl[i],
                       0.2 * (1.0 + HEX_SIDE[i] * g * e));
+        }
+        hx_reflex_free(r);
+    }
+}
+
+/* The see-saw hold: while the body's low-passed pitch is tail down past seesaw_tilt the middle legs'
+ * hips (LM, RM: a front and a rear neighbour each) move back by seesaw_shift, the others' stay; not
+ * nose down, not below the tilt once the low-pass has followed, and never with seesaw_shift 0. */
+static void test_seesaw_hold(void) {
+    double load[6] = {20, 20, 20, 20, 20, 20}, shin[6] = {0}, foot[6] = {0}, quat[4], pos[3] = {0, 0, 0.1};
+    const double *lp[6], *sp[6], *fp[6];
+    for (int i = 0; i < 6; ++i) { lp[i] = &load[i]; sp[i] = &shin[i]; fp[i] = &foot[i]; }
+    hx_leg_sensors sens = {lp, sp, fp, quat, pos};
+    double lo[2] = {-1, -1}, hi[2] = {1, 1}, y[6] = {0}, tilt = 6.0 * M_PI / 180.0, shift = 0.5;
+    int idx[6] = {0, 1, 2, 3, 4, 5};
+    for (int on = 0; on < 2; ++on) {
+        hx_reflex_par par = {1e9, 0.0, 0.0, 0.1, 1.0, 10.0, 0.0, 0.0, 0.2, 0.003, 0.0, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0,
+                             tilt, on ? shift : 0.0};
+        hx_reflex *r = hx_reflex_new(&HEXAPOD, idx, &par, &sens);
+        CHECK(r != NULL, "reflex created");
+        /* (pitch in degrees, > 0 nose down; seconds held) -> whether the middle legs are moved back after it */
+        double cases[4][2] = {{-10.0, 0.01}, {-3.0, 2.0}, {10.0, 2.0}, {-10.0, 2.0}};
+        int expect[4] = {1, 0, 0, 1};
+        for (int c = 0; c < 4; ++c) {
+            double th = cases[c][0] * M_PI / 180.0, ctrl[12];
+            quat[0] = cos(th / 2); quat[1] = 0.0; quat[2] = sin(th / 2); quat[3] = 0.0;
+            for (double t = 0.0; t < cases[c][1]; t += 0.001) {
+                for (int i = 0; i < 12; ++i) ctrl[i] = i < 6 ? 0.2 : 0.0;
+                hx_reflex_apply(r, y, 0.001, lo, hi, ctrl);
+            }
+            for (int i = 0; i < 6; ++i) {
+                int middle = i == 1 || i == 4;
+                double want = 0.2 - (on && expect[c] && middle ? shift : 0.0);
+                CHECK(fabs(ctrl[i] - want) < 1e-9, "seesaw %s, pitch %g deg, leg %d: hip %g, expected %g",
+                      on ? "on" : "off", cases[c][0], i, ctrl[i], want);
+            }
         }
         hx_reflex_free(r);
     }
@@ -541,6 +577,7 @@ int main(void) {
     test_reflexes();
     test_tip_strike_and_climbing_posture();
     test_heading_and_line_hold();
+    test_seesaw_hold();
     test_rules();
     test_degenerate_fails_fast();
     test_abi();

@@ -98,6 +98,11 @@ class HybridOptions:
     line_gain: float = _hybrid(4.0, "1/m", "line hold: the heading the heading hold keeps turns back towards the "
                                "start line by atan(line_gain x the distance from it), so a walk pushed sideways "
                                "returns to its line (0: the heading only; acts with the heading hold)", high=100.0)
+    seesaw_tilt: float = _hybrid(6.0, "deg", "see-saw hold: the body's tail-down pitch (low-passed over 0.3 s) "
+                                 "beyond which the middle legs move their hips back by seesaw_shift", high=90.0)
+    seesaw_shift: float = _hybrid(0.0, "rad", "see-saw hold: how far the middle legs move their hips back while "
+                                  "the body pitches tail down past seesaw_tilt, their feet then behind the body "
+                                  "centre (0: off; the wave walks 0.7)", high=1.4)
     reflex_tau: float = _hybrid(0.0315, "s", "time constant the reflexes' offsets follow their goals with")
 
 

@@ -52,7 +52,7 @@ def reflex_par(cfg: HybridOptions) -> native.ReflexPar:
                             cfg.ground_load, cfg.search_delay, cfg.search_lift, cfg.search_retract,
                             cfg.search_hold, cfg.extend_tol, cfg.support_drop, math.radians(cfg.support_tilt),
                             cfg.reflex_tau, cfg.climb_drop, cfg.tip_stumble, cfg.heading_gain,
-                            cfg.line_gain)
+                            cfg.line_gain, math.radians(cfg.seesaw_tilt), cfg.seesaw_shift)
 
 
 class Reflexes:

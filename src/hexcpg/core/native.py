@@ -19,7 +19,7 @@ _here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 #: The one place the ABI version is written: setup.py and csrc/Makefile read
 #: this line and compile it into the library as HX_ABI_VERSION.
-ABI_VERSION = 13
+ABI_VERSION = 14
 
 
 def _load() -> C.CDLL:
@@ -78,7 +78,7 @@ class ReflexPar(C.Structure):
                                           "ground_load", "search_delay", "search_lift", "search_retract",
                                           "search_hold", "extend_tol", "support_drop", "support_tilt",
                                           "smooth_tau", "climb_drop", "tip_stumble", "heading_gain",
-                                          "line_gain")]
+                                          "line_gain", "seesaw_tilt", "seesaw_shift")]
 
 
 class RulesPar(C.Structure):

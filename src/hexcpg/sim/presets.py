@@ -45,7 +45,10 @@ GAITS: dict[str, GaitPreset] = {
     # the wave: Optuna's best of 400 (scripts/tune_shared_mapping.py --patterns wave --thresh per-pattern
     # --trials 400 --seed 1); the earlier random-search preset broke the constraints over 14 s
     "wave": GaitPreset(60.0, 1.125, 2.138, {"hip_scale": 0.266, "hip_offset": 0.457, "foot_scale": 0.0470,
-                                            "foot_offset": -0.0659}, "metachronal wave: left legs 60 degrees apart"),
+                                            "foot_offset": -0.0659}, "metachronal wave: left legs 60 degrees apart",
+                       # its rear legs over a gap drop the tail and lift the front feet: the see-saw hold and a
+                       # forward search (docs/experiments.md; training fields 100-159)
+                       hybrid_gains=(("search_retract", -0.7), ("search_delay", 0.057), ("seesaw_shift", 0.7))),
     # the ripple's reflexes: Optuna's TPE over 45 trials on training fields 100-109 (gaps and blocks, the far
     # end in 180 s: scripts/tune_hybrid.py --criterion end --gait ripple --around 0.25, started from a forward
     # search), its second best there taken for doing better on training fields 200-219; docs/data/
