@@ -59,6 +59,10 @@ CONTEXT = {"transition": {"schedule": "0:gait=tripod;1.05:gait=ripple"}, "terrai
                   "heading_gain": 0.0}
               for n in ("ground_load", "search_delay", "extend_tol", "search_hold", "support_drop", "support_tilt",
                         "reflex_tau", "search_lift", "search_retract")},
+           # the body pitches tail down past the see-saw hold's tilt as its front climbs a 4 cm step (the wave:
+           # its preset turns the hold on)
+           **{n: {"controller": "hybrid", "gait": "wave", "terrain": "steps", "terrain_start": 0.3,
+                  "step_height": 0.04, "steps": 2} for n in ("seesaw_tilt", "seesaw_shift")},
            # a swing that lands early: on a step's top
            "touch_load": {"controller": "rules", "gait": "tripod", "terrain": "steps", "terrain_start": 0.3,
                           "step_height": 0.03, "steps": 1}}
