@@ -5,8 +5,8 @@ cpg:    the circuit, open loop (the seed's controller).
 hybrid: the circuit plus sensory feedback: each foot's load on its own leg
         neuron and its neighbours' loads (reflexes on the circuit's
         state), stumbling correction (shin or tip strikes), the climbing
-        posture, leg retraction, support and the heading hold (on the joint
-        targets).
+        posture, leg retraction, support, the heading hold and the see-saw
+        hold (on the joint targets).
 rules:  no oscillator: six swing/stance state machines coupled by Walknet's
         coordination rules 1-3, through the same mapping.
 
