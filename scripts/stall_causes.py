@@ -27,7 +27,7 @@ robot's).
 With --gains (a trial of other reflex gains, so a search: held-out seeds are
 refused) every walk takes them; with --defaults every walk takes the hybrid's
 default gains and its gait's preset mapping, not the gait's own hybrid gains and
-mapping (hexcpg.sim.presets: the ripple has its own).
+mapping (hexcpg.sim.presets: the ripple and the wave have their own).
 """
 from __future__ import annotations
 
@@ -251,7 +251,7 @@ def main(argv=None) -> int:
           f"{body.body_length * 100:.0f} cm long, hips {body.hip_spacing * 100:.0f} cm apart, each foot's reach "
           f"+-{reach() * 100:.1f} cm fore and aft of its hip")
     for g in gaits:
-        print(f"{g} gains: {json.dumps(gains_of[g]) if gains_of[g] else 'its own (the ripple), else the defaults'}")
+        print(f"{g} gains: {json.dumps(gains_of[g]) if gains_of[g] else 'its own (the ripple, the wave), else the defaults'}")
     jobs = [(a.body, g, t, s, gains_of[g]) for g in gaits for t in terrains for s in range(a.first, a.end)]
     with mp.get_context("fork").Pool(2) as pool:
         rows = pool.map(stall, jobs, chunksize=1)
