@@ -6,9 +6,15 @@ hybrid's defaults were chosen (training seeds 100-119) and checked (seeds
     .venv/bin/python scripts/check_hybrid_gains.py 100 120 '{"support_gating": [0.0, 0.1], "support_load": [15]}'
     .venv/bin/python scripts/check_hybrid_gains.py 200 230 '{"controller": ["cpg", "hybrid", "rules"]}'
     (a fourth argument names other terrains: gaps,blocks,mixed,rough)
+    .venv/bin/python scripts/check_hybrid_gains.py 100 160 '{"seesaw_shift": [0.0, 0.7]}' gaps --gait wave --criterion end
+
+--gait walks another gait (its preset, and on the seed's robot its own hybrid gains unless the grid gives
+them); --criterion end counts the benchmark's crossing (the far end within the gait's allowance, in the
+corridor) rather than 2 m within 20 s.
 """
 from __future__ import annotations
 
+import argparse
 import itertools
 import json
 import multiprocessing as mp
@@ -21,15 +27,22 @@ from hexcpg.core.seeds import exit_if_held_out  # noqa: E402
 
 
 def main() -> None:
-    lo, hi, grid = int(sys.argv[1]), int(sys.argv[2]), json.loads(sys.argv[3])
-    terrains = sys.argv[4].split(",") if len(sys.argv) > 4 else TERRAINS
-    exit_if_held_out(range(lo, hi), "check_hybrid_gains")
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("first", type=int)
+    p.add_argument("end", type=int, help="one past the last seed")
+    p.add_argument("grid", type=json.loads, help="JSON: each gain's values")
+    p.add_argument("terrains", nargs="?", default=",".join(TERRAINS))
+    p.add_argument("--gait", default="tripod", choices=("wave", "ripple", "tripod"))
+    p.add_argument("--criterion", default="2m", choices=("2m", "end"))
+    a = p.parse_args()
+    exit_if_held_out(range(a.first, a.end), "check_hybrid_gains")
     with mp.get_context("spawn").Pool(2) as pool:
-        for values in itertools.product(*grid.values()):
-            gains = dict(zip(grid, values))
-            got = {t: sum(pool.map(crossed, [(t, s, gains) for s in range(lo, hi)])) for t in terrains}
-            print(json.dumps({"gains": gains, "seeds": [lo, hi - 1], "crossed": got, "total": sum(got.values())}),
-                  flush=True)
+        for values in itertools.product(*a.grid.values()):
+            gains = dict(zip(a.grid, values))
+            got = {t: sum(pool.map(crossed, [(t, s, gains, a.criterion, a.gait) for s in range(a.first, a.end)]))
+                   for t in a.terrains.split(",")}
+            print(json.dumps({"gains": gains, "gait": a.gait, "criterion": a.criterion, "seeds": [a.first, a.end - 1],
+                              "crossed": got, "total": sum(got.values())}), flush=True)
 
 
 if __name__ == "__main__":
