@@ -189,9 +189,12 @@ void hx_reflex_apply(hx_reflex *r, const double *y, double dt, const double *lo,
     int tipping = cos_tilt < cos(p->support_tilt);
     /* the see-saw hold: the pitch (about the body's y, > 0 nose down) low-passed, so a stride's rocking
      * does not set it off */
-    double sin_pitch = qn > 0.0 ? 2.0 * (q[0] * q[2] - q[3] * q[1]) / qn : 0.0;
-    r->pitch_lp += (r->first ? 1.0 : 1.0 - exp(-dt / HX_SEESAW_TAU)) * (asin(clampd(sin_pitch, -1.0, 1.0)) - r->pitch_lp);
-    int tail_down = p->seesaw_shift != 0.0 && -r->pitch_lp > p->seesaw_tilt;
+    int tail_down = 0;
+    if (p->seesaw_shift != 0.0) {  /* off: no work in the loop */
+        double sin_pitch = qn > 0.0 ? 2.0 * (q[0] * q[2] - q[3] * q[1]) / qn : 0.0;
+        r->pitch_lp += (r->first ? 1.0 : 1.0 - exp(-dt / HX_SEESAW_TAU)) * (asin(clampd(sin_pitch, -1.0, 1.0)) - r->pitch_lp);
+        tail_down = -r->pitch_lp > p->seesaw_tilt;
+    }
     /* which ends of the body stumble: 1 front (no leg in front), 2 rear (no leg behind) */
     int stumbling_end = 0;
     for (int i = 0; i < L; ++i)

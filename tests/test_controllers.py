@@ -287,6 +287,26 @@ def test_the_ripple_walks_its_own_reflex_gains_on_the_seeds_robot_unless_they_ar
     assert resolve(controller="cpg", gait="ripple").controller.controller == "cpg"   # (no hybrid gain set)
 
 
+def test_the_wave_walks_its_see_saw_hold_and_forward_search_on_the_seeds_robot_unless_they_are_given():
+    """The wave preset's hybrid gains are docs/data/hybrid-gains-wave.json's, gain for gain; a hybrid wave on
+    the seed's robot takes them, a given gain wins; the see-saw hold stays off for the other gaits and bodies."""
+    import json
+    from pathlib import Path
+
+    from hexcpg.control.feedback import ControllerConfig
+    from hexcpg.sim import resolve
+    from hexcpg.sim.presets import GAITS
+    record = json.loads((Path(__file__).parents[1] / "docs" / "data" / "hybrid-gains-wave.json").read_text())
+    assert dict(GAITS["wave"].hybrid_gains) == record["gains"]
+    wave = resolve(controller="hybrid", gait="wave").controller
+    assert {k: getattr(wave, k) for k in record["gains"]} == record["gains"] and wave.seesaw_shift > 0
+    assert resolve(controller="hybrid", gait="wave", seesaw_shift=0.0).controller.seesaw_shift == 0.0
+    off = ControllerConfig().seesaw_shift
+    assert off == 0.0
+    for options in ({"gait": "tripod"}, {"gait": "ripple"}, {"gait": "wave", "body": "phantomx"}):
+        assert resolve(controller="hybrid", **options).controller.seesaw_shift == off, options
+
+
 def test_the_hybrid_ripple_lifts_its_feet_higher_over_the_same_lift_window_on_the_seeds_robot():
     """The ripple preset's hybrid mapping is docs/data/hybrid-gains-ripple.json's; a hybrid ripple on the
     seed's robot takes it (a given value wins; the cpg, other gaits and bodies keep the preset mapping).
