@@ -46,6 +46,34 @@ def test_a_killed_pool_worker_is_one_line_and_the_rerun_resumes(tmp_path):
     assert p.returncode == 0 and "30/30 recorded" in p.stdout, (p.stdout, p.stderr)
 
 
+def test_a_pool_broken_while_submitting_is_one_line_and_keeps_what_finished(tmp_path, monkeypatch):
+    """A worker that dies between two waits breaks the pool at the next submit, not in a result: the same
+    one-line error, the finished points recorded (the race the kill above can hit, made certain)."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    import hexcpg.app.experiments.runner as runner
+    from hexcpg.app.experiments.store import ResultStore
+
+    window = runner.IN_FLIGHT_PER_WORKER * 2
+
+    class BreaksOnSubmit(runner.ProcessPoolExecutor):
+        calls = 0
+
+        def submit(self, *args, **kwargs):
+            BreaksOnSubmit.calls += 1
+            if BreaksOnSubmit.calls > window:  # the first submit after a wait: a point has finished
+                raise BrokenProcessPool("a child process terminated abruptly")
+            return super().submit(*args, **kwargs)
+
+    monkeypatch.setattr(runner, "ProcessPoolExecutor", BreaksOnSubmit)
+    n = window + 4
+    exp = experiment_from_dict({"base": {"duration": 1.0}, "grid": {"freq": [1.0 + 0.05 * i for i in range(n)]}})
+    with pytest.raises(HexcpgError, match="a sweep worker process died .* rerun the same command"):
+        run_sweep(exp, tmp_path / "s", workers=2, progress=False)
+    with ResultStore(tmp_path / "s") as store:
+        assert 1 <= store.count() <= window   # what finished before the break is kept
+
+
 def test_a_killed_dask_scheduler_is_one_line_and_the_rerun_resumes(tmp_path):
     pytest.importorskip("distributed")
     exp = tmp_path / "e.toml"

@@ -196,20 +196,27 @@ def _run_local(pending, store, bar, keep, workers, cost: Cost) -> int:
             nxt, running = 0, set()
             while nxt < len(pending) or running:
                 while nxt < len(pending) and len(running) < window:
+                    # a worker that died since the last wait breaks the pool here too, not only in result()
                     running.add(ex.submit(evaluate_batch, [pending[nxt]], keep, 1))
                     nxt += 1
                 finished, running = wait(running, return_when=FIRST_COMPLETED)
-                for f in finished:
+                broken = None
+                for f in finished:  # every point that did finish is kept, before a broken pool is reported
                     try:
                         done += f.result()
-                    except BrokenProcessPool:
-                        n_new += _commit(store, done, bar, cost)  # what finished before stays recorded
-                        raise HexcpgError(f"a sweep worker process died (killed, or out of memory); the "
-                                          f"{store.count()} points recorded so far are kept: rerun the same command "
-                                          "to compute the rest") from None
+                    except BrokenProcessPool as e:
+                        broken = e
+                if broken is not None:
+                    raise broken
                 if len(done) >= size or time.perf_counter() - last > 0.5 or not (running or nxt < len(pending)):
                     n_new += _commit(store, done, bar, cost)
                     done, last = [], time.perf_counter()
+        except BrokenProcessPool:
+            ex.shutdown(wait=False, cancel_futures=True)
+            n_new += _commit(store, done, bar, cost)  # what finished before stays recorded
+            raise HexcpgError(f"a sweep worker process died (killed, or out of memory); the "
+                              f"{store.count()} points recorded so far are kept: rerun the same command "
+                              "to compute the rest") from None
         except BaseException:
             ex.shutdown(wait=False, cancel_futures=True)
             raise
