@@ -24,6 +24,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 from tune_hybrid import TERRAINS, crossed  # noqa: E402
 from hexcpg.core.seeds import exit_if_held_out  # noqa: E402
+from hexcpg.sim.presets import GAITS  # noqa: E402
 
 
 def main() -> None:
@@ -32,7 +33,7 @@ def main() -> None:
     p.add_argument("end", type=int, help="one past the last seed")
     p.add_argument("grid", type=json.loads, help="JSON: each gain's values")
     p.add_argument("terrains", nargs="?", default=",".join(TERRAINS))
-    p.add_argument("--gait", default="tripod", choices=("wave", "ripple", "tripod"))
+    p.add_argument("--gait", default="tripod", choices=tuple(GAITS))
     p.add_argument("--criterion", default="2m", choices=("2m", "end"))
     a = p.parse_args()
     exit_if_held_out(range(a.first, a.end), "check_hybrid_gains")
