@@ -86,8 +86,12 @@ def main() -> None:
                     "record such as docs/data/hybrid-gains-ripple.json)")
     ap.add_argument("--gait", choices=tuple(END_ALLOWANCE), default="tripod",
                     help="the gait whose reflexes are tuned (on its fields, GAIT_TERRAINS)")
+    ap.add_argument("--terrains", help="comma-separated fields to tune on instead of the gait's own (GAIT_TERRAINS)")
     a = ap.parse_args()
-    terrains = GAIT_TERRAINS[a.gait]
+    terrains = tuple(a.terrains.split(",")) if a.terrains else GAIT_TERRAINS[a.gait]
+    unknown = sorted(set(terrains) - set(TERRAINS))
+    if unknown:
+        ap.error(f"--terrains: unknown field {unknown[0]!r} (allowed: {', '.join(TERRAINS)})")
     seeds = range(FIRST_SEED, FIRST_SEED + a.seeds)
     exit_if_held_out(seeds, "tune_hybrid")
     import optuna   # the script's own dependency (pip install optuna), after the arguments are checked
