@@ -46,9 +46,19 @@ GAITS: dict[str, GaitPreset] = {
     # --trials 400 --seed 1); the earlier random-search preset broke the constraints over 14 s
     "wave": GaitPreset(60.0, 1.125, 2.138, {"hip_scale": 0.266, "hip_offset": 0.457, "foot_scale": 0.0470,
                                             "foot_offset": -0.0659}, "metachronal wave: left legs 60 degrees apart",
-                       # its rear legs over a gap drop the tail and lift the front feet: the see-saw hold and a
-                       # forward search (docs/experiments.md; training fields 100-159)
-                       hybrid_gains=(("search_retract", -0.7), ("search_delay", 0.057), ("seesaw_shift", 0.7))),
+                       # its rear legs over a gap drop the tail and lift the front feet: the see-saw hold, and
+                       # reflexes from Optuna's TPE within a twentieth of each range around a forward search
+                       # (scripts/tune_hybrid.py --criterion end --gait wave --terrains gaps --seeds 30 --around
+                       # 0.05, training fields 100-129; trial 35 of 40, to 3 significant figures, chosen on
+                       # fields 130-189; docs/data/hybrid-gains-wave.json, docs/experiments.md)
+                       hybrid_gains=(
+                           ("load_feedback", -0.107), ("stumble_force", 0.665), ("stumble_lift", 0.0381),
+                           ("stumble_retract", 0.00341), ("stumble_hold", 0.194), ("ground_load", 2.83),
+                           ("search_delay", 0.0511), ("search_lift", 0.0275), ("search_retract", -0.695),
+                           ("search_hold", 0.159), ("extend_tol", 0.00386), ("support_drop", 0.000149),
+                           ("support_tilt", 1.79), ("reflex_tau", 0.0293), ("support_gating", 0.0861),
+                           ("support_load", 1.73), ("tip_stumble", 4.35), ("climb_drop", 0.0135),
+                           ("heading_gain", 0.979), ("line_gain", 3.9), ("seesaw_shift", 0.7))),
     # the ripple's reflexes: Optuna's TPE over 45 trials on training fields 100-109 (gaps and blocks, the far
     # end in 180 s: scripts/tune_hybrid.py --criterion end --gait ripple --around 0.25, started from a forward
     # search), its second best there taken for doing better on training fields 200-219; docs/data/
