@@ -37,6 +37,12 @@ def main() -> None:
     p.add_argument("--gait", default="tripod", choices=tuple(GAITS))
     p.add_argument("--criterion", default="2m", choices=("2m", "end"))
     a = p.parse_args()
+    if isinstance(a.grid, list) and not all(isinstance(g, dict) for g in a.grid):
+        p.error("grid: a list must hold sets of gains (JSON objects)")
+    if isinstance(a.grid, dict) and not all(isinstance(v, list) for v in a.grid.values()):
+        p.error("grid: each gain's values must be a JSON list")
+    if not isinstance(a.grid, (list, dict)):
+        p.error("grid: a JSON object of each gain's values, or a list of sets of gains")
     exit_if_held_out(range(a.first, a.end), "check_hybrid_gains")
     with mp.get_context("spawn").Pool(2) as pool:
         sets = a.grid if isinstance(a.grid, list) else [dict(zip(a.grid, values))
