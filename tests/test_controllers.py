@@ -287,9 +287,10 @@ def test_the_ripple_walks_its_own_reflex_gains_on_the_seeds_robot_unless_they_ar
     assert resolve(controller="cpg", gait="ripple").controller.controller == "cpg"   # (no hybrid gain set)
 
 
-def test_the_wave_walks_its_see_saw_hold_and_forward_search_on_the_seeds_robot_unless_they_are_given():
-    """The wave preset's hybrid gains are docs/data/hybrid-gains-wave.json's, gain for gain; a hybrid wave on
-    the seed's robot takes them, a given gain wins; the see-saw hold stays off for the other gaits and bodies."""
+def test_the_wave_walks_its_see_saw_hold_and_tuned_reflexes_on_the_seeds_robot_unless_they_are_given():
+    """The wave preset's hybrid gains (the see-saw hold and its 20 reflex gains tuned near a forward search)
+    are docs/data/hybrid-gains-wave.json's, gain for gain; a hybrid wave on the seed's robot takes them, a
+    given gain wins; the see-saw hold stays off for the other gaits and bodies."""
     import json
     from pathlib import Path
 
